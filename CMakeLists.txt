@@ -31,7 +31,7 @@ target_link_libraries(stoke_core INTERFACE TBB::tbb)
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
   solver/sim/scene_loader.cpp)
-target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp
@@ -46,8 +46,18 @@ add_library(stoke_transport STATIC
   solver/step/viscosity.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)
 
+# Animated meshes: glTF rigs (tinygltf), OBJ, keyframe samplers and linear-blend skinning.
+add_library(stoke_anim STATIC
+  solver/anim/clip_sampler.cpp
+  solver/anim/gltf_rig.cpp
+  solver/anim/obj_mesh.cpp
+  solver/anim/skinning.cpp
+  solver/anim/keyframes.cpp)
+target_link_libraries(stoke_anim PUBLIC stoke_core PRIVATE TinyGLTF::TinyGLTF)
+
 add_library(stoke_io STATIC
   solver/io/atomic_file.cpp
+  solver/io/obj_writer.cpp
   solver/io/vdb_cache.cpp
   solver/io/vdb_points.cpp)
 target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb)
@@ -55,13 +65,14 @@ target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb)
 add_library(stoke_sim STATIC
   solver/sim/bench_scenes.cpp
   solver/sim/collider.cpp
-  solver/sim/keyframes.cpp
+  solver/sim/mesh_collider.cpp
+  solver/sim/mesh_sdf.cpp
   solver/sim/emitter.cpp
   solver/sim/embers.cpp
   solver/sim/smoke_solver.cpp
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp)
-target_link_libraries(stoke_sim PUBLIC stoke_core stoke_scene stoke_pressure stoke_transport stoke_io
+target_link_libraries(stoke_sim PUBLIC stoke_core stoke_scene stoke_anim stoke_pressure stoke_transport stoke_io
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke_sim PRIVATE STOKE_VERSION="${PROJECT_VERSION}")
 
@@ -75,9 +86,10 @@ add_executable(stoke
   app/cmd_render.cpp
   app/progress.cpp
   app/backend.cpp
-  app/bench.cpp)
+  app/bench.cpp
+  app/bench_collider.cpp)
 target_link_libraries(stoke PRIVATE stoke_sim stoke_render CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(stoke PRIVATE STOKE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(stoke PRIVATE STOKE_VERSION="${PROJECT_VERSION}" STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(stoke PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 
 if(STOKE_BUILD_TESTS)

@@ -14,7 +14,7 @@ JOBS=${STOKE_JOBS:-$(nproc 2>/dev/null || echo 2)}
 PACKAGES=(
   build-essential cmake ccache pkg-config
   libtbb-dev libopenvdb-dev libopenvdb-tools libblosc-dev libboost-iostreams-dev
-  nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
+  nlohmann-json3-dev libtinygltf-dev libcli11-dev libgtest-dev libbenchmark-dev
   libopenimageio-dev openimageio-tools ffmpeg
   ocl-icd-opencl-dev pocl-opencl-icd opencl-headers opencl-clhpp-headers clinfo
 )

@@ -5,6 +5,7 @@
 #include "app/bench.h"
 
 #include "app/backend.h"
+#include "app/bench_collider.h"
 
 #include <algorithm>
 #include <chrono>
@@ -228,6 +229,22 @@ int runBench(const BenchOptions& o)
     }
     Json particles = nullptr;
     if (o.particles > 0) particles = particleRun(o.particles);
+    // The skinned character's per-substep cost at each resolution, against the CPU smoke step's.
+    Json colliders = Json::array();
+    if (!o.colliderMesh.empty()) {
+        for (int res : o.resolutions) {
+            // The default asset relative to the working folder, else to the source tree it came from.
+            std::string mesh = o.colliderMesh;
+            std::ifstream probe(mesh);
+            if (!probe && mesh.front() != '/') mesh = std::string(STOKE_SOURCE_DIR) + "/" + mesh;
+            try {
+                colliders.push_back(colliderRun(mesh, o.colliderClip, res, o.steps));
+            } catch (const SceneError& e) {
+                std::printf("collider run skipped: %s\n", e.what());
+                break;
+            }
+        }
+    }
     const double triad = triads.contains("cpu") ? triads["cpu"].get<double>() : backendTriadGBs("cpu", 0);
 
     for (const auto& [backend, gbs] : triads.items())
@@ -277,13 +294,28 @@ int runBench(const BenchOptions& o)
                 std::printf("%s / cpu step, %s %d^3: %.2f\n", backend.c_str(), label.c_str(), res, q);
             }
         }
+    for (Json& c : colliders) {
+        const int res = c["resolution"][0].get<int>();
+        const Json* smoke = find("cpu", res, "standard smoke step");
+        std::printf("collider: %s (%zu triangles) at %d^3: %.1f ms a substep (pose and distance field %.1f, voxelise %.1f)",
+                    c["mesh"].get<std::string>().c_str(), c["triangles"].get<size_t>(), res,
+                    c["substep_ms_median"].get<double>(), c["pose_and_sdf_ms_median"].get<double>(),
+                    c["voxelize_ms_median"].get<double>());
+        if (smoke) {
+            const double q = c["substep_ms_median"].get<double>() / (*smoke)["step_ms_median"].get<double>();
+            c["fraction_of_smoke_step"] = q;
+            std::printf(", %.0f%% of the cpu smoke step", 100.0 * q);
+        }
+        std::printf("\n");
+    }
     if (!particles.is_null())
         std::printf("embers: %zu particles advanced (RK3, 128^3) in %.1f ms median, %.3g particles/s\n",
                     particles["particles"].get<size_t>(), particles["advance_ms_median"].get<double>(),
                     particles["particles_per_second"].get<double>());
     if (!o.jsonPath.empty()) {
         const Json doc = {{"stoke_version", STOKE_VERSION}, {"triad_gb_s", triad}, {"triads_gb_s", triads},
-                          {"runs", runs},   {"skipped", skipped}, {"ratios", ratios},   {"particles", particles}};
+                          {"runs", runs},   {"skipped", skipped}, {"ratios", ratios},   {"particles", particles},
+                          {"colliders", colliders}};
         std::ofstream os(o.jsonPath, std::ios::trunc);
         os << doc.dump(2) << '\n';
         if (!os) throw IoError(o.jsonPath + ": could not write the benchmark results");

@@ -17,6 +17,8 @@ struct BenchOptions {
     int warmupSteps = 3;
     std::string scenePath;   // empty: the built-in standard smoke step
     std::string jsonPath;    // empty: no JSON file
+    std::string colliderMesh = "scenes/assets/walker.gltf";  // the character of the collider run; empty skips it
+    std::string colliderClip = "Walk";
     bool quiet = false;
 };
 

@@ -77,6 +77,10 @@ Command addBenchCommand(CLI::App& parent)
         ->check(CLI::NonNegativeNumber);
     c->add_option("--scene", a->options.scenePath, "Benchmark this scene's step instead (resampled to each --res)");
     c->add_option("--json", a->options.jsonPath, "Also write the results as JSON to this file");
+    c->add_option("--collider-mesh", a->options.colliderMesh,
+                  "glTF character for the collider run (pose, distance field, voxelisation per substep); \"\" skips it")
+        ->capture_default_str();
+    c->add_option("--collider-clip", a->options.colliderClip, "Its animation clip")->capture_default_str();
     c->add_flag("-q,--quiet", a->options.quiet, "No progress output");
     return {c, [a] {
                 a->options.resolutions = parseIntList(a->resolutions, "--res");

@@ -12,6 +12,8 @@
 
 #include "app/backend.h"
 #include "app/commands.h"
+#include "solver/anim/gltf_rig.h"
+#include "solver/anim/obj_mesh.h"
 #include "app/progress.h"
 #include "solver/core/errors.h"
 #include "solver/sim/scene_loader.h"
@@ -81,9 +83,36 @@ std::string shapeText(const Shape& s)
     if (s.type == ShapeType::Sphere)
         std::snprintf(buf, sizeof buf, "sphere r %.3g m at (%.3g, %.3g, %.3g)", s.radius, s.center.x, s.center.y,
                       s.center.z);
+    else if (s.type == ShapeType::Capsule)
+        std::snprintf(buf, sizeof buf, "capsule r %.3g m from (%.3g, %.3g, %.3g) to (%.3g, %.3g, %.3g)", s.radius,
+                      s.a.x, s.a.y, s.a.z, s.b.x, s.b.y, s.b.z);
     else
         std::snprintf(buf, sizeof buf, "box (%.3g, %.3g, %.3g) to (%.3g, %.3g, %.3g) m", s.min.x, s.min.y, s.min.z,
                       s.max.x, s.max.y, s.max.z);
+    return buf;
+}
+
+// "mesh FILE (N triangles), clip "Wave" 0-2 s": what a mesh collider is and how it moves.
+std::string colliderMeshText(const ColliderSpec& c)
+{
+    char buf[256];
+    if (!c.clip) {
+        const size_t tris = c.meshFile.size() > 4 && c.meshFile.substr(c.meshFile.size() - 4) == ".obj"
+                                ? readObjMesh(c.meshFile).triangles.size()
+                                : Rig::load(c.meshFile).restMesh().triangles.size();
+        std::snprintf(buf, sizeof buf, "mesh %s (%zu triangles)", c.meshFile.c_str(), tris);
+        std::string text = buf;
+        if (c.thickness > 0.f) {
+            std::snprintf(buf, sizeof buf, ", a shell %.3g mm thick", double(c.thickness) * 1000.0);
+            text += buf;
+        }
+        return text;
+    }
+    const Rig rig = Rig::load(c.meshFile);
+    const RigClip& clip = rig.clips()[size_t(rig.findClip(c.clip->name))];
+    std::snprintf(buf, sizeof buf, "mesh %s (%zu triangles, %zu joints), clip \"%s\" (%.3g to %.3g s) at %.3gx from %.3g s",
+                  c.meshFile.c_str(), rig.restMesh().triangles.size(), rig.skins().front().joints.size(),
+                  clip.name.c_str(), clip.startSeconds, clip.endSeconds, c.clip->speed, c.clip->offsetSeconds);
     return buf;
 }
 
@@ -140,16 +169,17 @@ int cmdInfo(const std::string& path)
     for (const Source& s : sc.sources)
         std::printf("source    %s: %s%s, frames %d-%d\n", s.name.c_str(), shapeText(s.shape).c_str(),
                     s.emit == EmitRegion::Surface ? " (surface)" : "", s.startFrame, std::min(s.endFrame, sc.time.endFrame));
-    for (const ColliderSpec& c : sc.colliders)
-        std::printf("collider  %s: %s%s\n", c.name.c_str(), shapeText(c.shape).c_str(),
-                    c.animation.keys.empty()
-                        ? ""
-                        : (", animated (" + std::to_string(c.animation.keys.size()) + " keys, " +
-                           (c.animation.interpolation == Interpolation::Linear ? "linear"
-                            : c.animation.interpolation == Interpolation::Step ? "step"
-                                                                                : "smooth") +
-                           ")")
-                              .c_str());
+    for (const ColliderSpec& c : sc.colliders) {
+        std::string what = c.meshFile.empty() ? shapeText(c.shape) : colliderMeshText(c);
+        if (!c.animation.keys.empty())
+            what += ", moved by " + std::to_string(c.animation.keys.size()) + " keys (" +
+                    (c.animation.interpolation == Interpolation::Linear ? "linear"
+                     : c.animation.interpolation == Interpolation::Step ? "step"
+                                                                         : "smooth") +
+                    ")";
+        if (c.emit) what += ", emits";
+        std::printf("collider  %s: %s\n", c.name.c_str(), what.c_str());
+    }
     std::string fields;
     for (const std::string& f : sc.output.fields.empty() ? sceneFieldNames(sc) : sc.output.fields)
         fields += (fields.empty() ? "" : ", ") + f;

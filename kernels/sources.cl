@@ -6,9 +6,9 @@
  * One launch per source over the index box of its cells (offset lo). */
 
 typedef struct {
-    float cx, cy, cz, radius;       /* sphere */
-    float minx, miny, minz, pad0;   /* box */
-    float maxx, maxy, maxz, pad1;
+    float cx, cy, cz, radius;       /* sphere; radius also the capsule's */
+    float minx, miny, minz, pad0;   /* box; the capsule's end point a */
+    float maxx, maxy, maxz, pad1;   /* box; the capsule's end point b */
     float ox, oy, oz, dx;           /* the grid: origin (m), voxel size (m) */
     float density, fuel, temperature, ambient; /* rates * dt come from the host as below */
     float amplitude, scale, noiseTime, dt;
@@ -76,6 +76,22 @@ inline float stoke_signed_distance(__constant const StokeSource* s, float px, fl
         return (float)(sqrt(dx * dx + dy * dy + dz * dz) - (stoke_real)s->radius);
     }
     const float p[3] = {px, py, pz};
+    if (s->type == 2) {
+        const float a[3] = {s->minx, s->miny, s->minz};
+        const float b[3] = {s->maxx, s->maxy, s->maxz};
+        stoke_real ab[3], ap[3], ab2 = 0, apab = 0;
+        for (int c = 0; c < 3; ++c) {
+            ab[c] = (stoke_real)b[c] - (stoke_real)a[c];
+            ap[c] = (stoke_real)p[c] - (stoke_real)a[c];
+            ab2 += ab[c] * ab[c];
+            apab += ap[c] * ab[c];
+        }
+        stoke_real t = ab2 > 0 ? apab / ab2 : 0;
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        stoke_real d2 = 0;
+        for (int c = 0; c < 3; ++c) d2 += (ap[c] - t * ab[c]) * (ap[c] - t * ab[c]);
+        return (float)(sqrt(d2) - (stoke_real)s->radius);
+    }
     const float mn[3] = {s->minx, s->miny, s->minz};
     const float mx[3] = {s->maxx, s->maxy, s->maxz};
     stoke_real q[3];

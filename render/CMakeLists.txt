@@ -4,6 +4,7 @@
 add_library(stoke_render STATIC
   blackbody.cpp
   camera.cpp
+  collider_surface.cpp
   exr_output.cpp
   film.cpp
   image_compare.cpp

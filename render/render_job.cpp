@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <fcntl.h>
@@ -17,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "render/collider_surface.h"
 #include "render/exr_output.h"
 #include "render/lighting.h"
 #include "render/raymarcher.h"
@@ -93,6 +95,15 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     const ShadingVolume volume = buildShadingVolume(grid, settings, skyUp);
     const double bake = secondsSince(t0);
     t0 = Clock::now();
+    // The frame's collider, drawn when the settings want it and the file has one; a surface the
+    // caller passes takes its place.
+    std::unique_ptr<ColliderSurface> collider;
+    if (!surface && settings.colliders.enabled) {
+        collider = ColliderSurface::load(vdbPath, settings, grid, volume, skyUp);
+        surface = collider.get();
+    }
+    const double loadCollider = secondsSince(t0);
+    t0 = Clock::now();
     MarchSettings march;
     march.samples = settings.samples;
     march.stepVoxels = settings.stepVoxels;
@@ -102,7 +113,7 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     const Raymarcher marcher(grid, volume, settings.lights.environment, camera, march, surface);
     Film film(camera.width(), camera.height());
     marcher.render(&film, onTile);
-    if (times) *times = {load, bake, secondsSince(t0)};
+    if (times) *times = {load + loadCollider, bake, secondsSince(t0)};
     return film;
 }
 

@@ -75,7 +75,9 @@ struct FrameTimes {
     double loadSeconds = 0.0, bakeSeconds = 0.0, marchSeconds = 0.0;
 };
 
-// Renders one VDB file with the settings through `camera`. Throws IoError naming the file.
+// Renders one VDB file with the settings through `camera`. The file's collider level set
+// (settings.grids.collider) is drawn as an opaque surface when settings.colliders.enabled and no
+// `surface` is given; a file without one renders the volume alone. Throws IoError naming the file.
 Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, const Camera& camera, int frame,
                    FrameTimes* times = nullptr, const std::function<void(int, int)>& onTile = {},
                    const SurfaceShader* surface = nullptr);

@@ -279,11 +279,21 @@ void readLights(const Reader& r, const json& v, const std::string& ptr, LightSet
 
 void readGrids(const Reader& r, const json& v, const std::string& ptr, GridNames* names)
 {
-    const Obj o(r, v, ptr, {"density", "temperature", "flame"});
+    const Obj o(r, v, ptr, {"density", "temperature", "flame", "collider"});
     auto name = [&](const json& x, const std::string& p) { return r.gridName(x, p); };
     o.optional("density", &names->density, name);
     o.optional("temperature", &names->temperature, name);
     o.optional("flame", &names->flame, name);
+    o.optional("collider", &names->collider, name);
+}
+
+void readColliders(const Reader& r, const json& v, const std::string& ptr, ColliderSettings* c)
+{
+    const Obj o(r, v, ptr, {"enabled", "albedo"});
+    o.optional("enabled", &c->enabled, [&](const json& x, const std::string& p) { return r.boolean(x, p); });
+    if (const json* a = o.find("albedo"))
+        c->albedo = r.vec3(*a, o.child("albedo"), "an array of 3 numbers in [0, 1] (RGB)",
+                           [](double x) { return x >= 0.0 && x <= 1.0; });
 }
 
 void readEmission(const Reader& r, const json& v, const std::string& ptr, EmissionSettings* em)
@@ -339,7 +349,8 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     } catch (const json::exception& e) {
         throw SceneError(file + ": /render: invalid JSON (" + e.what() + ")");
     }
-    const Obj o(r, doc, "/render", {"camera", "lights", "grids", "volume", "samples", "step", "seed", "exposure"});
+    const Obj o(r, doc, "/render",
+                {"camera", "lights", "grids", "volume", "colliders", "samples", "step", "seed", "exposure"});
     if (const json* c = o.find("camera")) readCamera(r, *c, o.child("camera"), &s.camera);
     if (const json* l = o.find("lights")) {
         s.lights = LightSettings{};  // a lights block lists every light: no default key or sky
@@ -347,6 +358,7 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     }
     if (const json* g = o.find("grids")) readGrids(r, *g, o.child("grids"), &s.grids);
     if (const json* v = o.find("volume")) readVolume(r, *v, o.child("volume"), &s.volume);
+    if (const json* c = o.find("colliders")) readColliders(r, *c, o.child("colliders"), &s.colliders);
     o.optional("samples", &s.samples, [&](const json& x, const std::string& p) {
         return int(r.integer(x, p, "an integer in [1, 65536] (samples per pixel)", 1, 65536));
     });

@@ -1,5 +1,5 @@
 // The scene's "render" block (docs/render.md, "The render block"): camera, lights, grid names, the
-// volume's optical properties and the sampling settings, in SI units. parseRenderSettings
+// volume's optical properties, the colliders' material and the sampling settings, in SI units. parseRenderSettings
 // validates it the way the scene loader validates the rest of the scene: every message is
 // "FILE: /render/json/pointer: expected ..., got ..." and unknown keys are rejected.
 #pragma once
@@ -50,6 +50,7 @@ struct LightSettings {
 
 struct GridNames {
     std::string density = "density", temperature = "temperature", flame = "flame";
+    std::string collider = "collider";   // a level set (signed distance, m, negative inside)
 };
 
 enum class EmissionField { Flame, Temperature };
@@ -78,11 +79,18 @@ struct VolumeSettings {
     EmissionSettings emission;
 };
 
+// Colliders drawn as opaque diffuse (Lambertian) surfaces from the frame's collider level set.
+struct ColliderSettings {
+    bool enabled = true;                 // shade the collider grid of every frame that has one
+    Vec3 albedo{0.6f, 0.6f, 0.6f};       // diffuse reflectance, in [0, 1] per channel
+};
+
 struct RenderSettings {
     CameraSettings camera;
     LightSettings lights;
     GridNames grids;
     VolumeSettings volume;
+    ColliderSettings colliders;
     int samples = 4;                     // per pixel
     float stepVoxels = 0.5f;             // ray step, in voxels of the density grid
     uint32_t seed = 0;

@@ -33,8 +33,12 @@ add_custom_target(render_goldens
   DEPENDS test_render stoke
   COMMENT "Regenerating tests/golden/*.exr; review the PNG previews it lists before committing"
   VERBATIM)
+# Colliders drawn as opaque diffuse surfaces among the smoke, against closed forms.
+stoke_add_test(test_render_collider SOURCES test_render_collider.cpp LIBS stoke_render OpenVDB::openvdb)
 # Fire on the OpenCL backend: combustion and boosted confinement parity, the campfire against the CPU.
 if(OpenCL_FOUND)
   stoke_add_test(test_opencl_fire SOURCES test_opencl_fire.cpp LIBS stoke_cl)
 endif()
-stoke_add_test(test_colliders SOURCES test_colliders.cpp LIBS stoke_sim)
+stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)
+# Animated meshes: glTF loading, samplers, skinning against Blender's own pose of the arm fixture.
+stoke_add_test(test_anim SOURCES test_skinning.cpp LIBS stoke_anim TinyGLTF::TinyGLTF)

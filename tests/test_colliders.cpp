@@ -14,7 +14,7 @@
 #include "solver/core/errors.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
-#include "solver/sim/keyframes.h"
+#include "solver/anim/keyframes.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/simulation.h"
 #include "solver/sim/smoke_solver.h"

@@ -206,7 +206,7 @@ std::string sceneError(const std::string& text)
 
 TEST(FireScene, FireWithoutFuelIsRejected)
 {
-    EXPECT_EQ("scenes/fire.json: /fire: a fire needs fuel: give at least one source a \"fuel\" rate > 0",
+    EXPECT_EQ("scenes/fire.json: /fire: a fire needs fuel: give at least one source or collider \"emit\" a \"fuel\" rate > 0",
               sceneError(std::string("{") + kFireDomain + R"(, "fire": {},
                  "sources": [{"shape": {"type": "sphere", "center": [0.5,0.5,0.5], "radius": 0.2}, "density": 1}]})"));
     EXPECT_EQ("scenes/fire.json: /fire/max_temperature: must be above ignition_temperature (900 K)",

@@ -446,7 +446,7 @@ TEST(SceneErrors, EnumsAndSettings)
          expect(R"(/output/compression: expected one of "blosc", "zip", "none", got "lz4")")},
         {"shape type",
          withSource(R"({"shape": {"type": "torus", "center": [0, 0, 0]}, "density": 1})"),
-         expect(R"(/sources/0/shape/type: expected one of "sphere", "box", got "torus")")},
+         expect(R"(/sources/0/shape/type: expected one of "sphere", "box", "capsule", got "torus")")},
         {"unknown output field", withDomain(R"("output": {"fields": ["density", "pressure"]})"),
          expect(R"(/output/fields/1: expected one of "density", "temperature", "vel", )"
                 R"(got "pressure")")},

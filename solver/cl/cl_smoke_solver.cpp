@@ -31,17 +31,19 @@ ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene
     if (scene.gas.viscosity > 0.f)
         throw SimulationError("the OpenCL backend has no viscosity solve yet; run \"" + scene.path +
                               "\" with --backend cpu or gas.viscosity 0");
-    for (const ColliderSpec& c : scene.colliders)
-        if (!c.animation.keys.empty())
-            throw SimulationError("the OpenCL backend has no moving colliders yet (collider \"" + c.name + "\"); run \"" +
-                                  scene.path + "\" with --backend cpu");
+    for (const ColliderSpec& c : scene.colliders) {
+        const char* what = !c.animation.keys.empty() || c.clip ? "moving colliders" : (c.emit ? "emitting colliders" : nullptr);
+        if (what)
+            throw SimulationError(std::string("the OpenCL backend has no ") + what + " yet (collider \"" + c.name +
+                                  "\"); run \"" + scene.path + "\" with --backend cpu");
+    }
     const GridSpec& g = scene.grid;
     mRt = std::make_unique<ClRuntime>(deviceIndex);
     try {
         mReducer = std::make_unique<ClReducer>(*mRt);
-        std::vector<std::unique_ptr<Collider>> colliders = makeColliders(scene);
+        mColliders = makeColliders(scene);
         MacVelocity solid;
-        voxelizeColliders(g, colliders, &mFlags, &solid);
+        voxelizeColliders(g, mColliders, &mFlags, &solid);
         const size_t n = g.cellCount();
         mFlagsDev = ClBytes(*mRt, n);
         mFlagsDev.upload(*mRt, mFlags.data());

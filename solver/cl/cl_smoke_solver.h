@@ -19,6 +19,7 @@
 #include "solver/cl/cl_pressure.h"
 #include "solver/cl/cl_reduce.h"
 #include "solver/cl/cl_sources.h"
+#include "solver/sim/collider.h"
 #include "solver/sim/embers.h"
 #include "solver/sim/smoke_solver.h"
 
@@ -48,6 +49,7 @@ public:
     // The device particles, read back into a host mirror (its droppedCount() is not carried: see
     // emberDroppedCount()).
     const EmberSystem* embers() const override;
+    const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     uint64_t emberDroppedCount() const { return mDevEmbers ? mDevEmbers->droppedCount() : 0; }
     uint64_t stepIndex() const override { return mStepIndex; }
     void restore(const SolverState& state, const EmberSystem* embers) override;
@@ -71,6 +73,7 @@ private:
     Scene mScene;
     std::unique_ptr<ClRuntime> mRt;
     std::unique_ptr<ClReducer> mReducer;
+    std::vector<std::unique_ptr<Collider>> mColliders;  // static here: voxelised once on the host
     FlagGrid mFlags;
     ClBytes mFlagsDev;
     ClMac mSolid, mVel, mVelScratch;

@@ -23,9 +23,8 @@ static_assert(sizeof(SourceParams) == 128, "SourceParams must match StokeSource 
 // The index box of cells within one voxel of the shape's bounds (as the CPU emitter's).
 void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 {
-    const Vec3 r(s.radius, s.radius, s.radius);
-    const Vec3 bmin = s.type == ShapeType::Sphere ? s.center - r : s.min;
-    const Vec3 bmax = s.type == ShapeType::Sphere ? s.center + r : s.max;
+    Vec3 bmin, bmax;
+    s.bounds(&bmin, &bmax);
     const Vec3 a = g.worldToCellIndex(bmin), b = g.worldToCellIndex(bmax);
     for (int d = 0; d < 3; ++d) {
         lo[d] = std::max(0, int(std::floor(a[d])) - 1);
@@ -53,17 +52,21 @@ void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float d
         cellBounds(src.shape, g, lo, hi);
         if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
         SourceParams p{};
-        p.type = src.shape.type == ShapeType::Sphere ? 0 : 1;
+        const Shape& sh = src.shape;
+        p.type = sh.type == ShapeType::Sphere ? 0 : (sh.type == ShapeType::Box ? 1 : 2);
         p.cx = src.shape.center.x;
         p.cy = src.shape.center.y;
         p.cz = src.shape.center.z;
         p.radius = src.shape.radius;
-        p.minx = src.shape.min.x;
-        p.miny = src.shape.min.y;
-        p.minz = src.shape.min.z;
-        p.maxx = src.shape.max.x;
-        p.maxy = src.shape.max.y;
-        p.maxz = src.shape.max.z;
+        // A capsule's end points travel in the box's slots.
+        const Vec3& pa = sh.type == ShapeType::Capsule ? sh.a : sh.min;
+        const Vec3& pb = sh.type == ShapeType::Capsule ? sh.b : sh.max;
+        p.minx = pa.x;
+        p.miny = pa.y;
+        p.minz = pa.z;
+        p.maxx = pb.x;
+        p.maxy = pb.y;
+        p.maxz = pb.z;
         p.ox = g.origin.x;
         p.oy = g.origin.y;
         p.oz = g.origin.z;

@@ -21,6 +21,10 @@ struct ScalarField {
     const Array3f* values;      // cell-centred, grid.nx x grid.ny x grid.nz
     float background = 0.f;     // value of inactive voxels (ambient temperature for "temperature")
     float activeTolerance = 0.f;// voxels with |value - background| <= this stay inactive (sparse)
+    // A narrow-band level set (signed distance, m): values are clamped to +-background, voxels
+    // with |value| < background are active, and the inside is flood-filled with -background,
+    // as OpenVDB, Houdini and Blender expect of a GRID_LEVEL_SET grid.
+    bool levelSet = false;
 };
 
 struct VectorField {

@@ -21,6 +21,7 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/SignedFloodFill.h>
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
@@ -301,12 +302,21 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
         for (const ScalarField& f : fields.scalars) {
             const float* data = f.values->data();
             const float bg = f.background, tol = f.activeTolerance;
-            // Written as !(<=) so that a NaN stays active and visible in the cache.
-            openvdb::FloatGrid::Ptr grid = buildSparseGrid<openvdb::FloatGrid>(
-                g, bg, [data](size_t n) { return data[n]; },
-                [bg, tol](float v) { return !(std::abs(v - bg) <= tol); });
+            openvdb::FloatGrid::Ptr grid;
+            if (f.levelSet) {
+                grid = buildSparseGrid<openvdb::FloatGrid>(
+                    g, bg, [data, bg](size_t n) { return std::clamp(data[n], -bg, bg); },
+                    [bg](float v) { return !(std::abs(v) >= bg); });
+                openvdb::tools::signedFloodFill(grid->tree());
+                grid->setGridClass(openvdb::GRID_LEVEL_SET);
+            } else {
+                // Written as !(<=) so that a NaN stays active and visible in the cache.
+                grid = buildSparseGrid<openvdb::FloatGrid>(
+                    g, bg, [data](size_t n) { return data[n]; },
+                    [bg, tol](float v) { return !(std::abs(v - bg) <= tol); });
+                grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+            }
             grid->setName(f.name);
-            grid->setGridClass(openvdb::GRID_FOG_VOLUME);
             grid->setTransform(xform->copy());
             grid->setSaveFloatAsHalf(half);
             grid->setCreator("stoke");

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "solver/core/parallel.h"
+#include "solver/sim/mesh_collider.h"
 
 namespace stoke {
 namespace {
@@ -17,9 +18,10 @@ Vec3d toD(const Vec3& v) { return {double(v.x), double(v.y), double(v.z)}; }
 KeyframedCollider::KeyframedCollider(const Shape& shape, const ColliderAnimation& animation, double t)
     : mShape(shape), mAnimation(animation)
 {
-    const Vec3 r(shape.radius, shape.radius, shape.radius);
-    mLocalMin = toD(shape.type == ShapeType::Sphere ? shape.center - r : shape.min);
-    mLocalMax = toD(shape.type == ShapeType::Sphere ? shape.center + r : shape.max);
+    Vec3 lo, hi;
+    shape.bounds(&lo, &hi);
+    mLocalMin = toD(lo);
+    mLocalMax = toD(hi);
     update(t, 0.0);
 }
 
@@ -76,7 +78,9 @@ std::vector<std::unique_ptr<Collider>> makeColliders(const Scene& scene)
     const double start = double(scene.time.startFrame - 1) / double(scene.time.fps);
     std::vector<std::unique_ptr<Collider>> out;
     for (const ColliderSpec& c : scene.colliders) {
-        if (c.animation.keys.empty())
+        if (!c.meshFile.empty())
+            out.push_back(std::make_unique<MeshCollider>(c, scene.grid, start));
+        else if (c.animation.keys.empty())
             out.push_back(std::make_unique<ShapeCollider>(c.shape));
         else
             out.push_back(std::make_unique<KeyframedCollider>(c.shape, c.animation, start));
@@ -98,10 +102,22 @@ size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr
             if (c->signedDistance(p) < 0.f) return c.get();
         return nullptr;
     };
-    const double solid = deterministicSum(grid.nz, [&](int k) {
+    // Only the cells the colliders may touch are visited (a character is a small part of a shot).
+    int lo[3] = {grid.nx, grid.ny, grid.nz}, hi[3] = {-1, -1, -1};
+    for (const auto& c : colliders) {
+        int clo[3], chi[3];
+        c->cellBounds(grid, clo, chi);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max(0, std::min(lo[a], clo[a]));
+            hi[a] = std::min(grid.count(a) - 1, std::max(hi[a], chi[a]));
+        }
+    }
+    if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) return 0;
+    const double solid = deterministicSum(hi[2] - lo[2] + 1, [&](int kk) {
+        const int k = lo[2] + kk;
         double count = 0;
-        for (int j = 0; j < grid.ny; ++j)
-            for (int i = 0; i < grid.nx; ++i)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i)
                 if (owner(grid.cellCentreWorld(i, j, k))) {
                     (*flags)(i, j, k) = kCellSolid;
                     ++count;
@@ -111,24 +127,79 @@ size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr
     // Faces on a solid cell carry the velocity of the solid at the face centre.
     for (int axis = 0; axis < 3; ++axis) {
         Array3f& comp = solidVelocity->component(axis);
-        parallelFor(comp.nz(), [&](int k) {
-            for (int j = 0; j < comp.ny(); ++j)
-                for (int i = 0; i < comp.nx(); ++i) {
-                    int lo[3] = {i, j, k};
-                    int hi[3] = {i, j, k};
-                    lo[axis] -= 1;
-                    const bool loSolid = lo[axis] >= 0 && isSolid((*flags)(lo[0], lo[1], lo[2]));
-                    const bool hiSolid = hi[axis] < grid.count(axis) && isSolid((*flags)(hi[0], hi[1], hi[2]));
+        int flo[3] = {lo[0], lo[1], lo[2]}, fhi[3] = {hi[0], hi[1], hi[2]};
+        fhi[axis] += 1;  // the faces on both sides of the box's cells
+        parallelFor(fhi[2] - flo[2] + 1, [&](int kk) {
+            const int k = flo[2] + kk;
+            for (int j = flo[1]; j <= fhi[1]; ++j)
+                for (int i = flo[0]; i <= fhi[0]; ++i) {
+                    int a[3] = {i, j, k};
+                    int b[3] = {i, j, k};
+                    a[axis] -= 1;
+                    const bool loSolid = a[axis] >= 0 && isSolid((*flags)(a[0], a[1], a[2]));
+                    const bool hiSolid = b[axis] < grid.count(axis) && isSolid((*flags)(b[0], b[1], b[2]));
                     if (!loSolid && !hiSolid) continue;
                     const Vec3 p = grid.faceCentreWorld(axis, i, j, k);
                     const Collider* c = owner(p);
-                    if (!c) c = owner(grid.cellCentreWorld(loSolid ? lo[0] : hi[0], loSolid ? lo[1] : hi[1],
-                                                           loSolid ? lo[2] : hi[2]));
+                    if (!c) c = owner(grid.cellCentreWorld(loSolid ? a[0] : b[0], loSolid ? a[1] : b[1],
+                                                           loSolid ? a[2] : b[2]));
                     if (c) comp(i, j, k) = c->velocityAt(p)[axis];
                 }
         });
     }
     return size_t(solid);
+}
+
+void colliderDistance(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders, float band,
+                      Array3f* distance)
+{
+    distance->resize(grid.nx, grid.ny, grid.nz, band);
+    if (colliders.empty()) return;
+    parallelFor(grid.nz, [&](int k) {
+        for (int j = 0; j < grid.ny; ++j)
+            for (int i = 0; i < grid.nx; ++i) {
+                const Vec3 p = grid.cellCentreWorld(i, j, k);
+                float d = band;
+                for (const auto& c : colliders) d = std::min(d, c->signedDistance(p));
+                (*distance)(i, j, k) = std::max(d, -band);
+            }
+    });
+}
+
+void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                           float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel)
+{
+    const GridSpec& g = scene.grid;
+    const float ambient = scene.gas.ambientTemperature;
+    for (size_t c = 0; c < colliders.size() && c < scene.colliders.size(); ++c) {
+        const std::optional<ColliderEmit>& emit = scene.colliders[c].emit;
+        if (!emit || frame < emit->startFrame || frame > emit->endFrame) continue;
+        const Collider& col = *colliders[c];
+        int lo[3], hi[3];
+        col.cellBounds(g, lo, hi);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max(0, lo[a] - 2);
+            hi[a] = std::min(g.count(a) - 1, hi[a] + 2);
+        }
+        if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
+        parallelFor(hi[2] - lo[2] + 1, [&](int kk) {
+            const int k = lo[2] + kk;
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    // A shell one voxel thick just outside the surface, antialiased over a voxel.
+                    const float d = col.signedDistance(g.cellCentreWorld(i, j, k));
+                    const float w = std::clamp(0.5f - (d - g.dx) / g.dx, 0.f, 1.f) *
+                                    (1.f - std::clamp(0.5f - d / g.dx, 0.f, 1.f));
+                    if (w <= 0.f) continue;
+                    (*density)(i, j, k) += emit->density * dt * w;
+                    if (fuel && emit->fuel > 0.f) (*fuel)(i, j, k) += emit->fuel * dt * w;
+                    if (emit->temperature) {
+                        float& t = (*temperatureK)(i, j, k);
+                        t = std::max(t, ambient + (*emit->temperature - ambient) * w);
+                    }
+                }
+        });
+    }
 }
 
 }  // namespace stoke

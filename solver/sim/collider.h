@@ -9,7 +9,8 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
-#include "solver/sim/keyframes.h"
+#include "solver/anim/keyframes.h"
+#include "solver/anim/triangle_mesh.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
@@ -27,6 +28,16 @@ public:
     virtual bool moves() const { return false; }
     // An upper bound on the speed (m/s) of any point of the solid between t0 and t1 (s).
     virtual float maxSpeed(double t0Seconds, double t1Seconds) const { return 0.f; }
+    // The index box [lo, hi] of cells the solid may touch now (default: the whole grid).
+    virtual void cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const
+    {
+        lo[0] = lo[1] = lo[2] = 0;
+        hi[0] = grid.nx - 1;
+        hi[1] = grid.ny - 1;
+        hi[2] = grid.nz - 1;
+    }
+    // The posed surface for mesh caches; null for analytic shapes.
+    virtual const TriangleMesh* posedMesh() const { return nullptr; }
 };
 
 // A static primitive (sphere or box) from the scene.
@@ -64,6 +75,16 @@ private:
 
 // Colliders posed at the scene's start time, (time.start - 1) / fps.
 std::vector<std::unique_ptr<Collider>> makeColliders(const Scene& scene);
+
+// Colliders with an `emit` block inject density, fuel and heat in a shell one voxel thick just
+// outside their surface (colliders[i] is scene.colliders[i]); fuel may be null (no fire).
+void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                           float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel);
+
+// The signed distance (m) at every cell centre to the union of the colliders, clamped to
+// [-band, band]: what the `collider` level-set cache grid holds.
+void colliderDistance(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders, float band,
+                      Array3f* distance);
 
 // Marks cells whose centre is inside any collider solid (others fluid) and sets, on every face
 // touching a solid cell, the solid's velocity at the face centre. Returns the number of solid cells.

@@ -36,8 +36,8 @@ float fade(float t) { return t * t * t * (t * (t * 6.f - 15.f) + 10.f); }
 // Index box of the cells within one voxel of the shape's bounds.
 void shapeCellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 {
-    Vec3 bmin = s.type == ShapeType::Sphere ? s.center - Vec3(s.radius, s.radius, s.radius) : s.min;
-    Vec3 bmax = s.type == ShapeType::Sphere ? s.center + Vec3(s.radius, s.radius, s.radius) : s.max;
+    Vec3 bmin, bmax;
+    s.bounds(&bmin, &bmax);
     const Vec3 a = g.worldToCellIndex(bmin);
     const Vec3 b = g.worldToCellIndex(bmax);
     for (int d = 0; d < 3; ++d) {

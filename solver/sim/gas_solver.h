@@ -6,6 +6,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
@@ -17,6 +19,7 @@
 namespace stoke {
 
 class EmberSystem;
+class Collider;
 
 enum Stage {
     kStageSources = 0,
@@ -73,6 +76,8 @@ public:
     virtual const Array3f& fuel() const = 0;   // empty without fire
     virtual const Array3f& flame() const = 0;  // empty without fire
     virtual const EmberSystem* embers() const = 0;  // null without fire.embers
+    // The colliders as posed at the end of the last substep (scene.colliders' order).
+    virtual const std::vector<std::unique_ptr<Collider>>& colliders() const = 0;
     virtual uint64_t stepIndex() const = 0;    // substeps since the run began (seeds the embers)
 
     // Puts a checkpointed state back; embers (null without them) is copied. Throws

@@ -18,6 +18,20 @@ float Shape::signedDistance(const Vec3& p) const
         const double dz = double(p.z) - center.z;
         return float(std::sqrt(dx * dx + dy * dy + dz * dz) - double(radius));
     }
+    if (type == ShapeType::Capsule) {
+        // Distance to the closest point of the axis segment, less the radius.
+        double ab[3], ap[3], ab2 = 0.0, apab = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            ab[c] = double(b[c]) - double(a[c]);
+            ap[c] = double(p[c]) - double(a[c]);
+            ab2 += ab[c] * ab[c];
+            apab += ap[c] * ab[c];
+        }
+        const double s = ab2 > 0.0 ? std::clamp(apab / ab2, 0.0, 1.0) : 0.0;
+        double d2 = 0.0;
+        for (int c = 0; c < 3; ++c) d2 += (ap[c] - s * ab[c]) * (ap[c] - s * ab[c]);
+        return float(std::sqrt(d2) - double(radius));
+    }
     // q: per-axis distance outside the box's slab (negative inside the slab).
     double q[3];
     for (int a = 0; a < 3; ++a) {
@@ -32,6 +46,27 @@ float Shape::signedDistance(const Vec3& p) const
     }
     const double inside = std::min(std::max(q[0], std::max(q[1], q[2])), 0.0);
     return float(std::sqrt(outside) + inside);
+}
+
+void Shape::bounds(Vec3* lo, Vec3* hi) const
+{
+    const Vec3 r(radius, radius, radius);
+    switch (type) {
+    case ShapeType::Sphere:
+        *lo = center - r;
+        *hi = center + r;
+        return;
+    case ShapeType::Box:
+        *lo = min;
+        *hi = max;
+        return;
+    case ShapeType::Capsule:
+        for (int c = 0; c < 3; ++c) {
+            (*lo)[c] = std::min(a[c], b[c]) - radius;
+            (*hi)[c] = std::max(a[c], b[c]) + radius;
+        }
+        return;
+    }
 }
 
 const std::vector<std::string>& smokeFieldNames()
@@ -52,6 +87,12 @@ std::vector<std::string> sceneFieldNames(const Scene& scene)
     if (scene.fire.enabled) names.insert(names.end(), fireFieldNames().begin(), fireFieldNames().end());
     if (scene.fire.enabled && scene.fire.embers.enabled) names.push_back("embers");  // a points grid
     return names;
+}
+
+std::vector<std::string> sceneOptionalFieldNames(const Scene& scene)
+{
+    if (scene.colliders.empty()) return {};
+    return {"collider"};
 }
 
 }  // namespace stoke

@@ -15,18 +15,21 @@ namespace stoke {
 
 enum class AdvectionScheme { SemiLagrangian, MacCormack };
 enum class PressureSolverType { Mgpcg, Pcg };
-enum class ShapeType { Sphere, Box };
+enum class ShapeType { Sphere, Box, Capsule };
 enum class Compression { Blosc, Zip, None };
 
 // A primitive solid or emitter region in world space (m).
 struct Shape {
     ShapeType type = ShapeType::Sphere;
     Vec3 center;        // sphere
-    float radius = 0.f; // sphere, m
+    float radius = 0.f; // sphere, capsule, m
     Vec3 min, max;      // box, m
+    Vec3 a, b;          // capsule: the end points of its axis, m
 
     // Signed distance (m), negative inside.
     float signedDistance(const Vec3& p) const;
+    // The axis-aligned bounding box, m.
+    void bounds(Vec3* lo, Vec3* hi) const;
 };
 
 struct SourceNoise {
@@ -67,10 +70,32 @@ struct ColliderAnimation {
     std::vector<TransformKey> keys;  // times strictly increasing; empty: a static collider
 };
 
+// A glTF clip driving a skinned collider: clip time = offset + speed * scene time (scene frame f
+// ends at f / fps, which is what Blender's exporter writes, so clips line up frame for frame).
+struct ClipSpec {
+    std::string name;
+    double offsetSeconds = 0.0;
+    double speed = 1.0;
+};
+
+// A collider that is also a source (colliders[].emit): density, fuel and heat injected in a shell
+// one voxel thick just outside its surface.
+struct ColliderEmit {
+    float density = 0.f;               // density units per second
+    float fuel = 0.f;                  // fuel units per second
+    std::optional<float> temperature;  // K
+    int startFrame = 1;
+    int endFrame = 1 << 30;
+};
+
 struct ColliderSpec {
     std::string name;
-    Shape shape;
-    ColliderAnimation animation;
+    Shape shape;              // unused by a mesh collider
+    std::string meshFile;     // non-empty: a mesh collider (.obj, .gltf or .glb), an absolute path
+    std::optional<ClipSpec> clip;  // glTF only
+    ColliderAnimation animation;   // rigid keys, applied after the clip
+    float thickness = 0.f;    // m; > 0: the mesh is a shell this thick (open surfaces)
+    std::optional<ColliderEmit> emit;
 };
 
 struct GasSettings {
@@ -142,6 +167,7 @@ struct OutputSettings {
     std::vector<std::string> fields;      // grids to cache; empty: all the scene produces
     bool half = false;                    // store scalar grids as half float
     Compression compression = Compression::Blosc;
+    bool colliderMeshes = false;          // write each mesh collider's posed surface per frame (DIR/mesh/)
 };
 
 struct Scene {
@@ -169,5 +195,7 @@ const std::vector<std::string>& smokeFieldNames();
 const std::vector<std::string>& fireFieldNames();
 // The fields this scene produces: smoke's, plus fire's when it burns.
 std::vector<std::string> sceneFieldNames(const Scene& scene);
+// Fields cached only when output.fields names them: "collider" (a level set) when there are colliders.
+std::vector<std::string> sceneOptionalFieldNames(const Scene& scene);
 
 }  // namespace stoke

@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "solver/anim/gltf_rig.h"
+#include "solver/anim/obj_mesh.h"
 #include "solver/core/errors.h"
 
 namespace stoke {
@@ -85,6 +87,7 @@ std::string quotedList(std::initializer_list<const char*> names)
 class Reader {
 public:
     explicit Reader(std::string file) : mFile(std::move(file)) {}
+    const std::string& file() const { return mFile; }
 
     [[noreturn]] void fail(const std::string& ptr, const std::string& what) const
     {
@@ -371,9 +374,15 @@ Shape readShape(const Reader& r, const json& v, const std::string& ptr)
 {
     const Obj o(r, v, ptr, "a shape object");
     Shape s;
-    const int type = r.choice(o.require("type"), o.child("type"), {"sphere", "box"});
-    s.type = type == 0 ? ShapeType::Sphere : ShapeType::Box;
-    if (s.type == ShapeType::Sphere) {
+    const int type = r.choice(o.require("type"), o.child("type"), {"sphere", "box", "capsule"});
+    s.type = type == 0 ? ShapeType::Sphere : (type == 1 ? ShapeType::Box : ShapeType::Capsule);
+    if (s.type == ShapeType::Capsule) {
+        o.allowOnly({"type", "a", "b", "radius"});
+        s.a = r.vec3(o.require("a"), o.child("a"), "m");
+        s.b = r.vec3(o.require("b"), o.child("b"), "m");
+        s.radius = float(r.number(o.require("radius"), o.child("radius"),
+                                  "a positive number of meters", [](double x) { return x > 0; }));
+    } else if (s.type == ShapeType::Sphere) {
         o.allowOnly({"type", "center", "radius"});
         s.center = r.vec3(o.require("center"), o.child("center"), "m");
         s.radius = float(r.number(o.require("radius"), o.child("radius"),
@@ -390,6 +399,14 @@ Shape readShape(const Reader& r, const json& v, const std::string& ptr)
 // Whether the shape reaches into the box [lo, hi] (closed sets).
 bool shapeMeetsBox(const Shape& s, const Vec3& lo, const Vec3& hi)
 {
+    if (s.type == ShapeType::Capsule) {
+        // The capsule's bounding box is conservative: close enough for a placement check.
+        Vec3 blo, bhi;
+        s.bounds(&blo, &bhi);
+        for (int a = 0; a < 3; ++a)
+            if (bhi[a] < lo[a] || blo[a] > hi[a]) return false;
+        return true;
+    }
     if (s.type == ShapeType::Box) {
         for (int a = 0; a < 3; ++a) {
             if (s.max[a] < lo[a] || s.min[a] > hi[a]) {
@@ -801,6 +818,26 @@ void readFire(const Reader& r, const Obj& root, FireSettings* fire)
     }
 }
 
+// An emitter's optional "frames": [start, end]; without it, every frame of the run (frame 0
+// included when the run starts there).
+void readFrameRange(const Reader& r, const Obj& o, const Scene& scene, int* start, int* end)
+{
+    const json* fv = o.find("frames");
+    if (!fv) {
+        *start = std::min(*start, scene.time.startFrame);
+        return;
+    }
+    const std::string p = o.child("frames");
+    const char* phrase = "an array of 2 integer frames [start, end], 0 <= start <= end";
+    if (!fv->is_array() || fv->size() != 2) {
+        r.expected(p, phrase, *fv);
+    }
+    constexpr long long kMaxInt = std::numeric_limits<int>::max();
+    *start = int(r.integer((*fv)[0], childPointer(p, size_t(0)), "an integer frame number >= 0", 0, kMaxInt));
+    *end = int(r.integer((*fv)[1], childPointer(p, size_t(1)),
+                         "an integer frame number >= start (" + std::to_string(*start) + ")", *start, kMaxInt));
+}
+
 void readSources(const Reader& r, const Obj& root, Scene* scene)
 {
     const json* sv = root.find("sources");
@@ -849,23 +886,7 @@ void readSources(const Reader& r, const Obj& root, Scene* scene)
         if (const json* vv = o.find("velocity")) {
             s.velocity = r.vec3(*vv, o.child("velocity"), "m/s");
         }
-        if (const json* fv = o.find("frames")) {
-            const std::string p = o.child("frames");
-            const char* phrase = "an array of 2 integer frames [start, end], 0 <= start <= end";
-            if (!fv->is_array() || fv->size() != 2) {
-                r.expected(p, phrase, *fv);
-            }
-            constexpr long long kMaxInt = std::numeric_limits<int>::max();
-            s.startFrame = int(r.integer((*fv)[0], childPointer(p, size_t(0)),
-                                         "an integer frame number >= 0", 0, kMaxInt));
-            s.endFrame = int(r.integer((*fv)[1], childPointer(p, size_t(1)),
-                                       "an integer frame number >= start (" +
-                                           std::to_string(s.startFrame) + ")",
-                                       s.startFrame, kMaxInt));
-        } else {
-            // Active on every frame of the run, frame 0 included when the run starts there.
-            s.startFrame = std::min(s.startFrame, scene->time.startFrame);
-        }
+        readFrameRange(r, o, *scene, &s.startFrame, &s.endFrame);
         if (const json* nv = o.find("noise")) {
             s.noise = readNoise(r, *nv, o.child("noise"));
         }
@@ -959,9 +980,8 @@ ColliderAnimation readAnimation(const Reader& r, const json& v, const std::strin
 // The bounding box of the shape posed by `key` (translate + rotate (scale * p)).
 Shape posedBounds(const Shape& s, const TransformKey& key)
 {
-    const Vec3 r(s.radius, s.radius, s.radius);
-    const Vec3 lo = s.type == ShapeType::Sphere ? s.center - r : s.min;
-    const Vec3 hi = s.type == ShapeType::Sphere ? s.center + r : s.max;
+    Vec3 lo, hi;
+    s.bounds(&lo, &hi);
     const double w = key.rotate[0], x = key.rotate[1], y = key.rotate[2], z = key.rotate[3];
     const double m[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
                             {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
@@ -983,6 +1003,96 @@ Shape posedBounds(const Shape& s, const TransformKey& key)
     return out;
 }
 
+// colliders[].shape {"type": "mesh", "file": ...}: the file resolved against the scene's folder
+// and loaded once here, so that a missing or broken mesh, or a clip the file lacks, stops the run
+// before it starts with the file named.
+void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
+{
+    const Obj shape(r, o.require("shape"), o.child("shape"), {"type", "file"}, "a shape object");
+    const json& fv = shape.require("file");
+    const std::string fp = shape.child("file");
+    if (!fv.is_string() || fv.get<std::string>().empty()) {
+        r.expected(fp, "a mesh file path (.obj, .gltf or .glb)", fv);
+    }
+    namespace fs = std::filesystem;
+    fs::path file(fv.get<std::string>());
+    if (file.is_relative()) {
+        file = fs::path(r.file()).parent_path() / file;
+    }
+    c->meshFile = file.lexically_normal().string();
+    std::string ext = file.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+    if (ext != ".obj" && ext != ".gltf" && ext != ".glb") {
+        r.fail(fp, "\"" + fv.get<std::string>() + "\" is not a mesh file this version reads (.obj, .gltf or .glb)");
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) {
+        r.fail(fp, "no such mesh file " + c->meshFile);
+    }
+    try {
+        if (ext == ".obj") {
+            readObjMesh(c->meshFile);
+            if (o.has("clip")) {
+                r.fail(o.child("clip"), c->meshFile + " is an OBJ mesh, which has no skin or clips: a clip needs glTF");
+            }
+            return;
+        }
+        const Rig rig = Rig::load(c->meshFile);
+        const json* cv = o.find("clip");
+        if (!cv) {
+            return;
+        }
+        const std::string cp = o.child("clip");
+        const Obj clip(r, *cv, cp, {"name", "offset", "speed"}, "a clip object");
+        ClipSpec spec;
+        spec.name = r.name(clip.require("name"), clip.child("name"));
+        readOptional(clip, "offset", &spec.offsetSeconds, [&](const json& v, const std::string& p) {
+            return r.number(v, p, "a time offset in seconds", [](double) { return true; });
+        });
+        readOptional(clip, "speed", &spec.speed, [&](const json& v, const std::string& p) {
+            return r.number(v, p, "a playback rate > 0", [](double x) { return x > 0; });
+        });
+        if (!rig.skinned()) {
+            r.fail(cp, c->meshFile + " has no skin, so clip \"" + spec.name + "\" cannot pose it");
+        }
+        if (rig.findClip(spec.name) < 0) {
+            std::string names;
+            for (const RigClip& k : rig.clips()) {
+                names += (names.empty() ? "\"" : ", \"") + k.name + "\"";
+            }
+            r.fail(clip.child("name"), c->meshFile + " has no animation clip named \"" + spec.name + "\" (" +
+                                           (names.empty() ? std::string("it has none") : "it has " + names) + ")");
+        }
+        c->clip = spec;
+    } catch (const SceneError& e) {
+        if (std::string(e.what()).rfind(r.file() + ":", 0) == 0) {
+            throw;  // already one of ours, with the pointer
+        }
+        r.fail(fp, e.what());
+    }
+}
+
+ColliderEmit readColliderEmit(const Reader& r, const json& v, const std::string& ptr, const Scene& scene)
+{
+    const Obj o(r, v, ptr, {"density", "fuel", "temperature", "frames"}, "an emit object");
+    if (!o.has("density") && !o.has("fuel") && !o.has("temperature")) {
+        r.fail(ptr, "a collider's emit needs at least one of \"density\", \"fuel\", \"temperature\"");
+    }
+    ColliderEmit e;
+    readOptional(o, "density", &e.density, [&](const json& x, const std::string& p) {
+        return r.number(x, p, "a number >= 0 (density per second)", [](double d) { return d >= 0; });
+    });
+    readOptional(o, "fuel", &e.fuel, [&](const json& x, const std::string& p) {
+        return r.number(x, p, "a number >= 0 (fuel per second)", [](double d) { return d >= 0; });
+    });
+    if (const json* tv = o.find("temperature")) {
+        e.temperature = float(r.number(*tv, o.child("temperature"), "a temperature in kelvin > 0",
+                                       [](double x) { return float(x) > 0.f; }));
+    }
+    readFrameRange(r, o, scene, &e.startFrame, &e.endFrame);
+    return e;
+}
+
 void readColliders(const Reader& r, const Obj& root, Scene* scene)
 {
     const json* cv = root.find("colliders");
@@ -996,7 +1106,7 @@ void readColliders(const Reader& r, const Obj& root, Scene* scene)
     std::vector<std::string> names;
     for (size_t i = 0; i < cv->size(); ++i) {
         const std::string ptr = childPointer(listPtr, i);
-        const Obj o(r, (*cv)[i], ptr, {"name", "shape", "animation"}, "a collider object");
+        const Obj o(r, (*cv)[i], ptr, {"name", "shape", "animation", "clip", "thickness", "emit"}, "a collider object");
         ColliderSpec c;
         c.name = "collider" + std::to_string(i);
         readOptional(o, "name", &c.name, [&](const json& v, const std::string& p) {
@@ -1004,20 +1114,37 @@ void readColliders(const Reader& r, const Obj& root, Scene* scene)
         });
         names.push_back(c.name);
         checkUniqueName(r, names, listPtr, i, o.child("name"));
-        c.shape = readShape(r, o.require("shape"), o.child("shape"));
+        const json& sv = o.require("shape");
+        const bool mesh = sv.is_object() && sv.contains("type") && sv["type"] == "mesh";
+        if (mesh) {
+            readMeshCollider(r, o, &c);
+            readOptional(o, "thickness", &c.thickness, [&](const json& v, const std::string& p) {
+                return r.number(v, p, "a thickness >= 0 in meters", [](double x) { return x >= 0; });
+            });
+        } else {
+            c.shape = readShape(r, sv, o.child("shape"));
+            if (o.has("clip")) {
+                r.fail(o.child("clip"), "a clip poses a glTF mesh: give the collider a shape {\"type\": \"mesh\"}");
+            }
+            if (o.has("thickness")) {
+                r.fail(o.child("thickness"), "thickness applies to mesh colliders only");
+            }
+        }
         if (const json* av = o.find("animation")) {
             c.animation = readAnimation(r, *av, o.child("animation"));
             // The shape is given in the collider's own frame: it must reach the domain at some key.
             const std::vector<TransformKey>& keys = c.animation.keys;
-            const bool meets = std::any_of(keys.begin(), keys.end(), [&](const TransformKey& k) {
-                return shapeMeetsBox(posedBounds(c.shape, k), scene->grid.origin,
-                                     scene->grid.maxCorner());
+            const bool meets = mesh || std::any_of(keys.begin(), keys.end(), [&](const TransformKey& k) {
+                return shapeMeetsBox(posedBounds(c.shape, k), scene->grid.origin, scene->grid.maxCorner());
             });
             if (!meets) {
                 r.fail(o.child("animation"), "the posed shape lies entirely outside the domain at every key");
             }
-        } else {
+        } else if (!mesh) {
             checkInsideDomain(r, c.shape, *scene, o.child("shape"));
+        }
+        if (const json* ev = o.find("emit")) {
+            c.emit = readColliderEmit(r, *ev, o.child("emit"), *scene);
         }
         scene->colliders.push_back(std::move(c));
     }
@@ -1032,7 +1159,7 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
     if (!ov) {
         return;
     }
-    const Obj o(r, *ov, root.child("output"), {"dir", "fields", "half", "compression"});
+    const Obj o(r, *ov, root.child("output"), {"dir", "fields", "half", "compression", "collider_meshes"});
     if (const json* dv = o.find("dir")) {
         if (!dv->is_string() || dv->get<std::string>().empty()) {
             r.expected(o.child("dir"), "a non-empty directory path", *dv);
@@ -1044,7 +1171,10 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
         if (!fv->is_array() || fv->empty()) {
             r.expected(p, "a non-empty array of field names", *fv);
         }
-        const std::vector<std::string> all = sceneFieldNames(*scene);
+        std::vector<std::string> all = sceneFieldNames(*scene);
+        for (const std::string& n : sceneOptionalFieldNames(*scene)) {
+            all.push_back(n);
+        }
         out.fields.clear();
         for (size_t i = 0; i < fv->size(); ++i) {
             const json& e = (*fv)[i];
@@ -1065,6 +1195,8 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
             out.fields.push_back(name);
         }
     }
+    readOptional(o, "collider_meshes", &out.colliderMeshes,
+                 [&](const json& v, const std::string& p) { return r.boolean(v, p); });
     readOptional(o, "half", &out.half,
                  [&](const json& v, const std::string& p) { return r.boolean(v, p); });
     readOptional(o, "compression", &out.compression, [&](const json& v, const std::string& p) {
@@ -1107,14 +1239,17 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
     readPressure(r, root, &scene.pressure);
     readFire(r, root, &scene.fire);
     readSources(r, root, &scene);
+    readColliders(r, root, &scene);
     if (scene.fire.enabled) {
         const bool fuelled = std::any_of(scene.sources.begin(), scene.sources.end(),
-                                         [](const Source& src) { return src.fuel > 0.f; });
+                                         [](const Source& src) { return src.fuel > 0.f; }) ||
+                             std::any_of(scene.colliders.begin(), scene.colliders.end(),
+                                         [](const ColliderSpec& c) { return c.emit && c.emit->fuel > 0.f; });
         if (!fuelled) {
-            r.fail(root.child("fire"), "a fire needs fuel: give at least one source a \"fuel\" rate > 0");
+            r.fail(root.child("fire"),
+                   "a fire needs fuel: give at least one source or collider \"emit\" a \"fuel\" rate > 0");
         }
     }
-    readColliders(r, root, &scene);
     readOutput(r, root, &scene);
     // The render block belongs to the renderer (render/render_settings.cpp), which validates it
     // with the same kind of messages; the solver only checks that it is an object.

@@ -14,8 +14,10 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/obj_writer.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
+#include "solver/sim/collider.h"
 
 #ifndef STOKE_VERSION
 #define STOKE_VERSION "0.0.0"
@@ -32,7 +34,24 @@ Json vec(const Vec3& v) { return Json::array({v.x, v.y, v.z}); }
 Json shapeJson(const Shape& s)
 {
     if (s.type == ShapeType::Sphere) return {{"type", "sphere"}, {"center", vec(s.center)}, {"radius", s.radius}};
+    if (s.type == ShapeType::Capsule)
+        return {{"type", "capsule"}, {"a", vec(s.a)}, {"b", vec(s.b)}, {"radius", s.radius}};
     return {{"type", "box"}, {"min", vec(s.min)}, {"max", vec(s.max)}};
+}
+
+// DIR/mesh/<scene>_<collider>.0001.obj: each mesh collider's surface as posed at the frame's end.
+void writeColliderMeshes(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders,
+                         const std::string& out, int frame)
+{
+    for (size_t c = 0; c < colliders.size() && c < scene.colliders.size(); ++c) {
+        const TriangleMesh* mesh = colliders[c]->posedMesh();
+        if (!mesh) continue;
+        char digits[16];
+        std::snprintf(digits, sizeof digits, "%04d", frame);
+        makeDirectories(out + "/mesh");
+        writeObjFile(out + "/mesh/" + scene.name + "_" + scene.colliders[c].name + "." + digits + ".obj", *mesh, {},
+                     "stoke: collider \"" + scene.colliders[c].name + "\" at frame " + std::to_string(frame));
+    }
 }
 
 Json settingsJson(const Scene& sc)
@@ -227,6 +246,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     std::vector<std::string> fields = scene.output.fields.empty() ? sceneFieldNames(scene) : scene.output.fields;
     auto wants = [&](const char* name) { return std::find(fields.begin(), fields.end(), name) != fields.end(); };
     Array3<Vec3> cellVelocity;
+    Array3f colliderSdf;
 
     for (int frame = first; frame <= result.lastFrame; ++frame) {
         FrameStats st;
@@ -294,6 +314,13 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         if (solver.burns() && wants("fuel")) ff.scalars.push_back({"fuel", &solver.fuel(), 0.f, 1e-5f});
         if (solver.burns() && wants("flame")) ff.scalars.push_back({"flame", &solver.flame(), 0.f, 1e-4f});
         if (solver.embers() && wants("embers")) ff.points.push_back(embersPointsField(solver.embers()->particles()));
+        if (wants("collider")) {
+            // A narrow band of three voxels each side, as OpenVDB's level-set tools expect.
+            colliderDistance(g, solver.colliders(), 3.f * g.dx, &colliderSdf);
+            ScalarField f{"collider", &colliderSdf, 3.f * g.dx, 0.f};
+            f.levelSet = true;
+            ff.scalars.push_back(f);
+        }
         if (wants("vel")) {
             cellVelocity.resize(g.nx, g.ny, g.nz);
             const MacVelocity& v = solver.velocity();
@@ -314,6 +341,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
                          {"stoke_settings", physicsSettingsJson(scene)}};
         st.cachePath = cacheFramePath(out, scene.name, frame);
         writeFrameVdb(st.cachePath, ff, scene.output.half, scene.output.compression);
+        if (scene.output.colliderMeshes) writeColliderMeshes(scene, solver.colliders(), out, frame);
         st.writeMs = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
         // Stats before the checkpoint: a run killed between the two redoes this frame on resume
         // and rewrites its line, so the stats never hold a frame twice or miss one.

@@ -172,6 +172,7 @@ SubstepReport SmokeSolver::step(float dt, double timeEnd, int frame)
     auto t0 = Clock::now();
     if (mCollidersMove) updateColliders(timeEnd - double(dt), timeEnd);
     applySources(mScene, g, frame, timeEnd, dt, &mDensity, &mTemperature, burns() ? &mFuel : nullptr, &mVel);
+    applyColliderEmission(mScene, mColliders, frame, dt, &mDensity, &mTemperature, burns() ? &mFuel : nullptr);
     report.ms[kStageSources] = msSince(t0);
     checkFinite(frame, kStageSources);
 

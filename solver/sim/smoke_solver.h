@@ -50,6 +50,7 @@ public:
     // Fire with an embers block only, else null.
     EmberSystem* embers() { return mEmbers.get(); }
     const EmberSystem* embers() const override { return mEmbers.get(); }
+    const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     // Substeps taken since the start of the run (seeds the embers; kept by checkpoints).
     uint64_t stepIndex() const override { return mStepIndex; }
     void setStepIndex(uint64_t n) { mStepIndex = n; }

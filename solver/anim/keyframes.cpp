@@ -3,7 +3,7 @@
 // a key sequence on a line at constant speed is reproduced exactly. Rotation uses squad (Shoemake,
 // "Animating rotation with quaternion curves", 1985) with control quaternions
 // s_i = q_i exp(-(log(q_i^-1 q_i+1) + log(q_i^-1 q_i-1)) / 4), and s = q at the end keys.
-#include "solver/sim/keyframes.h"
+#include "solver/anim/keyframes.h"
 
 #include <algorithm>
 #include <cmath>
