@@ -71,7 +71,11 @@ add_library(stoke_sim STATIC
   solver/sim/embers.cpp
   solver/sim/smoke_solver.cpp
   solver/sim/checkpoint.cpp
-  solver/sim/simulation.cpp)
+  solver/sim/simulation.cpp
+  solver/liquid/flip_transfer.cpp
+  solver/liquid/liquid_solver.cpp
+  solver/liquid/liquid_surface.cpp
+  solver/liquid/velocity_extrapolation.cpp)
 target_link_libraries(stoke_sim PUBLIC stoke_core stoke_scene stoke_anim stoke_pressure stoke_transport stoke_io
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke_sim PRIVATE STOKE_VERSION="${PROJECT_VERSION}")
@@ -79,6 +83,14 @@ target_compile_definitions(stoke_sim PRIVATE STOKE_VERSION="${PROJECT_VERSION}")
 add_subdirectory(render)
 
 # --- the command line --------------------------------------------------------------------------
+# stoke farm's Slurm plumbing, also compiled into test_farm (tests/CMakeLists.txt).
+set(STOKE_FARM_SOURCES
+  app/farm/batch_script.cpp
+  app/farm/farm_status.cpp
+  app/farm/job_record.cpp
+  app/farm/process.cpp
+  app/farm/slurm.cpp
+  app/farm/wedge.cpp)
 add_executable(stoke
   app/main.cpp
   app/cmd_sim.cpp
@@ -87,7 +99,9 @@ add_executable(stoke
   app/progress.cpp
   app/backend.cpp
   app/bench.cpp
-  app/bench_collider.cpp)
+  app/bench_collider.cpp
+  app/cmd_farm.cpp
+  ${STOKE_FARM_SOURCES})
 target_link_libraries(stoke PRIVATE stoke_sim stoke_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke PRIVATE STOKE_VERSION="${PROJECT_VERSION}" STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(stoke PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")

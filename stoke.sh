@@ -18,6 +18,9 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools ffmpeg
   ocl-icd-opencl-dev pocl-opencl-icd opencl-headers opencl-clhpp-headers clinfo
 )
+# Only `test` needs these: stoke farm's tests start a private one-node Slurm
+# (tests/farm/start_slurm.sh, docs/farm.md).
+TEST_PACKAGES=(slurm-wlm munge)
 
 usage() {
   sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
@@ -25,7 +28,7 @@ usage() {
 
 missing_packages() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     # dpkg-query is fast; only packages not fully installed are listed.
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
       missing+=("$p")
@@ -34,9 +37,10 @@ missing_packages() {
   echo "${missing[@]:-}"
 }
 
+# install_packages [EXTRA...]: PACKAGES and EXTRA, whichever are missing.
 install_packages() {
   local missing
-  missing=$(missing_packages)
+  missing=$(missing_packages "${PACKAGES[@]}" "$@")
   [ -z "$missing" ] && return 0
   local line="apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y $missing"
   if [ "$(id -u)" -ne 0 ]; then
@@ -73,7 +77,7 @@ case "$cmd" in
     echo "  preview/campfire.0001.png ...  sRGB previews, and preview/campfire.mp4 (the flipbook)"
     ;;
   test)
-    install_packages
+    install_packages "${TEST_PACKAGES[@]}"
     build
     export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$BUILD_DIR/pocl-cache}
     mkdir -p "$POCL_CACHE_DIR"

@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/sim/simulation.h"
 #include "solver/sim/smoke_solver.h"
 #ifdef STOKE_HAVE_OPENCL
 #include "solver/cl/cl_backend.h"
@@ -30,7 +31,7 @@ std::vector<std::string> availableBackends()
 
 std::function<std::unique_ptr<GasSolver>(const Scene&)> gasSolverFactory(const std::string& backend, int device)
 {
-    if (backend == "cpu") return [](const Scene& s) { return std::make_unique<SmokeSolver>(s); };
+    if (backend == "cpu") return [](const Scene& s) { return makeCpuSolver(s); };
 #ifdef STOKE_HAVE_OPENCL
     if (backend == "opencl") return [device](const Scene& s) { return makeClGasSolver(s, device); };
 #endif

@@ -32,7 +32,7 @@ struct RenderArgs {
     std::string scene, cache, out, frames, resolution;
     std::vector<std::string> vdb;
     int spp = 0, threads = 0;
-    bool quiet = false;
+    bool quiet = false, skipExisting = false, noFlipbook = false;
 };
 
 std::pair<int, int> parseResolution(const std::string& text)
@@ -77,7 +77,10 @@ public:
         const FrameOutcome& f = *p.outcome;
         const double done = double(p.index + 1) / std::max(1, p.count);
         const char* clear = mMode == ProgressLine::Mode::Terminal ? "\r\033[K" : "";
-        if (f.ok)
+        if (f.skipped)
+            std::fprintf(stderr, "%sframe %d (%d/%d) skipped: %s exists  %5.1f%%\n", clear, f.frame, p.index + 1, p.count,
+                         f.exrPath.c_str(), 100.0 * done);
+        else if (f.ok)
             std::fprintf(stderr, "%sframe %d (%d/%d) rendered in %.2f s -> %s  %5.1f%%  elapsed %s  ETA %s\n", clear,
                          f.frame, p.index + 1, p.count, f.seconds, f.exrPath.c_str(), 100.0 * done,
                          ProgressLine::formatDuration(elapsed).c_str(), eta(elapsed, done).c_str());
@@ -124,6 +127,8 @@ int cmdRender(const RenderArgs& a)
         opt.firstFrame = f0;
         opt.lastFrame = f1;
     }
+    opt.skipExisting = a.skipExisting;
+    opt.movie = !a.noFlipbook;
     if (a.spp > 0) opt.samples = a.spp;
     if (!a.resolution.empty()) opt.resolution = parseResolution(a.resolution);
     RenderProgressLine progress(a.quiet);
@@ -138,8 +143,11 @@ int cmdRender(const RenderArgs& a)
     progress.finish();
     const int ok = int(r.frames.size()) - r.failed;
     if (!a.quiet) {
-        std::printf("stoke: rendered %d of %zu frames: EXR in %s/render/, PNG previews in %s/preview/\n", ok,
+        std::printf("stoke: rendered %d of %zu frames: EXR in %s/render/, PNG previews in %s/preview/\n", ok - r.skipped,
                     r.frames.size(), r.outDir.c_str(), r.outDir.c_str());
+        if (r.skipped > 0)
+            std::printf("stoke: skipped %d frame%s already rendered (--skip-existing)\n", r.skipped,
+                        r.skipped == 1 ? "" : "s");
         if (!r.moviePath.empty())
             std::printf("stoke: flipbook %s\n", r.moviePath.c_str());
         else if (!r.movieNote.empty())
@@ -241,6 +249,9 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
     r->add_option("--vdb", render->vdb, "Render these VDB files (other tools' caches) instead, one image each");
     addRenderOptions(r, render.get());
     r->add_option("--threads", render->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+    r->add_flag("--skip-existing", render->skipExisting,
+                "Skip frames whose EXR and PNG preview already exist (what a farm task that is run again does)");
+    r->add_flag("--no-flipbook", render->noFlipbook, "Make no mp4 flipbook (a farm task renders only part of the sequence)");
     r->add_flag("-q,--quiet", render->quiet, "No progress output");
     out.push_back({r, [render] { return cmdRender(*render); }});
 

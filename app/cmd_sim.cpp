@@ -144,6 +144,15 @@ int cmdInfo(const std::string& path)
     }
     std::printf("\n");
     const GasSettings& gas = sc.gas;
+    if (sc.liquid.enabled) {
+        const LiquidSettings& l = sc.liquid;
+        std::printf("liquid    FLIP (flip_ratio %g), %d particles a cell, %zu region(s), %zu source(s), surface radius %g cells\n",
+                    l.flipRatio, l.particlesPerCell, l.regions.size(), l.sources.size(), l.surfaceRadius);
+        for (const LiquidSource& s : l.sources)
+            std::printf("source    %s: %s at (%.3g, %.3g, %.3g) m/s, frames %d-%d\n", s.name.c_str(),
+                        shapeText(s.shape).c_str(), s.velocity.x, s.velocity.y, s.velocity.z, s.startFrame,
+                        std::min(s.endFrame, sc.time.endFrame));
+    } else
     std::printf("gas       %s advection, ambient %.5g K, buoyancy alpha %g beta %g, vorticity %g, viscosity %s\n",
                 gas.advection == AdvectionScheme::MacCormack ? "maccormack" : "semi-lagrangian",
                 gas.ambientTemperature, gas.buoyancyDensity, gas.buoyancyTemperature, gas.vorticity,

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/cmd_farm.h"
 #include "app/commands.h"
 
 #ifndef STOKE_VERSION
@@ -21,6 +22,7 @@ int main(int argc, char** argv)
     app.require_subcommand(1);
     std::vector<Command> commands = {addSimCommand(app), addInfoCommand(app), addBenchCommand(app)};
     for (Command& c : addRenderCommands(app)) commands.push_back(std::move(c));
+    commands.push_back(addFarmCommand(app));
 #ifdef STOKE_HAVE_OPENCL
     commands.push_back(addDevicesCommand(app));
 #endif

@@ -281,6 +281,26 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
         out.frame = t.frame;
         out.input = t.input;
         const auto t0 = Clock::now();
+        if (o.skipExisting) {
+            const std::string exr = renderDir + "/" + t.stem + ".exr", png = previewDir + "/" + t.stem + ".png";
+            if (fs::exists(exr) && fs::exists(png)) {
+                out.ok = out.skipped = true;
+                out.exrPath = exr;
+                out.pngPath = png;
+                ++result.skipped;
+                result.frames.push_back(out);
+                if (o.onProgress) {
+                    RenderProgress p;
+                    p.kind = RenderProgress::Kind::FrameDone;
+                    p.index = n;
+                    p.count = count;
+                    p.frame = t.frame;
+                    p.outcome = &result.frames.back();
+                    o.onProgress(p);
+                }
+                continue;
+            }
+        }
         try {
             if (!t.missing.empty()) throw IoError(t.missing);
             if (!camera) {

@@ -24,6 +24,7 @@ struct FrameOutcome {
     std::string input;               // the VDB file
     std::string exrPath, pngPath;    // written on success
     bool ok = false;
+    bool skipped = false;            // skipExisting: its EXR and PNG were already there, nothing was done
     std::string error;               // on failure: the message, naming the file (and the grid)
     double seconds = 0.0;
 };
@@ -45,6 +46,9 @@ struct RenderJobOptions {
     std::optional<std::pair<int, int>> resolution;  // --resolution WxH
     std::vector<std::string> vdbFiles;  // --vdb: render these instead of the scene's cache
     bool movie = true;               // make the mp4 flipbook when ffmpeg is on PATH
+    // Skip a frame whose EXR and PNG preview both exist (each is written atomically, so an existing
+    // file is a whole one): a farm task that is run again redoes only what is missing.
+    bool skipExisting = false;
     std::function<void(const RenderProgress&)> onProgress;  // called from worker threads too
 };
 
@@ -52,6 +56,7 @@ struct RenderJobResult {
     std::string outDir;
     std::vector<FrameOutcome> frames;
     int failed = 0;
+    int skipped = 0;                 // frames skipped by skipExisting (counted as ok)
     std::string moviePath;           // empty when none was made
     std::string movieNote;           // why not, or ffmpeg's error
 };

@@ -42,3 +42,21 @@ endif()
 stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)
 # Animated meshes: glTF loading, samplers, skinning against Blender's own pose of the arm fixture.
 stoke_add_test(test_anim SOURCES test_skinning.cpp LIBS stoke_anim TinyGLTF::TinyGLTF)
+# stoke farm (Slurm): script generation and --set validation without a cluster, then the real
+# one-node Slurm the suite starts (tests/farm/start_slurm.sh, needs root, slurm-wlm and munge).
+# Both carry the label farm: `ctest -L farm` runs them alone.
+list(TRANSFORM STOKE_FARM_SOURCES PREPEND "${PROJECT_SOURCE_DIR}/" OUTPUT_VARIABLE STOKE_FARM_TEST_SOURCES)
+add_executable(test_farm test_farm.cpp ${STOKE_FARM_TEST_SOURCES})
+target_link_libraries(test_farm PRIVATE stoke_sim stoke_render nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_farm PRIVATE STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STOKE_BINARY="$<TARGET_FILE:stoke>")
+add_dependencies(test_farm stoke)
+gtest_discover_tests(test_farm DISCOVERY_MODE PRE_TEST PROPERTIES LABELS farm TIMEOUT 120)
+add_executable(test_farm_slurm test_farm_slurm.cpp)
+target_link_libraries(test_farm_slurm PRIVATE stoke_io nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_farm_slurm PRIVATE STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STOKE_BINARY="$<TARGET_FILE:stoke>")
+add_dependencies(test_farm_slurm stoke)
+# One ctest entry: the suite starts one cluster for all its tests.
+add_test(NAME farm_slurm COMMAND test_farm_slurm)
+set_tests_properties(farm_slurm PROPERTIES LABELS farm TIMEOUT 300 RESOURCE_LOCK slurm)
+# The FLIP liquid: transfers, a still pool, volume, solids, determinism and resume.
+stoke_add_test(test_liquid SOURCES test_liquid.cpp LIBS stoke_sim stoke_io)

@@ -376,7 +376,7 @@ TEST(SceneErrors, UnknownKeys)
 {
     expectErrors({
         {"top level", withDomain(R"("gravty": [0, -9.81, 0])"),
-         expect("/gravty: unknown key (expected one of: colliders, domain, fire, gas, gravity, name, "
+         expect("/gravty: unknown key (expected one of: colliders, domain, fire, gas, gravity, liquid, name, "
                 "output, pressure, render, sources, time)")},
         {"nested", withDomain(R"("gas": {"vorticty": 0.2})"),
          expect("/gas/vorticty: unknown key (expected one of: advection, ambient_temperature, "
@@ -387,7 +387,7 @@ TEST(SceneErrors, UnknownKeys)
          expect("/sources/0/densty: unknown key (expected one of: density, emit, frames, fuel, name, "
                 "noise, shape, temperature, velocity)")},
         {"key needing pointer escapes", withDomain(R"("a/b~c": 1)"),
-         expect("/a~1b~0c: unknown key (expected one of: colliders, domain, fire, gas, gravity, name, "
+         expect("/a~1b~0c: unknown key (expected one of: colliders, domain, fire, gas, gravity, liquid, name, "
                 "output, pressure, render, sources, time)")},
         {"key that only another shape type has",
          withSource(R"({"shape": {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1],

@@ -28,6 +28,8 @@ const char* kFieldNames[] = {"vel.x", "vel.y", "vel.z", "density", "temperature"
 
 ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene)
 {
+    if (scene.liquid.enabled)
+        throw SimulationError("the OpenCL backend has no liquid solver yet; run \"" + scene.path + "\" with --backend cpu");
     if (scene.gas.viscosity > 0.f)
         throw SimulationError("the OpenCL backend has no viscosity solve yet; run \"" + scene.path +
                               "\" with --backend cpu or gas.viscosity 0");

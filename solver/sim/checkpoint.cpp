@@ -83,6 +83,7 @@ void writeCheckpoint(const std::string& path, const CheckpointHeader& header, co
         // The substep counter seeds the embers' random numbers, so a resumed run emits the same ones.
         put(os, uint64_t(solver.stepIndex()));
         if (const EmberSystem* e = solver.embers()) e->write(os);
+        solver.writeExtra(os);
         os.flush();
         if (!os) throw IoError(tmp + ": could not write checkpoint");
     });
@@ -121,6 +122,7 @@ CheckpointHeader readCheckpoint(const std::string& path, GasSolver* solver)
     } else {
         solver->restore(st, nullptr);
     }
+    solver->readExtra(is, path);
     return h;
 }
 

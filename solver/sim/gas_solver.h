@@ -6,7 +6,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "solver/core/array3.h"
@@ -20,6 +22,7 @@ namespace stoke {
 
 class EmberSystem;
 class Collider;
+struct LiquidParticles;
 
 enum Stage {
     kStageSources = 0,
@@ -83,6 +86,19 @@ public:
     // Puts a checkpointed state back; embers (null without them) is copied. Throws
     // std::invalid_argument when a shape does not match the grid.
     virtual void restore(const SolverState& state, const EmberSystem* embers) = 0;
+    // State a checkpoint holds beyond the arrays and embers (the liquid's particles); read back
+    // after restore(). Throws IoError naming `path` for a truncated file.
+    virtual void writeExtra(std::ostream& os) const {}
+    virtual void readExtra(std::istream& is, const std::string& path) {}
+
+    // A liquid scene's particles and surface (null / empty for gas).
+    virtual const LiquidParticles* liquidParticles() const { return nullptr; }
+    virtual const Array3f& liquidSurface() const
+    {
+        static const Array3f none;
+        return none;
+    }
+    virtual double liquidVolume() const { return 0.0; }  // m^3
 };
 
 }  // namespace stoke

@@ -83,6 +83,7 @@ const std::vector<std::string>& fireFieldNames()
 
 std::vector<std::string> sceneFieldNames(const Scene& scene)
 {
+    if (scene.liquid.enabled) return {"surface", "vel", "liquid"};
     std::vector<std::string> names = smokeFieldNames();
     if (scene.fire.enabled) names.insert(names.end(), fireFieldNames().begin(), fireFieldNames().end());
     if (scene.fire.enabled && scene.fire.embers.enabled) names.push_back("embers");  // a points grid

@@ -170,6 +170,29 @@ struct OutputSettings {
     bool colliderMeshes = false;          // write each mesh collider's posed surface per frame (DIR/mesh/)
 };
 
+// A FLIP liquid (docs/scenes.md, Liquid): particles on the MAC grid with a free surface.
+enum class LiquidMethod { Flip };
+
+struct LiquidSource {
+    std::string name;
+    Shape shape;
+    Vec3 velocity;          // m/s, given to the liquid it emits
+    int startFrame = 1;     // inclusive
+    int endFrame = 1 << 30;
+};
+
+struct LiquidSettings {
+    bool enabled = false;            // a "liquid" block makes the scene a liquid scene
+    LiquidMethod method = LiquidMethod::Flip;
+    float flipRatio = 0.95f;         // 1: pure FLIP, 0: pure PIC
+    int particlesPerCell = 8;
+    uint32_t seed = 0;               // jitter of seeded particles
+    std::vector<Shape> regions;      // filled with liquid at the start
+    std::vector<LiquidSource> sources;
+    float surfaceRadius = 1.f;       // particle radius for the surface, in cells
+    int surfaceSmoothing = 1;        // smoothing passes of the surface level set
+};
+
 struct Scene {
     std::string path;                     // the file it was read from
     std::string name;                     // default: the file's stem
@@ -179,6 +202,7 @@ struct Scene {
     Vec3 gravity{0.f, -9.81f, 0.f};       // m/s^2
     GasSettings gas;
     FireSettings fire;
+    LiquidSettings liquid;
     PressureSettings pressure;
     std::vector<Source> sources;
     std::vector<ColliderSpec> colliders;

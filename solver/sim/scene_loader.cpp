@@ -764,6 +764,81 @@ void readEmbers(const Reader& r, const json& v, const std::string& ptr, EmberSet
     });
 }
 
+void readFrameRange(const Reader& r, const Obj& o, const Scene& scene, int* start, int* end);
+
+void readLiquid(const Reader& r, const Obj& root, Scene* scene)
+{
+    const json* lv = root.find("liquid");
+    if (!lv) {
+        return;
+    }
+    LiquidSettings& liq = scene->liquid;
+    liq.enabled = true;
+    const Obj o(r, *lv, root.child("liquid"),
+                {"method", "flip_ratio", "particles_per_cell", "seed", "regions", "sources", "surface"});
+    readOptional(o, "method", &liq.method, [&](const json& v, const std::string& p) {
+        r.choice(v, p, {"flip"});
+        return LiquidMethod::Flip;
+    });
+    readOptional(o, "flip_ratio", &liq.flipRatio, [&](const json& v, const std::string& p) {
+        return r.number(v, p, "a FLIP fraction from 0 (PIC) to 1 (FLIP)", [](double x) { return x >= 0 && x <= 1; });
+    });
+    readOptional(o, "particles_per_cell", &liq.particlesPerCell, [&](const json& v, const std::string& p) {
+        return int(r.integer(v, p, "an integer from 1 to 64", 1, 64));
+    });
+    readOptional(o, "seed", &liq.seed, [&](const json& v, const std::string& p) {
+        return uint32_t(r.integer(v, p, "an integer from 0 to 4294967295", 0, 4294967295LL));
+    });
+    if (const json* rv = o.find("regions")) {
+        const std::string p = o.child("regions");
+        if (!rv->is_array()) {
+            r.expected(p, "an array of shapes", *rv);
+        }
+        for (size_t i = 0; i < rv->size(); ++i) {
+            const Shape s = readShape(r, (*rv)[i], childPointer(p, i));
+            checkInsideDomain(r, s, *scene, childPointer(p, i));
+            liq.regions.push_back(s);
+        }
+    }
+    if (const json* sv = o.find("sources")) {
+        const std::string listPtr = o.child("sources");
+        if (!sv->is_array()) {
+            r.expected(listPtr, "an array of liquid source objects", *sv);
+        }
+        std::vector<std::string> names;
+        for (size_t i = 0; i < sv->size(); ++i) {
+            const std::string ptr = childPointer(listPtr, i);
+            const Obj so(r, (*sv)[i], ptr, {"name", "shape", "velocity", "frames"}, "a liquid source object");
+            LiquidSource src;
+            src.name = "liquid_source" + std::to_string(i);
+            readOptional(so, "name", &src.name, [&](const json& v, const std::string& p) { return r.name(v, p); });
+            names.push_back(src.name);
+            checkUniqueName(r, names, listPtr, i, so.child("name"));
+            src.shape = readShape(r, so.require("shape"), so.child("shape"));
+            checkInsideDomain(r, src.shape, *scene, so.child("shape"));
+            readOptional(so, "velocity", &src.velocity,
+                         [&](const json& v, const std::string& p) { return r.vec3(v, p, "m/s"); });
+            readFrameRange(r, so, *scene, &src.startFrame, &src.endFrame);
+            liq.sources.push_back(src);
+        }
+    }
+    if (liq.regions.empty() && liq.sources.empty()) {
+        r.fail(root.child("liquid"), "a liquid needs at least one of \"regions\" or \"sources\"");
+    }
+    if (const json* fv = o.find("surface")) {
+        const Obj so(r, *fv, o.child("surface"), {"radius", "smoothing"});
+        readOptional(so, "radius", &liq.surfaceRadius, [&](const json& v, const std::string& p) {
+            return r.number(v, p, "a particle radius in cells, from 0.5 to 4", [](double x) { return x >= 0.5 && x <= 4; });
+        });
+        readOptional(so, "smoothing", &liq.surfaceSmoothing, [&](const json& v, const std::string& p) {
+            return int(r.integer(v, p, "a number of smoothing passes from 0 to 8", 0, 8));
+        });
+    }
+    if (scene->fire.enabled) {
+        r.fail(root.child("liquid"), "a scene is either a liquid or a gas with fire, not both");
+    }
+}
+
 void readFire(const Reader& r, const Obj& root, FireSettings* fire)
 {
     const json* fv = root.find("fire");
@@ -1212,7 +1287,7 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
     const Reader r(path);
     const json doc = parseJsonText(r, jsonText, path);
     const Obj root(r, doc, "",
-                   {"name", "domain", "time", "gravity", "gas", "fire", "pressure", "sources",
+                   {"name", "domain", "time", "gravity", "gas", "fire", "liquid", "pressure", "sources",
                     "colliders", "output", "render"},
                    "a JSON object (the scene)");
     Scene scene;
@@ -1238,6 +1313,7 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
     readGas(r, root, &scene.gas);
     readPressure(r, root, &scene.pressure);
     readFire(r, root, &scene.fire);
+    readLiquid(r, root, &scene);
     readSources(r, root, &scene);
     readColliders(r, root, &scene);
     if (scene.fire.enabled) {

@@ -18,6 +18,7 @@
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
 #include "solver/sim/collider.h"
+#include "solver/liquid/liquid_solver.h"
 
 #ifndef STOKE_VERSION
 #define STOKE_VERSION "0.0.0"
@@ -37,6 +38,20 @@ Json shapeJson(const Shape& s)
     if (s.type == ShapeType::Capsule)
         return {{"type", "capsule"}, {"a", vec(s.a)}, {"b", vec(s.b)}, {"radius", s.radius}};
     return {{"type", "box"}, {"min", vec(s.min)}, {"max", vec(s.max)}};
+}
+
+// The liquid's particles as the points grid `liquid` with `v` and `id`.
+PointsField liquidPointsField(const LiquidParticles& p)
+{
+    PointsField f;
+    f.name = "liquid";
+    f.count = p.size();
+    f.px = p.px.data();
+    f.py = p.py.data();
+    f.pz = p.pz.data();
+    f.vec3Attributes.push_back({"v", {p.vx.data(), p.vy.data(), p.vz.data()}});
+    f.uintAttributes.push_back({"id", p.id.data()});
+    return f;
 }
 
 // DIR/mesh/<scene>_<collider>.0001.obj: each mesh collider's surface as posed at the frame's end.
@@ -200,11 +215,21 @@ std::string frameStatsJson(const FrameStats& s)
     j["fuel_burned"] = s.fuelBurned;
     j["ember_count"] = s.emberCount;
     j["embers_dropped"] = s.embersDropped;
+    if (s.liquid) {
+        j["liquid_volume_m3"] = s.liquidVolume;
+        j["particle_count"] = s.particleCount;
+    }
     Json ms = Json::object();
     for (int st = 0; st < kStageCount; ++st) ms[stageName(st)] = s.stageMs[size_t(st)];
     j["stage_ms"] = ms;
     j["write_ms"] = s.writeMs;
     return j.dump();
+}
+
+std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene)
+{
+    if (scene.liquid.enabled) return std::make_unique<LiquidSolver>(scene);
+    return std::make_unique<SmokeSolver>(scene);
 }
 
 RunResult runSimulation(const Scene& scene, const RunOptions& options)
@@ -224,7 +249,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     makeDirectories(out + "/checkpoint");
 
     std::unique_ptr<GasSolver> solverPtr =
-        options.makeSolver ? options.makeSolver(scene) : std::make_unique<SmokeSolver>(scene);
+        options.makeSolver ? options.makeSolver(scene) : makeCpuSolver(scene);
     GasSolver& solver = *solverPtr;
     double t = double(result.firstFrame - 1) / fps;
     int first = result.firstFrame;
@@ -304,6 +329,11 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             st.emberCount = e->particles().size();
             st.embersDropped = e->droppedCount();
         }
+        if (const LiquidParticles* lp = solver.liquidParticles()) {
+            st.liquid = true;
+            st.particleCount = lp->size();
+            st.liquidVolume = solver.liquidVolume();
+        }
 
         const auto w0 = Clock::now();
         FrameFields ff;
@@ -314,6 +344,14 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         if (solver.burns() && wants("fuel")) ff.scalars.push_back({"fuel", &solver.fuel(), 0.f, 1e-5f});
         if (solver.burns() && wants("flame")) ff.scalars.push_back({"flame", &solver.flame(), 0.f, 1e-4f});
         if (solver.embers() && wants("embers")) ff.points.push_back(embersPointsField(solver.embers()->particles()));
+        if (const LiquidParticles* lp = solver.liquidParticles()) {
+            if (wants("surface")) {
+                ScalarField f{"surface", &solver.liquidSurface(), 3.f * g.dx, 0.f};
+                f.levelSet = true;
+                ff.scalars.push_back(f);
+            }
+            if (wants("liquid")) ff.points.push_back(liquidPointsField(*lp));
+        }
         if (wants("collider")) {
             // A narrow band of three voxels each side, as OpenVDB's level-set tools expect.
             colliderDistance(g, solver.colliders(), 3.f * g.dx, &colliderSdf);

@@ -31,6 +31,9 @@ struct FrameStats {
     double fuelBurned = 0.0;                 // fuel units * m^3 burned during the frame (fire only)
     size_t emberCount = 0;                   // embers alive at the end of the frame
     uint64_t embersDropped = 0;              // embers not emitted over the run (max_particles reached)
+    bool liquid = false;                     // a liquid scene: the two below are written
+    double liquidVolume = 0.0;               // m^3 inside the surface at the end of the frame
+    size_t particleCount = 0;                // liquid particles at the end of the frame
     std::array<double, kStageCount> stageMs{};  // summed over the frame's substeps
     double writeMs = 0.0;                    // cache, stats and checkpoint
     std::string cachePath;
@@ -64,6 +67,10 @@ struct RunResult {
 
 // Runs the scene. Throws SimulationError (NaN, named by frame, stage and field), IoError.
 RunResult runSimulation(const Scene& scene, const RunOptions& options);
+
+// The CPU backend's solver for the scene: the FLIP liquid for a scene with a `liquid` block, the
+// smoke and fire solver otherwise.
+std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene);
 
 // A hash of the settings that change the physics (not the frame range or the output), so that a
 // checkpoint is only resumed with the scene it was written for.

@@ -1,0 +1,98 @@
+#include "solver/liquid/flip_transfer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/core/parallel.h"
+
+namespace stoke {
+namespace {
+
+// The lattice of component `axis`: its sample (i, j, k) sits at origin + (i + 1/2, j + 1/2, k + 1/2) h
+// less h/2 along `axis`. Returns the base index and fractions of a world point, clamped so that
+// the 2x2x2 stencil stays inside the component's array.
+void stencil(const GridSpec& g, const Array3f& comp, int axis, const Vec3& world, int base[3], float frac[3])
+{
+    const int n[3] = {comp.nx(), comp.ny(), comp.nz()};
+    for (int a = 0; a < 3; ++a) {
+        float q = (world[a] - g.origin[a]) / g.dx - (a == axis ? 0.f : 0.5f);
+        q = std::clamp(q, 0.f, float(n[a] - 1));
+        int b = std::min(int(std::floor(q)), n[a] - 2);
+        b = std::max(b, 0);
+        base[a] = b;
+        frac[a] = n[a] > 1 ? q - float(b) : 0.f;
+    }
+}
+
+float sampleComponent(const GridSpec& g, const Array3f& comp, int axis, const Vec3& world)
+{
+    int b[3];
+    float f[3];
+    stencil(g, comp, axis, world, b, f);
+    const int i1 = std::min(b[0] + 1, comp.nx() - 1), j1 = std::min(b[1] + 1, comp.ny() - 1),
+              k1 = std::min(b[2] + 1, comp.nz() - 1);
+    auto lerp = [](float a, float c, float t) { return a + (c - a) * t; };
+    const float c00 = lerp(comp(b[0], b[1], b[2]), comp(i1, b[1], b[2]), f[0]);
+    const float c10 = lerp(comp(b[0], j1, b[2]), comp(i1, j1, b[2]), f[0]);
+    const float c01 = lerp(comp(b[0], b[1], k1), comp(i1, b[1], k1), f[0]);
+    const float c11 = lerp(comp(b[0], j1, k1), comp(i1, j1, k1), f[0]);
+    return lerp(lerp(c00, c10, f[1]), lerp(c01, c11, f[1]), f[2]);
+}
+
+}  // namespace
+
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity* vel, MacVelocity* weights)
+{
+    MacVelocity local;
+    MacVelocity& w = weights ? *weights : local;
+    w.resize(grid);
+    w.fill(0.f);
+    vel->fill(0.f);
+    const std::vector<float>* comps[3] = {&p.vx, &p.vy, &p.vz};
+    // One task per component: each writes only its own arrays, in particle order.
+    parallelFor(3, [&](int axis) {
+        Array3f& sum = vel->component(axis);
+        Array3f& wsum = w.component(axis);
+        const std::vector<float>& value = *comps[axis];
+        for (size_t n = 0; n < p.size(); ++n) {
+            int b[3];
+            float f[3];
+            stencil(grid, sum, axis, Vec3(p.px[n], p.py[n], p.pz[n]), b, f);
+            for (int c = 0; c < 8; ++c) {
+                const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
+                if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
+                const float wt = (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) * (c & 4 ? f[2] : 1.f - f[2]);
+                sum(i, j, k) += wt * value[n];
+                wsum(i, j, k) += wt;
+            }
+        }
+        for (size_t n = 0; n < sum.size(); ++n) sum[n] = wsum[n] > 0.f ? sum[n] / wsum[n] : 0.f;
+    });
+}
+
+Vec3 sampleMac(const GridSpec& grid, const MacVelocity& vel, const Vec3& world)
+{
+    return Vec3(sampleComponent(grid, vel.u, 0, world), sampleComponent(grid, vel.v, 1, world),
+                sampleComponent(grid, vel.w, 2, world));
+}
+
+void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacVelocity& after, float flipRatio,
+                     LiquidParticles* p)
+{
+    const int n = int(p->size());
+    constexpr int kChunk = 4096;
+    parallelFor((n + kChunk - 1) / kChunk, [&](int c) {
+        for (int m = c * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
+            const Vec3 x(p->px[size_t(m)], p->py[size_t(m)], p->pz[size_t(m)]);
+            const Vec3 pic = sampleMac(grid, after, x);
+            const Vec3 change = pic - sampleMac(grid, before, x);
+            const Vec3 own(p->vx[size_t(m)], p->vy[size_t(m)], p->vz[size_t(m)]);
+            const Vec3 v = (own + change) * flipRatio + pic * (1.f - flipRatio);
+            p->vx[size_t(m)] = v.x;
+            p->vy[size_t(m)] = v.y;
+            p->vz[size_t(m)] = v.z;
+        }
+    });
+}
+
+}  // namespace stoke

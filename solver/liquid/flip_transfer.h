@@ -1,0 +1,27 @@
+// Particle-to-grid and grid-to-particle transfers on the MAC grid (Zhu and Bridson 2005; Bridson,
+// ch. 7): each velocity component is splatted to its faces with trilinear weights and normalised
+// by the summed weights; the particles read the grid back with the same weights, as PIC (the new
+// grid velocity) blended with FLIP (their own velocity plus the grid's change).
+#pragma once
+
+#include "solver/core/grid_spec.h"
+#include "solver/core/mac_grid.h"
+#include "solver/liquid/liquid_particles.h"
+
+namespace stoke {
+
+// vel <- the weighted average of the particles' velocities at each face; faces no particle
+// reaches get 0 and weight 0. weights (optional) receives the summed weights per face. Serial over
+// the particles in their order, so the sums are the same bytes on every run.
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& particles, MacVelocity* vel,
+                     MacVelocity* weights = nullptr);
+
+// Trilinear sample of the MAC field at a world point (each component on its own staggered lattice,
+// clamped at the domain).
+Vec3 sampleMac(const GridSpec& grid, const MacVelocity& vel, const Vec3& world);
+
+// v_p <- flipRatio (v_p + u_new(x_p) - u_old(x_p)) + (1 - flipRatio) u_new(x_p).
+void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacVelocity& after, float flipRatio,
+                     LiquidParticles* particles);
+
+}  // namespace stoke

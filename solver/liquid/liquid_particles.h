@@ -1,0 +1,30 @@
+// The liquid's particles, structure of arrays: position (m, world), velocity (m/s) and a stable id
+// (Houdini's and Blender's `id`), in a deterministic order (seeding order, then emission order).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace stoke {
+
+struct LiquidParticles {
+    std::vector<float> px, py, pz;
+    std::vector<float> vx, vy, vz;
+    std::vector<uint32_t> id;
+
+    size_t size() const { return px.size(); }
+    bool empty() const { return px.empty(); }
+    void push(float x, float y, float z, float u, float v, float w, uint32_t ident)
+    {
+        px.push_back(x);
+        py.push_back(y);
+        pz.push_back(z);
+        vx.push_back(u);
+        vy.push_back(v);
+        vz.push_back(w);
+        id.push_back(ident);
+    }
+};
+
+}  // namespace stoke

@@ -1,0 +1,340 @@
+#include "solver/liquid/liquid_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <istream>
+#include <ostream>
+
+#include "solver/core/errors.h"
+#include "solver/core/parallel.h"
+#include "solver/liquid/flip_transfer.h"
+#include "solver/liquid/liquid_surface.h"
+#include "solver/liquid/velocity_extrapolation.h"
+
+namespace stoke {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// A counter-based uniform number in [0, 1) (Wellons' lowbias32 mix): the same jitter on every run.
+float uniform(uint32_t a, uint32_t b, uint32_t seed)
+{
+    uint32_t h = a * 0x9E3779B9u ^ (b + 0x7F4A7C15u + (seed << 6) + (seed >> 2));
+    h ^= h >> 16;
+    h *= 0x7FEB352Du;
+    h ^= h >> 15;
+    h *= 0x846CA68Bu;
+    h ^= h >> 16;
+    return float(h >> 8) * (1.f / 16777216.f);
+}
+
+constexpr int kExtrapolationLayers = 4;  // a substep moves the liquid at most cfl cells
+constexpr double kVolumeResponseSeconds = 0.05;  // how fast a volume drift is corrected
+
+bool inside(const std::vector<Shape>& shapes, const Vec3& p)
+{
+    for (const Shape& s : shapes)
+        if (s.signedDistance(p) < 0.f) return true;
+    return false;
+}
+
+}  // namespace
+
+LiquidSolver::LiquidSolver(const Scene& scene)
+    : mScene(scene), mColliders(makeColliders(scene)), mVel(scene.grid), mVelBefore(scene.grid),
+      mSolidVelocity(scene.grid), mWeights(scene.grid), mPressureSolver(scene.grid)
+{
+    const GridSpec& g = scene.grid;
+    mPressure.resize(g.nx, g.ny, g.nz, 0.f);
+    voxelizeColliders(g, mColliders, &mFlags, &mSolidVelocity);
+    for (const auto& c : mColliders) mCollidersMove |= c->moves();
+    // Stratified seeding: n^3 sub-cells of each liquid cell (n^3 the nearest cube to
+    // particles_per_cell, the rest at random), jittered within their sub-cell; only points inside
+    // a region and outside solids are kept, so the liquid's edge follows the shapes.
+    const int ppc = scene.liquid.particlesPerCell;
+    const int side = std::max(1, int(std::floor(std::cbrt(double(ppc)) + 1e-9)));
+    const uint32_t seed = scene.liquid.seed;
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                if (isSolid(mFlags(i, j, k))) continue;
+                const uint32_t cell = uint32_t(mFlags.index(i, j, k));
+                for (int m = 0; m < ppc; ++m) {
+                    float f[3];
+                    for (int a = 0; a < 3; ++a) {
+                        const float r = uniform(cell, uint32_t(m * 3 + a), seed);
+                        if (m < side * side * side) {
+                            const int sub = a == 0 ? m % side : (a == 1 ? (m / side) % side : m / (side * side));
+                            f[a] = (float(sub) + r) / float(side);
+                        } else {
+                            f[a] = r;
+                        }
+                    }
+                    const Vec3 p = g.origin + Vec3(float(i) + f[0], float(j) + f[1], float(k) + f[2]) * g.dx;
+                    if (!inside(scene.liquid.regions, p)) continue;
+                    mParticles.push(p.x, p.y, p.z, 0.f, 0.f, 0.f, mNextId++);
+                }
+            }
+}
+
+float LiquidSolver::speedBound(int frame) const
+{
+    double best = 0.0;
+    const size_t n = mParticles.size();
+    constexpr size_t kChunk = 16384;
+    best = parallelMax(int((n + kChunk - 1) / kChunk), [&](int c) {
+        double m = 0.0;
+        for (size_t p = size_t(c) * kChunk, e = std::min(n, p + kChunk); p < e; ++p)
+            m = std::max(m, double(mParticles.vx[p]) * mParticles.vx[p] + double(mParticles.vy[p]) * mParticles.vy[p] +
+                                double(mParticles.vz[p]) * mParticles.vz[p]);
+        return m;
+    });
+    best = std::sqrt(best);
+    for (const LiquidSource& s : mScene.liquid.sources)
+        if (frame >= s.startFrame && frame <= s.endFrame) best = std::max(best, double(length(s.velocity)));
+    if (mCollidersMove) {
+        const double fps = mScene.time.fps, cfl = std::max(1.0, double(mScene.time.cfl));
+        for (const auto& c : mColliders) best = std::max(best, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
+    }
+    // Gravity accelerates the liquid during the substep: a falling column gains g dt.
+    return float(best + double(length(mScene.gravity)) * mScene.frameSeconds() / std::max(1, mScene.time.maxSubsteps));
+}
+
+void LiquidSolver::emitSources(int frame)
+{
+    const GridSpec& g = mScene.grid;
+    const int ppc = mScene.liquid.particlesPerCell;
+    for (size_t s = 0; s < mScene.liquid.sources.size(); ++s) {
+        const LiquidSource& src = mScene.liquid.sources[s];
+        if (frame < src.startFrame || frame > src.endFrame) continue;
+        // Particles in the source take its velocity; source cells with too few get new ones.
+        std::vector<uint16_t> count(g.cellCount(), 0);
+        for (size_t p = 0; p < mParticles.size(); ++p) {
+            const Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
+            if (src.shape.signedDistance(x) < 0.f) {
+                mParticles.vx[p] = src.velocity.x;
+                mParticles.vy[p] = src.velocity.y;
+                mParticles.vz[p] = src.velocity.z;
+            }
+            const Vec3 q = g.worldToCellIndex(x);
+            const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
+                      k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
+            count[mFlags.index(i, j, k)] = uint16_t(std::min(65535, count[mFlags.index(i, j, k)] + 1));
+        }
+        Vec3 lo, hi;
+        src.shape.bounds(&lo, &hi);
+        const Vec3 a = g.worldToCellIndex(lo), b = g.worldToCellIndex(hi);
+        for (int k = std::max(0, int(std::floor(a.z))); k <= std::min(g.nz - 1, int(std::ceil(b.z))); ++k)
+            for (int j = std::max(0, int(std::floor(a.y))); j <= std::min(g.ny - 1, int(std::ceil(b.y))); ++j)
+                for (int i = std::max(0, int(std::floor(a.x))); i <= std::min(g.nx - 1, int(std::ceil(b.x))); ++i) {
+                    const size_t cell = mFlags.index(i, j, k);
+                    if (isSolid(mFlags[cell]) || count[cell] >= uint16_t(ppc / 2)) continue;
+                    if (src.shape.signedDistance(g.cellCentreWorld(i, j, k)) >= 0.f) continue;
+                    for (int m = 0; m < ppc; ++m) {
+                        const uint32_t salt = uint32_t(mStep * 131 + s * 7919 + uint64_t(m));
+                        const Vec3 p = g.origin + Vec3(float(i) + uniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
+                                                       float(j) + uniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
+                                                       float(k) + uniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
+                                                      g.dx;
+                        mParticles.push(p.x, p.y, p.z, src.velocity.x, src.velocity.y, src.velocity.z, mNextId++);
+                    }
+                }
+    }
+}
+
+void LiquidSolver::advectParticles(float dt)
+{
+    const GridSpec& g = mScene.grid;
+    const Vec3 lo = g.origin, hi = g.maxCorner();
+    const float eps = 1e-3f * g.dx;
+    const int n = int(mParticles.size());
+    std::vector<uint8_t> gone(size_t(n), 0);
+    constexpr int kChunk = 4096;
+    parallelFor((n + kChunk - 1) / kChunk, [&](int c) {
+        for (int m = c * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
+            const size_t p = size_t(m);
+            Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
+            // RK2 (midpoint) through the projected, extrapolated grid velocity.
+            const Vec3 mid = x + sampleMac(g, mVel, x) * (0.5f * dt);
+            x = x + sampleMac(g, mVel, mid) * dt;
+            // Out of solids along the distance gradient.
+            for (const auto& col : mColliders) {
+                const float d = col->signedDistance(x);
+                if (d >= 0.f) continue;
+                const float hh = 0.5f * g.dx;
+                Vec3 grad(col->signedDistance(x + Vec3(hh, 0, 0)) - col->signedDistance(x - Vec3(hh, 0, 0)),
+                          col->signedDistance(x + Vec3(0, hh, 0)) - col->signedDistance(x - Vec3(0, hh, 0)),
+                          col->signedDistance(x + Vec3(0, 0, hh)) - col->signedDistance(x - Vec3(0, 0, hh)));
+                const float len = length(grad);
+                if (len > 0.f) x = x + grad * ((-d + eps) / len);
+            }
+            // Walls hold the liquid; open faces let it go.
+            for (int a = 0; a < 3; ++a) {
+                const bool openLo = mScene.boundary.faces[size_t(2 * a)].type == BoundaryType::Open;
+                const bool openHi = mScene.boundary.faces[size_t(2 * a + 1)].type == BoundaryType::Open;
+                if (x[a] < lo[a] + eps) {
+                    if (openLo) gone[p] = 1;
+                    x[a] = lo[a] + eps;
+                }
+                if (x[a] > hi[a] - eps) {
+                    if (openHi) gone[p] = 1;
+                    x[a] = hi[a] - eps;
+                }
+            }
+            mParticles.px[p] = x.x;
+            mParticles.py[p] = x.y;
+            mParticles.pz[p] = x.z;
+        }
+    });
+    // Compact in order, so ids and order stay deterministic.
+    size_t out = 0;
+    for (size_t p = 0; p < size_t(n); ++p) {
+        if (gone[p]) continue;
+        mParticles.px[out] = mParticles.px[p];
+        mParticles.py[out] = mParticles.py[p];
+        mParticles.pz[out] = mParticles.pz[p];
+        mParticles.vx[out] = mParticles.vx[p];
+        mParticles.vy[out] = mParticles.vy[p];
+        mParticles.vz[out] = mParticles.vz[p];
+        mParticles.id[out] = mParticles.id[p];
+        ++out;
+    }
+    for (auto* v : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
+        v->resize(out);
+    mParticles.id.resize(out);
+}
+
+SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
+{
+    SubstepReport report;
+    report.dt = dt;
+    const GridSpec& g = mScene.grid;
+    mSurfaceValid = false;
+
+    auto t0 = Clock::now();
+    if (mCollidersMove) {
+        for (const auto& c : mColliders) c->update(timeEnd, double(dt));
+    }
+    voxelizeColliders(g, mColliders, &mFlags, &mSolidVelocity);
+    emitSources(frame);
+    if (frame != mVolumeFrame && !mParticles.empty()) {
+        // Once a frame: the drift of the measured volume from the particles' share of it.
+        mVolumeFrame = frame;
+        const double now = liquidVolume();
+        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mParticles.size());
+        const double target = mVolumePerParticle * double(mParticles.size());
+        mVolumeDivergence = target > 0.0 ? float(-(now - target) / target / kVolumeResponseSeconds) : 0.f;
+    }
+    report.ms[kStageSources] = msSince(t0);
+
+    // Particles to grid; cells holding a particle are liquid, the others air unless solid.
+    t0 = Clock::now();
+    particlesToGrid(g, mParticles, &mVel, &mWeights);
+    std::vector<uint8_t> occupied(g.cellCount(), 0);
+    for (size_t p = 0; p < mParticles.size(); ++p) {
+        const Vec3 q = g.worldToCellIndex(Vec3(mParticles.px[p], mParticles.py[p], mParticles.pz[p]));
+        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
+                  k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
+        occupied[mFlags.index(i, j, k)] = 1;
+    }
+    for (size_t c = 0; c < g.cellCount(); ++c)
+        if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? kCellFluid : uint8_t(0);
+    extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
+    mVelBefore = mVel;
+    report.ms[kStageAdvection] = msSince(t0);
+
+    // Gravity on every face (the air's faces are overwritten by the extrapolation below).
+    t0 = Clock::now();
+    for (int axis = 0; axis < 3; ++axis) {
+        const float dv = mScene.gravity[axis] * dt;
+        if (dv == 0.f) continue;
+        Array3f& c = mVel.component(axis);
+        for (size_t n = 0; n < c.size(); ++n) c[n] += dv;
+    }
+    report.ms[kStageForces] = msSince(t0);
+
+    t0 = Clock::now();
+    mTargetDivergence.resize(g.nx, g.ny, g.nz, 0.f);
+    for (size_t c = 0; c < g.cellCount(); ++c)
+        mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
+    report.pressure = mPressureSolver.project(mScene.pressure, mFlags, mScene.boundary, mSolidVelocity, dt, &mVel,
+                                              &mPressure, &mTargetDivergence);
+    extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
+    enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
+    report.ms[kStagePressure] = msSince(t0);
+
+    t0 = Clock::now();
+    gridToParticles(g, mVelBefore, mVel, mScene.liquid.flipRatio, &mParticles);
+    advectParticles(dt);
+    report.particles = mParticles.size();
+    report.ms[kStageParticles] = msSince(t0);
+    for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
+        for (size_t p = 0; p < a->size(); ++p)
+            if (!std::isfinite((*a)[p])) {
+                char msg[200];
+                std::snprintf(msg, sizeof msg, "frame %d, stage particles: liquid particle %u holds a NaN or Inf", frame,
+                              mParticles.id[p]);
+                throw SimulationError(msg);
+            }
+    ++mStep;
+    return report;
+}
+
+double LiquidSolver::maxDivergence() const
+{
+    return stoke::maxDivergence(mScene.grid, mFlags, mVel, mTargetDivergence.size() ? &mTargetDivergence : nullptr);
+}
+
+const Array3f& LiquidSolver::liquidSurface() const
+{
+    if (!mSurfaceValid) {
+        buildLiquidSurface(mScene.grid, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing,
+                           3.f * mScene.grid.dx, &mSurface);
+        mSurfaceValid = true;
+    }
+    return mSurface;
+}
+
+double LiquidSolver::liquidVolume() const { return stoke::liquidVolume(mScene.grid, liquidSurface()); }
+
+void LiquidSolver::restore(const SolverState& state, const EmberSystem*)
+{
+    mVel = state.velocity;
+    mPressure = state.pressure;
+    mStep = state.stepIndex;
+    mSurfaceValid = false;
+}
+
+void LiquidSolver::writeExtra(std::ostream& os) const
+{
+    const uint64_t n = mParticles.size();
+    os.write(reinterpret_cast<const char*>(&n), sizeof n);
+    os.write(reinterpret_cast<const char*>(&mNextId), sizeof mNextId);
+    os.write(reinterpret_cast<const char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
+    for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
+        os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
+    os.write(reinterpret_cast<const char*>(mParticles.id.data()), std::streamsize(n * sizeof(uint32_t)));
+}
+
+void LiquidSolver::readExtra(std::istream& is, const std::string& path)
+{
+    uint64_t n = 0;
+    is.read(reinterpret_cast<char*>(&n), sizeof n);
+    is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
+    is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
+    mVolumeFrame = -1;
+    if (!is || n > (uint64_t(1) << 34)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    for (auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz}) {
+        a->resize(size_t(n));
+        is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
+    }
+    mParticles.id.resize(size_t(n));
+    is.read(reinterpret_cast<char*>(mParticles.id.data()), std::streamsize(n * sizeof(uint32_t)));
+    if (!is) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    mSurfaceValid = false;
+}
+
+}  // namespace stoke

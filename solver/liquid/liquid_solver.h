@@ -1,0 +1,81 @@
+// The FLIP liquid (Zhu and Bridson 2005; Bridson, "Fluid Simulation for Computer Graphics", ch. 7):
+// particles carry the liquid and its velocity; each substep they are splatted to the MAC grid,
+// cells holding particles are liquid and the rest air (p = 0) or solid (colliders), gravity is
+// added, the grid is projected divergence-free with the free-surface condition, the velocity is
+// extrapolated into the air, the particles take the grid's change (FLIP blended with PIC) and
+// move through the new velocity with RK2, pushed back out of solids and walls. It runs behind
+// the same GasSolver interface as smoke, so the frame loop, caches, checkpoints and stats are
+// shared; the gas fields are empty.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "solver/core/array3.h"
+#include "solver/core/cell_flags.h"
+#include "solver/core/mac_grid.h"
+#include "solver/liquid/liquid_particles.h"
+#include "solver/sim/collider.h"
+#include "solver/sim/gas_solver.h"
+#include "solver/step/pressure.h"
+
+namespace stoke {
+
+class LiquidSolver : public GasSolver {
+public:
+    // Seeds the scene's liquid regions (about particles_per_cell a cell, jittered, seeded).
+    explicit LiquidSolver(const Scene& scene);
+
+    const char* backend() const override { return "cpu"; }
+    const Scene& scene() const override { return mScene; }
+    bool burns() const override { return false; }
+    float speedBound(int frame) const override;
+    SubstepReport step(float dt, double timeEnd, int frame) override;
+    double maxDivergence() const override;
+    double totalDensity() const override { return 0.0; }
+    double totalFuel() const override { return 0.0; }
+    const MacVelocity& velocity() const override { return mVel; }
+    const Array3f& density() const override { return mEmpty; }
+    const Array3f& temperature() const override { return mEmpty; }
+    const Array3f& pressure() const override { return mPressure; }
+    const Array3f& fuel() const override { return mEmpty; }
+    const Array3f& flame() const override { return mEmpty; }
+    const EmberSystem* embers() const override { return nullptr; }
+    const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
+    uint64_t stepIndex() const override { return mStep; }
+    void restore(const SolverState& state, const EmberSystem* embers) override;
+    void writeExtra(std::ostream& os) const override;
+    void readExtra(std::istream& is, const std::string& path) override;
+
+    const LiquidParticles* liquidParticles() const override { return &mParticles; }
+    // The surface level set (m, negative inside, band 3 cells), built from the particles now.
+    const Array3f& liquidSurface() const override;
+    double liquidVolume() const override;
+    const FlagGrid& flags() const { return mFlags; }
+
+private:
+    void emitSources(int frame);
+    void advectParticles(float dt);
+
+    Scene mScene;
+    std::vector<std::unique_ptr<Collider>> mColliders;
+    bool mCollidersMove = false;
+    LiquidParticles mParticles;
+    uint32_t mNextId = 0;
+    MacVelocity mVel, mVelBefore, mSolidVelocity, mWeights;
+    Array3f mPressure, mEmpty;
+    FlagGrid mFlags;
+    PressureSolver mPressureSolver;
+    uint64_t mStep = 0;
+    mutable Array3f mSurface;
+    mutable bool mSurfaceValid = false;
+    // Volume control (Kim, Liu, Llamas, Jiao, Rossignac 2007): the level set's volume per particle
+    // at the start is kept; each frame's first substep measures the drift and the projection makes
+    // the liquid cells converge or diverge by it over kVolumeResponseSeconds.
+    double mVolumePerParticle = 0.0;  // m^3, from the seeded state
+    int mVolumeFrame = -1;
+    float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this frame
+    Array3f mTargetDivergence;
+};
+
+}  // namespace stoke

@@ -1,0 +1,93 @@
+#include "solver/liquid/liquid_surface.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "solver/core/parallel.h"
+
+namespace stoke {
+
+void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiusCells, int smoothing, float band,
+                        Array3f* phi)
+{
+    phi->resize(g.nx, g.ny, g.nz, band);
+    const float r = radiusCells * g.dx;
+    const int reach = int(std::ceil(radiusCells + band / g.dx));
+    // Particles binned by z slab, so that each slab's cells are written by one task (the minimum
+    // over particles does not depend on their order).
+    std::vector<std::vector<uint32_t>> bins(static_cast<size_t>(g.nz));
+    std::vector<uint32_t> perCell(g.cellCount(), 0);
+    for (size_t n = 0; n < p.size(); ++n) {
+        const Vec3 q = g.worldToCellIndex(Vec3(p.px[n], p.py[n], p.pz[n]));
+        const int k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
+        bins[size_t(k)].push_back(uint32_t(n));
+        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1);
+        ++perCell[phi->index(i, j, k)];
+    }
+    parallelFor(g.nz, [&](int k) {
+        for (int kk = std::max(0, k - reach); kk <= std::min(g.nz - 1, k + reach); ++kk)
+            for (uint32_t n : bins[size_t(kk)]) {
+                const Vec3 x(p.px[n], p.py[n], p.pz[n]);
+                const Vec3 q = g.worldToCellIndex(x);
+                const int ci = int(std::lround(q.x)), cj = int(std::lround(q.y));
+                for (int j = std::max(0, cj - reach); j <= std::min(g.ny - 1, cj + reach); ++j)
+                    for (int i = std::max(0, ci - reach); i <= std::min(g.nx - 1, ci + reach); ++i) {
+                        const float d = length(g.cellCentreWorld(i, j, k) - x) - r;
+                        float& v = (*phi)(i, j, k);
+                        v = std::min(v, d);
+                    }
+            }
+    });
+    // A cell whose 26 neighbours all hold particles is deep in the liquid: well inside the band.
+    Array3f deep = *phi;
+    parallelFor(g.nz, [&](int k) {
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                bool all = true;
+                for (int dk = -1; dk <= 1 && all; ++dk)
+                    for (int dj = -1; dj <= 1 && all; ++dj)
+                        for (int di = -1; di <= 1 && all; ++di) {
+                            const int a = i + di, b = j + dj, c = k + dk;
+                            if (a < 0 || b < 0 || c < 0 || a >= g.nx || b >= g.ny || c >= g.nz) continue;  // a wall
+                            all = perCell[phi->index(a, b, c)] > 0;
+                        }
+                if (all && perCell[phi->index(i, j, k)] > 0) deep(i, j, k) = -band;
+            }
+    });
+    *phi = deep;
+    for (int pass = 0; pass < smoothing; ++pass) {
+        const Array3f src = *phi;
+        parallelFor(g.nz, [&](int k) {
+            for (int j = 0; j < g.ny; ++j)
+                for (int i = 0; i < g.nx; ++i) {
+                    const float c = src(i, j, k);
+                    if (std::fabs(c) >= band) continue;
+                    float sum = 0.f;
+                    int count = 0;
+                    const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},
+                                          {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+                    for (const auto& q : nb) {
+                        if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= g.nx || q[1] >= g.ny || q[2] >= g.nz) continue;
+                        sum += src(q[0], q[1], q[2]);
+                        ++count;
+                    }
+                    (*phi)(i, j, k) = 0.5f * c + 0.5f * sum / float(count);
+                }
+        });
+    }
+    for (size_t n = 0; n < phi->size(); ++n) (*phi)[n] = std::clamp((*phi)[n], -band, band);
+}
+
+double liquidVolume(const GridSpec& g, const Array3f& phi)
+{
+    const double cell = double(g.dx) * g.dx * g.dx;
+    return deterministicSum(g.nz, [&](int k) {
+               double s = 0.0;
+               for (int j = 0; j < g.ny; ++j)
+                   for (int i = 0; i < g.nx; ++i) s += std::clamp(0.5 - double(phi(i, j, k)) / g.dx, 0.0, 1.0);
+               return s;
+           }) * cell;
+}
+
+}  // namespace stoke

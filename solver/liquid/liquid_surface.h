@@ -1,0 +1,22 @@
+// The liquid's surface as a level set built from its particles (Zhu and Bridson 2005, in its
+// simplest form): the distance to the nearest particle less the particle radius, deep liquid cells
+// set to the band's inside value so the sign is right far from the surface, then smoothed. Also
+// the liquid's volume, from a smoothed Heaviside of that level set.
+#pragma once
+
+#include "solver/core/array3.h"
+#include "solver/core/cell_flags.h"
+#include "solver/core/grid_spec.h"
+#include "solver/liquid/liquid_particles.h"
+
+namespace stoke {
+
+// phi (m, negative inside, clamped to +-band) at every cell centre. radiusCells: particle radius in
+// cells; smoothing: passes of a 7-point average that keeps phi's sign in cells away from the surface.
+void buildLiquidSurface(const GridSpec& grid, const LiquidParticles& particles, float radiusCells, int smoothing,
+                        float band, Array3f* phi);
+
+// The volume (m^3) inside the level set: sum of clamp(1/2 - phi / dx, 0, 1) dx^3.
+double liquidVolume(const GridSpec& grid, const Array3f& phi);
+
+}  // namespace stoke

@@ -1,0 +1,179 @@
+// The FLIP liquid: transfers keep a uniform velocity exactly, a still pool stays still, a dam
+// break keeps its volume, no particle ends inside a solid or outside the domain, runs are
+// deterministic and resume to the same bytes, and the loader's liquid messages.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "solver/core/errors.h"
+#include "solver/io/vdb_cache.h"
+#include "solver/liquid/flip_transfer.h"
+#include "solver/liquid/liquid_solver.h"
+#include "solver/sim/scene_loader.h"
+#include "solver/sim/simulation.h"
+#include "tests/run_test_support.h"
+
+namespace stoke {
+namespace {
+
+Scene tank(const std::string& extra, int n = 16)
+{
+    return parseScene(R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1], "resolution": [)" + std::to_string(n) + "," +
+                          std::to_string(n) + "," + std::to_string(n) + R"(]},
+                          "time": {"fps": 24, "end_frame": 48, "cfl": 1.0, "max_substeps": 12},)" +
+                          extra + "}",
+                      "tank.json");
+}
+
+TEST(FlipTransfer, UniformVelocityRoundTripsExactly)
+{
+    const Scene sc = tank(R"("liquid": {"regions": [{"type": "box", "min": [0.1, 0.1, 0.1], "max": [0.9, 0.6, 0.9]}]})");
+    LiquidSolver solver(sc);
+    LiquidParticles p = *solver.liquidParticles();
+    ASSERT_GT(p.size(), 1000u);
+    for (size_t n = 0; n < p.size(); ++n) p.vx[n] = 1.f, p.vy[n] = -2.f, p.vz[n] = 0.5f;
+    MacVelocity grid(sc.grid), weights(sc.grid);
+    particlesToGrid(sc.grid, p, &grid, &weights);
+    for (float ratio : {0.f, 0.95f, 1.f}) {
+        LiquidParticles q = p;
+        gridToParticles(sc.grid, grid, grid, ratio, &q);
+        for (size_t n = 0; n < q.size(); ++n) {
+            // Only faces some particle reached hold the velocity; every particle's stencil is such.
+            ASSERT_NEAR(1.f, q.vx[n], 1e-5f) << "particle " << n << ", FLIP ratio " << ratio;
+            ASSERT_NEAR(-2.f, q.vy[n], 1e-5f);
+            ASSERT_NEAR(0.5f, q.vz[n], 1e-5f);
+        }
+    }
+}
+
+TEST(LiquidSolverTest, StillPoolStaysStill)
+{
+    // Water 0.375 m deep (6 whole cells) at rest under gravity, walls all round, for 2 s.
+    const Scene sc = tank(R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.375, 1]}]})");
+    LiquidSolver solver(sc);
+    const float dt = 1.f / 24.f;
+    double t = 0.0;
+    for (int f = 1; f <= 48; ++f) solver.step(dt, t += dt, f);
+    const LiquidParticles& p = *solver.liquidParticles();
+    float fastest = 0.f;
+    for (size_t n = 0; n < p.size(); ++n)
+        fastest = std::max(fastest, std::sqrt(p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]));
+    EXPECT_LT(fastest, 1e-3f) << "largest particle speed after 2 s, m/s";
+}
+
+TEST(LiquidSolverTest, ParticlesStayInTheDomainAndOutOfSolids)
+{
+    // A dam break onto a sphere.
+    const Scene sc = tank(R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.35, 0.8, 1]}]},
+                             "colliders": [{"shape": {"type": "sphere", "center": [0.65, 0.15, 0.5], "radius": 0.15}}])");
+    LiquidSolver solver(sc);
+    double t = 0.0;
+    int steps = 0;
+    for (int f = 1; f <= 12; ++f) {
+        const double end = double(f) / 24.0;
+        while (t < end - 1e-12) {
+            const double dt = std::min(end - t, double(sc.time.cfl) * sc.grid.dx / std::max(1e-3f, solver.speedBound(f)));
+            solver.step(float(dt), t += dt, f);
+            ++steps;
+            const LiquidParticles& p = *solver.liquidParticles();
+            for (size_t n = 0; n < p.size(); ++n) {
+                const Vec3 x(p.px[n], p.py[n], p.pz[n]);
+                for (int a = 0; a < 3; ++a) {
+                    ASSERT_GE(x[a], 0.f) << "particle " << p.id[n] << " after substep " << steps;
+                    ASSERT_LE(x[a], 1.f) << "particle " << p.id[n] << " after substep " << steps;
+                }
+                ASSERT_GE(solver.colliders()[0]->signedDistance(x), 0.f) << "particle " << p.id[n] << " in the sphere";
+            }
+        }
+    }
+    EXPECT_GT(steps, 12);
+}
+
+// scenes/dam_break.json at 40 mm cells.
+Scene coarseDamBreak(int lastFrame)
+{
+    Scene sc = loadScene(std::string(STOKE_SOURCE_DIR) + "/scenes/dam_break.json");
+    sc.grid = {40, 20, 10, 0.04f, sc.grid.origin};
+    sc.time.endFrame = lastFrame;
+    return sc;
+}
+
+class LiquidRun : public test::RunDirTest {};
+
+TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
+{
+    const Scene sc = coarseDamBreak(36);
+    RunOptions run;
+    run.outDir = dir("dam");
+    runSimulation(sc, run);
+    const auto stats = test::readStats(dir("dam"));
+    ASSERT_EQ(36u, stats.size());
+    const double v0 = stats.front()["liquid_volume_m3"].get<double>();
+    // The surface lies about a third of a 40 mm cell outside the outermost particles: 6% more.
+    EXPECT_NEAR(0.4 * 0.6 * 0.4, v0, 0.08 * 0.096) << "the column's volume, m^3";
+    for (const auto& st : stats) {
+        EXPECT_NEAR(1.0, st["liquid_volume_m3"].get<double>() / v0, 0.02) << "frame " << st["frame"];
+        EXPECT_EQ(stats.front()["particle_count"], st["particle_count"]) << "a closed tank keeps its particles";
+        EXPECT_LT(st["divergence_max"].get<double>(), 0.05) << "frame " << st["frame"];
+    }
+    // The front has moved: the surface reaches beyond the column by the end.
+    const Array3f phi = readVdbFloatGrid(cacheFramePath(dir("dam"), sc.name, 36), "surface", sc.grid);
+    bool reached = false;
+    for (int k = 0; k < sc.grid.nz; ++k)
+        for (int i = 0; i < sc.grid.nx; ++i) reached |= sc.grid.cellCentreWorld(i, 0, k).x > 0.8f && phi(i, 0, k) < 0.f;
+    EXPECT_TRUE(reached) << "the water spread along the floor past x = 0.8 m";
+}
+
+TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
+{
+    const Scene sc = coarseDamBreak(8);
+    RunOptions a;
+    a.outDir = dir("a");
+    runSimulation(sc, a);
+    RunOptions b = a;
+    b.outDir = dir("b");
+    runSimulation(sc, b);
+    std::atomic<bool> cancel{false};
+    RunOptions cut = a;
+    cut.outDir = dir("c");
+    cut.cancel = &cancel;
+    cut.onProgress = [&](const ProgressEvent& ev) {
+        if (ev.frame == 5 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
+    };
+    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
+    RunOptions resume;
+    resume.outDir = dir("c");
+    resume.resume = true;
+    EXPECT_EQ(8, runSimulation(sc, resume).lastCompleteFrame);
+    for (int f = 1; f <= 8; ++f) {
+        const std::string bytes = test::readBytes(cacheFramePath(dir("a"), sc.name, f));
+        ASSERT_FALSE(bytes.empty());
+        EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f;
+        EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("c"), sc.name, f))) << "frame " << f << " after resume";
+    }
+}
+
+std::string loadError(const std::string& text)
+{
+    try {
+        parseScene(text, "water.json");
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+TEST(LiquidScene, MessagesNameTheKey)
+{
+    const std::string d = R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1], "resolution": [8, 8, 8]}, )";
+    EXPECT_EQ("water.json: /liquid: a liquid needs at least one of \"regions\" or \"sources\"",
+              loadError(d + R"("liquid": {}})"));
+    EXPECT_EQ("water.json: /liquid/flip_ratio: expected a FLIP fraction from 0 (PIC) to 1 (FLIP), got 1.5",
+              loadError(d + R"("liquid": {"flip_ratio": 1.5, "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]}})"));
+    EXPECT_EQ("water.json: /liquid/regions/0: the shape lies entirely outside the domain",
+              loadError(d + R"("liquid": {"regions": [{"type": "sphere", "center": [5, 5, 5], "radius": 0.5}]}})"));
+}
+
+}  // namespace
+}  // namespace stoke
