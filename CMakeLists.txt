@@ -58,6 +58,7 @@ target_link_libraries(stoke_anim PUBLIC stoke_core PRIVATE TinyGLTF::TinyGLTF)
 add_library(stoke_io STATIC
   solver/io/atomic_file.cpp
   solver/io/obj_writer.cpp
+  solver/io/level_set_mesh.cpp
   solver/io/vdb_cache.cpp
   solver/io/vdb_points.cpp)
 target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb)

@@ -8,10 +8,14 @@ add_library(stoke_render STATIC
   exr_output.cpp
   film.cpp
   image_compare.cpp
+  level_set_tracer.cpp
   lighting.cpp
+  liquid_surface.cpp
   raymarcher.cpp
   render_bench.cpp
   render_job.cpp
+  smoke_transmittance.cpp
+  surface_combiner.cpp
   synthetic_volume.cpp
   render_settings.cpp
   volume_grid.cpp)

@@ -1,7 +1,7 @@
 // Colliders as opaque diffuse surfaces: the frame's collider level set (signed distance in metres,
 // negative inside, a narrow band as OpenVDB's level-set tools make it) is sphere traced (Hart,
-// "Sphere tracing", The Visual Computer 12(10), 1996) with trilinear samples, its zero crossing
-// refined by bisection, and shaded as a Lambertian reflector: L = albedo / pi x (sum over lights of
+// "Sphere tracing", The Visual Computer 12(10), 1996; render/level_set_tracer.h) with trilinear
+// samples, its zero crossing refined by bisection, and shaded as a Lambertian reflector: L = albedo / pi x (sum over lights of
 // E cos(theta) T_smoke V_collider + E_sky(n) T_smoke(n)). The lights' transmittance through the
 // smoke is a ray march through the shading volume's extinction (the same sigma the camera rays
 // see), so smoke shadows the character; the collider shadows itself by a traced shadow ray. The
@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "render/level_set_tracer.h"
 #include "render/lighting.h"
 #include "render/render_settings.h"
 #include "render/surface_shader.h"
@@ -48,8 +49,8 @@ public:
     static Vec3 skyIrradiance(const EnvironmentSettings& environment, const Vec3& normal, const Vec3& skyUp);
 
     // Rays march the level set by max(0.9 |sdf|, this) voxels: the thinnest sheet that is never
-    // stepped over.
-    static constexpr float kMinStepVoxels = 0.25f;
+    // stepped over (render/level_set_tracer.h).
+    static constexpr float kMinStepVoxels = LevelSetTracer::kMinStepVoxels;
 
 private:
     struct Impl;

@@ -20,8 +20,11 @@
 
 #include "render/collider_surface.h"
 #include "render/exr_output.h"
+#include "render/level_set_tracer.h"
 #include "render/lighting.h"
+#include "render/liquid_surface.h"
 #include "render/raymarcher.h"
+#include "render/surface_combiner.h"
 #include "render/volume_grid.h"
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
@@ -53,6 +56,24 @@ VolumeGrid::Request gridRequest(const RenderSettings& s)
     r.temperature = em.needsTemperature();
     r.flame = em.needsFlame();
     r.temperatureTopology = em.enabled && em.field == EmissionField::Temperature;
+    return r;
+}
+
+// The volume of a frame: a liquid scene's frame has no density grid, so its liquid level set
+// stands in for the density role with no extinction and no emission (an empty volume in the
+// liquid's index space); any other frame reads the roles the settings ask for. `volumeSettings`
+// receives the settings the volume is built with.
+VolumeGrid::Request frameRequest(const std::string& vdbPath, const RenderSettings& s, RenderSettings* volumeSettings)
+{
+    *volumeSettings = s;
+    VolumeGrid::Request r = gridRequest(s);
+    if (s.water.enabled && !LevelSetTracer::fileHasGrid(vdbPath, s.grids.density) &&
+        LevelSetTracer::fileHasGrid(vdbPath, s.grids.surface)) {
+        r.names.density = s.grids.surface;
+        r.temperature = r.flame = r.temperatureTopology = false;
+        volumeSettings->volume.densityScale = 0.f;
+        volumeSettings->volume.emission = EmissionSettings{};
+    }
     return r;
 }
 
@@ -88,19 +109,32 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
                    FrameTimes* times, const std::function<void(int, int)>& onTile, const SurfaceShader* surface)
 {
     auto t0 = Clock::now();
-    const VolumeGrid grid(vdbPath, gridRequest(settings));
+    RenderSettings volumeSettings;
+    const VolumeGrid grid(vdbPath, frameRequest(vdbPath, settings, &volumeSettings));
     const double load = secondsSince(t0);
     t0 = Clock::now();
     const Vec3 skyUp = normalize(skyUpOf(settings));
-    const ShadingVolume volume = buildShadingVolume(grid, settings, skyUp);
+    const ShadingVolume volume = buildShadingVolume(grid, volumeSettings, skyUp);
     const double bake = secondsSince(t0);
     t0 = Clock::now();
-    // The frame's collider, drawn when the settings want it and the file has one; a surface the
-    // caller passes takes its place.
+    // The frame's collider and liquid surface, drawn when the settings want them and the file has
+    // them (both: the nearest of the two, and the collider seen through the liquid); a surface the
+    // caller passes takes their place.
     std::unique_ptr<ColliderSurface> collider;
-    if (!surface && settings.colliders.enabled) {
-        collider = ColliderSurface::load(vdbPath, settings, grid, volume, skyUp);
-        surface = collider.get();
+    std::unique_ptr<LiquidSurface> liquid;
+    std::unique_ptr<SurfaceCombiner> both;
+    if (!surface) {
+        if (settings.colliders.enabled) collider = ColliderSurface::load(vdbPath, settings, grid, volume, skyUp);
+        if (settings.water.enabled) liquid = LiquidSurface::load(vdbPath, settings, grid, volume, skyUp);
+        if (collider && liquid) {
+            liquid->setObstacle(collider.get());
+            both = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{collider.get(), liquid.get()});
+            surface = both.get();
+        } else if (liquid) {
+            surface = liquid.get();
+        } else {
+            surface = collider.get();
+        }
     }
     const double loadCollider = secondsSince(t0);
     t0 = Clock::now();
@@ -199,6 +233,7 @@ RenderSettings sceneRenderSettings(const Scene& scene)
         em.blackbody = true;
         em.intensity = kFireEmissionIntensity;
     }
+    if (scene.liquid.enabled && !settings.lightsGiven) settings.lights.environment = liquidSceneEnvironment();
     return settings;
 }
 
@@ -305,7 +340,8 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
             if (!t.missing.empty()) throw IoError(t.missing);
             if (!camera) {
                 Vec3 lo = scene.grid.origin, hi = scene.grid.maxCorner();
-                const VolumeGrid probe(t.input, gridRequest(settings));
+                RenderSettings volumeSettings;
+                const VolumeGrid probe(t.input, frameRequest(t.input, settings, &volumeSettings));
                 probe.worldBounds(&lo, &hi);
                 camera = makeCamera(settings.camera, lo, hi, scene.path);
             }

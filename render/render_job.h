@@ -63,8 +63,10 @@ struct RenderJobResult {
 
 // The scene's render settings: its render block over the defaults, and for a scene with a fire
 // block whose render block has no volume.emission, blackbody emission from the temperature grid
-// (kFireEmissionIntensity), so that `stoke render` of a fire scene shows its flames. Throws
-// SceneError for a bad render block.
+// (kFireEmissionIntensity), so that `stoke render` of a fire scene shows its flames; for a liquid
+// scene whose render block gives no lights, the liquid sky (liquidSceneEnvironment) in place of the
+// default one, so that the water has something to reflect and refract. Throws SceneError for a bad
+// render block.
 RenderSettings sceneRenderSettings(const Scene& scene);
 constexpr float kFireEmissionIntensity = 4.f;  // 1/m
 
@@ -81,8 +83,11 @@ struct FrameTimes {
 };
 
 // Renders one VDB file with the settings through `camera`. The file's collider level set
-// (settings.grids.collider) is drawn as an opaque surface when settings.colliders.enabled and no
-// `surface` is given; a file without one renders the volume alone. Throws IoError naming the file.
+// (settings.grids.collider) is drawn as an opaque surface when settings.colliders.enabled, and its
+// liquid level set (settings.grids.surface) as water when settings.water.enabled, unless a
+// `surface` is given; a file without either renders the volume alone. A file with a liquid surface
+// but no density grid (a liquid scene's cache) renders with an empty volume. Throws IoError naming
+// the file.
 Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, const Camera& camera, int frame,
                    FrameTimes* times = nullptr, const std::function<void(int, int)>& onTile = {},
                    const SurfaceShader* surface = nullptr);

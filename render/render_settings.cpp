@@ -42,6 +42,14 @@ RenderSettings defaultRenderSettings()
     return s;
 }
 
+EnvironmentSettings liquidSceneEnvironment()
+{
+    EnvironmentSettings env;
+    env.zenith = Vec3(0.55f, 0.75f, 1.1f);
+    env.horizon = Vec3(0.06f, 0.055f, 0.05f);
+    return env;
+}
+
 namespace {
 
 using json = nlohmann::json;
@@ -279,12 +287,13 @@ void readLights(const Reader& r, const json& v, const std::string& ptr, LightSet
 
 void readGrids(const Reader& r, const json& v, const std::string& ptr, GridNames* names)
 {
-    const Obj o(r, v, ptr, {"density", "temperature", "flame", "collider"});
+    const Obj o(r, v, ptr, {"density", "temperature", "flame", "collider", "surface"});
     auto name = [&](const json& x, const std::string& p) { return r.gridName(x, p); };
     o.optional("density", &names->density, name);
     o.optional("temperature", &names->temperature, name);
     o.optional("flame", &names->flame, name);
     o.optional("collider", &names->collider, name);
+    o.optional("surface", &names->surface, name);
 }
 
 void readColliders(const Reader& r, const json& v, const std::string& ptr, ColliderSettings* c)
@@ -294,6 +303,18 @@ void readColliders(const Reader& r, const json& v, const std::string& ptr, Colli
     if (const json* a = o.find("albedo"))
         c->albedo = r.vec3(*a, o.child("albedo"), "an array of 3 numbers in [0, 1] (RGB)",
                            [](double x) { return x >= 0.0 && x <= 1.0; });
+}
+
+void readWater(const Reader& r, const json& v, const std::string& ptr, WaterSettings* w)
+{
+    const Obj o(r, v, ptr, {"enabled", "absorption", "ior"});
+    o.optional("enabled", &w->enabled, [&](const json& x, const std::string& p) { return r.boolean(x, p); });
+    if (const json* a = o.find("absorption"))
+        w->absorption = r.vec3(*a, o.child("absorption"), "an array of 3 numbers >= 0 (absorption per channel, 1/m)",
+                               [](double x) { return x >= 0.0; });
+    o.optional("ior", &w->ior, [&](const json& x, const std::string& p) {
+        return r.number(x, p, "a number in [1, 4] (index of refraction)", [](double d) { return d >= 1.0 && d <= 4.0; });
+    });
 }
 
 void readEmission(const Reader& r, const json& v, const std::string& ptr, EmissionSettings* em)
@@ -350,15 +371,17 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
         throw SceneError(file + ": /render: invalid JSON (" + e.what() + ")");
     }
     const Obj o(r, doc, "/render",
-                {"camera", "lights", "grids", "volume", "colliders", "samples", "step", "seed", "exposure"});
+                {"camera", "lights", "grids", "volume", "colliders", "water", "samples", "step", "seed", "exposure"});
     if (const json* c = o.find("camera")) readCamera(r, *c, o.child("camera"), &s.camera);
     if (const json* l = o.find("lights")) {
         s.lights = LightSettings{};  // a lights block lists every light: no default key or sky
+        s.lightsGiven = true;
         readLights(r, *l, o.child("lights"), &s.lights);
     }
     if (const json* g = o.find("grids")) readGrids(r, *g, o.child("grids"), &s.grids);
     if (const json* v = o.find("volume")) readVolume(r, *v, o.child("volume"), &s.volume);
     if (const json* c = o.find("colliders")) readColliders(r, *c, o.child("colliders"), &s.colliders);
+    if (const json* w = o.find("water")) readWater(r, *w, o.child("water"), &s.water);
     o.optional("samples", &s.samples, [&](const json& x, const std::string& p) {
         return int(r.integer(x, p, "an integer in [1, 65536] (samples per pixel)", 1, 65536));
     });

@@ -1,5 +1,6 @@
 // The scene's "render" block (docs/render.md, "The render block"): camera, lights, grid names, the
-// volume's optical properties, the colliders' material and the sampling settings, in SI units. parseRenderSettings
+// volume's optical properties, the colliders' and the water's materials and the sampling settings,
+// in SI units. parseRenderSettings
 // validates it the way the scene loader validates the rest of the scene: every message is
 // "FILE: /render/json/pointer: expected ..., got ..." and unknown keys are rejected.
 #pragma once
@@ -51,6 +52,7 @@ struct LightSettings {
 struct GridNames {
     std::string density = "density", temperature = "temperature", flame = "flame";
     std::string collider = "collider";   // a level set (signed distance, m, negative inside)
+    std::string surface = "surface";     // the liquid's level set (signed distance, m, negative inside)
 };
 
 enum class EmissionField { Flame, Temperature };
@@ -85,17 +87,30 @@ struct ColliderSettings {
     Vec3 albedo{0.6f, 0.6f, 0.6f};       // diffuse reflectance, in [0, 1] per channel
 };
 
+// The liquid surface of a liquid scene's cache, drawn as a smooth dielectric (render/liquid_surface.h).
+struct WaterSettings {
+    bool enabled = true;                 // shade the surface grid of every frame that has one
+    Vec3 absorption{0.45f, 0.09f, 0.06f};  // Beer-Lambert absorption coefficient inside, 1/m per channel
+    float ior = 1.33f;                   // index of refraction (the air around it is 1)
+};
+
 struct RenderSettings {
     CameraSettings camera;
     LightSettings lights;
     GridNames grids;
     VolumeSettings volume;
     ColliderSettings colliders;
+    WaterSettings water;
     int samples = 4;                     // per pixel
     float stepVoxels = 0.5f;             // ray step, in voxels of the density grid
     uint32_t seed = 0;
     float exposure = 0.f;                // stops: images are scaled by 2^exposure
+    bool lightsGiven = false;            // the block has a "lights" key (it replaced the defaults)
 };
+
+// The sky of a liquid scene whose render block gives no lights: water shows what it reflects and
+// refracts, so the sky runs from a dark ground (the horizon and below) to a bright zenith.
+EnvironmentSettings liquidSceneEnvironment();
 
 // The defaults of a scene without a render block: a key light from the upper right front, and a
 // soft blue-grey sky.

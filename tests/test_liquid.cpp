@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 
 #include "solver/core/errors.h"
+#include "solver/io/level_set_mesh.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/liquid/flip_transfer.h"
 #include "solver/liquid/liquid_solver.h"
@@ -123,6 +125,7 @@ TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
     for (int k = 0; k < sc.grid.nz; ++k)
         for (int i = 0; i < sc.grid.nx; ++i) reached |= sc.grid.cellCentreWorld(i, 0, k).x > 0.8f && phi(i, 0, k) < 0.f;
     EXPECT_TRUE(reached) << "the water spread along the floor past x = 0.8 m";
+    EXPECT_TRUE(std::filesystem::exists(dir("dam") + "/mesh/dam_break.0036.obj")) << "the meshed surface";
 }
 
 TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
@@ -152,6 +155,37 @@ TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f;
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("c"), sc.name, f))) << "frame " << f << " after resume";
     }
+}
+
+TEST(LevelSetMesh, SphereMeshIsOnTheSurfaceFacesOutAndEnclosesItsVolume)
+{
+    const GridSpec g{32, 32, 32, 1.f / 32.f, Vec3(0.f, 0.f, 0.f)};
+    const float r = 0.3f, band = 3.f * g.dx;
+    Array3f phi(g.nx, g.ny, g.nz);
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i)
+                phi(i, j, k) = std::clamp(length(g.cellCentreWorld(i, j, k) - Vec3(0.5f, 0.5f, 0.5f)) - r, -band, band);
+    std::vector<Vec3> normals;
+    const TriangleMesh m = levelSetToMesh(g, phi, band, &normals);
+    ASSERT_GT(m.triangles.size(), 1000u);
+    double volume = 0.0, worst = 0.0, leastAlign = 1.0;
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+        const Vec3 p(float(m.positions[v].x), float(m.positions[v].y), float(m.positions[v].z));
+        const Vec3 radial = p - Vec3(0.5f, 0.5f, 0.5f);
+        worst = std::max(worst, double(std::fabs(length(radial) - r)));
+        leastAlign = std::min(leastAlign, double(dot(normals[v], radial / length(radial))));
+    }
+    for (const auto& t : m.triangles) {
+        const Vec3d& a = m.positions[t[0]];
+        const Vec3d& b = m.positions[t[1]];
+        const Vec3d& c = m.positions[t[2]];
+        volume += (a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x)) / 6.0;
+    }
+    EXPECT_LT(worst, 0.05 * g.dx) << "largest distance of a vertex from the sphere, m";
+    EXPECT_GT(leastAlign, 0.98) << "normals point out";
+    // Counter-clockwise from outside: the divergence theorem gives the volume with a + sign.
+    EXPECT_NEAR(4.0 / 3.0 * 3.14159265 * r * r * r, volume, 0.02 * 4.0 / 3.0 * 3.14159265 * r * r * r);
 }
 
 std::string loadError(const std::string& text)

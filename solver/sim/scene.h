@@ -168,6 +168,7 @@ struct OutputSettings {
     bool half = false;                    // store scalar grids as half float
     Compression compression = Compression::Blosc;
     bool colliderMeshes = false;          // write each mesh collider's posed surface per frame (DIR/mesh/)
+    bool liquidMesh = true;               // a liquid scene: its surface meshed per frame (DIR/mesh/)
 };
 
 // A FLIP liquid (docs/scenes.md, Liquid): particles on the MAC grid with a free surface.

@@ -1234,7 +1234,7 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
     if (!ov) {
         return;
     }
-    const Obj o(r, *ov, root.child("output"), {"dir", "fields", "half", "compression", "collider_meshes"});
+    const Obj o(r, *ov, root.child("output"), {"dir", "fields", "half", "compression", "collider_meshes", "liquid_mesh"});
     if (const json* dv = o.find("dir")) {
         if (!dv->is_string() || dv->get<std::string>().empty()) {
             r.expected(o.child("dir"), "a non-empty directory path", *dv);
@@ -1270,6 +1270,8 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
             out.fields.push_back(name);
         }
     }
+    readOptional(o, "liquid_mesh", &out.liquidMesh,
+                 [&](const json& v, const std::string& p) { return r.boolean(v, p); });
     readOptional(o, "collider_meshes", &out.colliderMeshes,
                  [&](const json& v, const std::string& p) { return r.boolean(v, p); });
     readOptional(o, "half", &out.half,

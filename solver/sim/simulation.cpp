@@ -14,6 +14,7 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/level_set_mesh.h"
 #include "solver/io/obj_writer.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
@@ -380,6 +381,16 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         st.cachePath = cacheFramePath(out, scene.name, frame);
         writeFrameVdb(st.cachePath, ff, scene.output.half, scene.output.compression);
         if (scene.output.colliderMeshes) writeColliderMeshes(scene, solver.colliders(), out, frame);
+        if (solver.liquidParticles() && scene.output.liquidMesh) {
+            // DIR/mesh/<scene>.0001.obj: the surface the cache's `surface` grid holds, with normals.
+            std::vector<Vec3> normals;
+            const TriangleMesh mesh = levelSetToMesh(g, solver.liquidSurface(), 3.f * g.dx, &normals);
+            char digits[16];
+            std::snprintf(digits, sizeof digits, "%04d", frame);
+            makeDirectories(out + "/mesh");
+            writeObjFile(out + "/mesh/" + scene.name + "." + digits + ".obj", mesh, normals,
+                         "stoke: liquid surface of \"" + scene.name + "\" at frame " + std::to_string(frame));
+        }
         st.writeMs = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
         // Stats before the checkpoint: a run killed between the two redoes this frame on resume
         // and rewrites its line, so the stats never hold a frame twice or miss one.
