@@ -11,6 +11,7 @@
 #include "solver/io/level_set_mesh.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/liquid/flip_transfer.h"
+#include "solver/liquid/free_surface_pressure.h"
 #include "solver/liquid/liquid_solver.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/simulation.h"
@@ -155,6 +156,59 @@ TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f;
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("c"), sc.name, f))) << "frame " << f << " after resume";
     }
+}
+
+// Max error of the pressure inside a ball of liquid of radius R = 0.3 m with p = 0 outside, for
+// Laplacian(p) = 6 (prescribed through the divergence), whose solution is p = r^2 - R^2.
+double ballPressureError(int n, bool ghost)
+{
+    const GridSpec g{n, n, n, 1.f / float(n), Vec3(0.f, 0.f, 0.f)};
+    const double R = 0.3, dt = 0.01;
+    FlagGrid flags(n, n, n, 0);
+    Array3f phi(n, n, n), target(n, n, n, 0.f);
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const double r = length(g.cellCentreWorld(i, j, k) - Vec3(0.5f, 0.5f, 0.5f));
+                phi(i, j, k) = float(r - R);
+                if (r < R) {
+                    flags(i, j, k) = kCellFluid;
+                    target(i, j, k) = float(-6.0 * dt);
+                }
+            }
+    DomainBoundary walls;
+    MacVelocity vel(g), solid(g);
+    vel.fill(0.f);
+    solid.fill(0.f);
+    PressureSettings ps;
+    ps.tolerance = 1e-10f;
+    ps.maxIterations = 1000;
+    Array3f p;
+    const SolveStats st = projectFreeSurface(g, flags, phi, walls, solid, ps, float(dt), ghost, &vel, &p, &target);
+    EXPECT_TRUE(st.converged) << n << (ghost ? " ghost" : " stair");
+    double worst = 0.0;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                if (isFluid(flags(i, j, k))) {
+                    const double r = length(g.cellCentreWorld(i, j, k) - Vec3(0.5f, 0.5f, 0.5f));
+                    worst = std::max(worst, std::fabs(double(p(i, j, k)) - (r * r - R * R)));
+                }
+    return worst;
+}
+
+TEST(FreeSurfacePressure, GhostFluidIsSecondOrderAtTheSurfaceAndStairStepsFirst)
+{
+    const double g16 = ballPressureError(16, true), g32 = ballPressureError(32, true), g64 = ballPressureError(64, true);
+    const double s16 = ballPressureError(16, false), s32 = ballPressureError(32, false), s64 = ballPressureError(64, false);
+    // Orders over the two halvings from 16 to 64 cells, in the max norm (which the surface's
+    // changing position relative to the cells makes noisier than an average).
+    const double ghostOrder = std::log2(g16 / g64) / 2.0, stairOrder = std::log2(s16 / s64) / 2.0;
+    std::printf("ball pressure error, ghost fluid: %.3g %.3g %.3g (order %.2f); stair-step: %.3g %.3g %.3g (order %.2f)\n",
+                g16, g32, g64, ghostOrder, s16, s32, s64, stairOrder);
+    EXPECT_GT(ghostOrder, 1.5);
+    EXPECT_LT(stairOrder, 1.3);
+    EXPECT_LT(g64, 0.1 * s64) << "ghost fluid is far more accurate at the same resolution";
 }
 
 TEST(LevelSetMesh, SphereMeshIsOnTheSurfaceFacesOutAndEnclosesItsVolume)

@@ -10,6 +10,7 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/liquid/flip_transfer.h"
+#include "solver/liquid/free_surface_pressure.h"
 #include "solver/liquid/liquid_surface.h"
 #include "solver/liquid/velocity_extrapolation.h"
 
@@ -45,7 +46,7 @@ bool inside(const std::vector<Shape>& shapes, const Vec3& p)
 
 LiquidSolver::LiquidSolver(const Scene& scene)
     : mScene(scene), mColliders(makeColliders(scene)), mVel(scene.grid), mVelBefore(scene.grid),
-      mSolidVelocity(scene.grid), mWeights(scene.grid), mPressureSolver(scene.grid)
+      mSolidVelocity(scene.grid), mWeights(scene.grid)
 {
     const GridSpec& g = scene.grid;
     mPressure.resize(g.nx, g.ny, g.nz, 0.f);
@@ -220,14 +221,6 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     }
     voxelizeColliders(g, mColliders, &mFlags, &mSolidVelocity);
     emitSources(frame);
-    if (frame != mVolumeFrame && !mParticles.empty()) {
-        // Once a frame: the drift of the measured volume from the particles' share of it.
-        mVolumeFrame = frame;
-        const double now = liquidVolume();
-        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mParticles.size());
-        const double target = mVolumePerParticle * double(mParticles.size());
-        mVolumeDivergence = target > 0.0 ? float(-(now - target) / target / kVolumeResponseSeconds) : 0.f;
-    }
     report.ms[kStageSources] = msSince(t0);
 
     // Particles to grid; cells holding a particle are liquid, the others air unless solid.
@@ -258,10 +251,20 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
 
     t0 = Clock::now();
     mTargetDivergence.resize(g.nx, g.ny, g.nz, 0.f);
+    // The ghost-fluid free surface reads the level set within about a cell of the surface, and so
+    // does the volume (a smoothed Heaviside a cell wide): each substep measures the drift from the
+    // seeded volume per particle and prescribes the divergence that takes it back.
+    buildLiquidSurface(g, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing, g.dx, &mPhi);
+    if (!mParticles.empty()) {
+        const double now = stoke::liquidVolume(g, mPhi);
+        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mParticles.size());
+        const double want = mVolumePerParticle * double(mParticles.size());
+        mVolumeDivergence = want > 0.0 ? float(-(now - want) / want / kVolumeResponseSeconds) : 0.f;
+    }
     for (size_t c = 0; c < g.cellCount(); ++c)
         mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
-    report.pressure = mPressureSolver.project(mScene.pressure, mFlags, mScene.boundary, mSolidVelocity, dt, &mVel,
-                                              &mPressure, &mTargetDivergence);
+    report.pressure = projectFreeSurface(g, mFlags, mPhi, mScene.boundary, mSolidVelocity, mScene.pressure, dt,
+                                         /*ghostFluid=*/true, &mVel, &mPressure, &mTargetDivergence);
     extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
     enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
     report.ms[kStagePressure] = msSince(t0);
@@ -298,7 +301,14 @@ const Array3f& LiquidSolver::liquidSurface() const
     return mSurface;
 }
 
-double LiquidSolver::liquidVolume() const { return stoke::liquidVolume(mScene.grid, liquidSurface()); }
+double LiquidSolver::liquidVolume() const
+{
+    // The same field the volume control measures (a band of one cell): the figure it holds.
+    Array3f phi;
+    buildLiquidSurface(mScene.grid, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing,
+                       mScene.grid.dx, &phi);
+    return stoke::liquidVolume(mScene.grid, phi);
+}
 
 void LiquidSolver::restore(const SolverState& state, const EmberSystem*)
 {
@@ -325,7 +335,6 @@ void LiquidSolver::readExtra(std::istream& is, const std::string& path)
     is.read(reinterpret_cast<char*>(&n), sizeof n);
     is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
     is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    mVolumeFrame = -1;
     if (!is || n > (uint64_t(1) << 34)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
     for (auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz}) {
         a->resize(size_t(n));

@@ -1,7 +1,8 @@
 // The FLIP liquid (Zhu and Bridson 2005; Bridson, "Fluid Simulation for Computer Graphics", ch. 7):
 // particles carry the liquid and its velocity; each substep they are splatted to the MAC grid,
 // cells holding particles are liquid and the rest air (p = 0) or solid (colliders), gravity is
-// added, the grid is projected divergence-free with the free-surface condition, the velocity is
+// added, the grid is projected divergence-free with the ghost-fluid free-surface condition
+// (free_surface_pressure.h), the velocity is
 // extrapolated into the air, the particles take the grid's change (FLIP blended with PIC) and
 // move through the new velocity with RK2, pushed back out of solids and walls. It runs behind
 // the same GasSolver interface as smoke, so the frame loop, caches, checkpoints and stats are
@@ -65,17 +66,16 @@ private:
     MacVelocity mVel, mVelBefore, mSolidVelocity, mWeights;
     Array3f mPressure, mEmpty;
     FlagGrid mFlags;
-    PressureSolver mPressureSolver;
     uint64_t mStep = 0;
     mutable Array3f mSurface;
     mutable bool mSurfaceValid = false;
     // Volume control (Kim, Liu, Llamas, Jiao, Rossignac 2007): the level set's volume per particle
-    // at the start is kept; each frame's first substep measures the drift and the projection makes
-    // the liquid cells converge or diverge by it over kVolumeResponseSeconds.
+    // at the start is kept; each substep measures the drift and the projection makes the liquid
+    // cells converge or diverge by it over kVolumeResponseSeconds.
     double mVolumePerParticle = 0.0;  // m^3, from the seeded state
-    int mVolumeFrame = -1;
-    float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this frame
+    float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this substep
     Array3f mTargetDivergence;
+    Array3f mPhi;  // the level set the pressure solve places the surface by
 };
 
 }  // namespace stoke
