@@ -50,6 +50,42 @@ TEST(FlipTransfer, UniformVelocityRoundTripsExactly)
     }
 }
 
+TEST(FlipTransfer, ApicKeepsARigidRotation)
+{
+    // v = omega x (x - c) about z: linear in x, so P2G with the affine term and APIC's G2P give it
+    // back, velocity and gradient, for every particle whose stencil the liquid covers.
+    const Scene sc = tank(R"("liquid": {"method": "apic", "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1]}]})");
+    LiquidSolver solver(sc);
+    LiquidParticles p = *solver.liquidParticles();
+    const float omega = 2.f;
+    for (size_t n = 0; n < p.size(); ++n) {
+        p.vx[n] = -omega * (p.py[n] - 0.5f);
+        p.vy[n] = omega * (p.px[n] - 0.5f);
+        p.vz[n] = 0.f;
+        for (auto& c : p.c) c[n] = 0.f;
+        p.c[1][n] = -omega;  // d vx / dy
+        p.c[3][n] = omega;   // d vy / dx
+    }
+    MacVelocity grid(sc.grid);
+    particlesToGrid(sc.grid, p, &grid, nullptr, true);
+    LiquidParticles q = p;
+    gridToParticlesApic(sc.grid, grid, &q);
+    const float h = sc.grid.dx;
+    int checked = 0;
+    for (size_t n = 0; n < q.size(); ++n) {
+        bool interior = true;  // a cell away from the walls, where every face has particles on both sides
+        for (float x : {p.px[n], p.py[n], p.pz[n]}) interior = interior && x > 2.f * h && x < 1.f - 2.f * h;
+        if (!interior) continue;
+        ++checked;
+        ASSERT_NEAR(p.vx[n], q.vx[n], 1e-4f) << "particle " << n;
+        ASSERT_NEAR(p.vy[n], q.vy[n], 1e-4f);
+        ASSERT_NEAR(0.f, q.vz[n], 1e-4f);
+        ASSERT_NEAR(-omega, q.c[1][n], 1e-3f);
+        ASSERT_NEAR(omega, q.c[3][n], 1e-3f);
+    }
+    EXPECT_GT(checked, 10000);
+}
+
 TEST(LiquidSolverTest, StillPoolStaysStill)
 {
     // Water 0.375 m deep (6 whole cells) at rest under gravity, walls all round, for 2 s.
@@ -91,6 +127,17 @@ TEST(LiquidSolverTest, ParticlesStayInTheDomainAndOutOfSolids)
         }
     }
     EXPECT_GT(steps, 12);
+    // Reseeding keeps every cell at most twice the seeding density.
+    const GridSpec& g = sc.grid;
+    const LiquidParticles& p = *solver.liquidParticles();
+    std::vector<int> count(g.cellCount(), 0);
+    for (size_t n = 0; n < p.size(); ++n) {
+        const Vec3 q = g.worldToCellIndex(Vec3(p.px[n], p.py[n], p.pz[n]));
+        ++count[solver.flags().index(std::clamp(int(std::lround(q.x)), 0, g.nx - 1),
+                                     std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
+                                     std::clamp(int(std::lround(q.z)), 0, g.nz - 1))];
+    }
+    for (int c : count) EXPECT_LE(c, 2 * sc.liquid.particlesPerCell);
 }
 
 // scenes/dam_break.json at 40 mm cells.
@@ -117,7 +164,6 @@ TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
     EXPECT_NEAR(0.4 * 0.6 * 0.4, v0, 0.08 * 0.096) << "the column's volume, m^3";
     for (const auto& st : stats) {
         EXPECT_NEAR(1.0, st["liquid_volume_m3"].get<double>() / v0, 0.02) << "frame " << st["frame"];
-        EXPECT_EQ(stats.front()["particle_count"], st["particle_count"]) << "a closed tank keeps its particles";
         EXPECT_LT(st["divergence_max"].get<double>(), 0.05) << "frame " << st["frame"];
     }
     // The front has moved: the surface reaches beyond the column by the end.

@@ -41,7 +41,8 @@ float sampleComponent(const GridSpec& g, const Array3f& comp, int axis, const Ve
 
 }  // namespace
 
-void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity* vel, MacVelocity* weights)
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity* vel, MacVelocity* weights,
+                     bool affine)
 {
     MacVelocity local;
     MacVelocity& w = weights ? *weights : local;
@@ -62,7 +63,14 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity
                 const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
                 if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
                 const float wt = (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) * (c & 4 ? f[2] : 1.f - f[2]);
-                sum(i, j, k) += wt * value[n];
+                float v = value[n];
+                if (affine) {
+                    // The face's offset from the particle, m.
+                    const Vec3 face = grid.faceCentreWorld(axis, i, j, k);
+                    v += p.c[3 * axis][n] * (face.x - p.px[n]) + p.c[3 * axis + 1][n] * (face.y - p.py[n]) +
+                         p.c[3 * axis + 2][n] * (face.z - p.pz[n]);
+                }
+                sum(i, j, k) += wt * v;
                 wsum(i, j, k) += wt;
             }
         }
@@ -91,6 +99,41 @@ void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacV
             p->vx[size_t(m)] = v.x;
             p->vy[size_t(m)] = v.y;
             p->vz[size_t(m)] = v.z;
+        }
+    });
+}
+
+void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidParticles* p)
+{
+    const int n = int(p->size());
+    constexpr int kChunk = 4096;
+    const float invH = 1.f / grid.dx;
+    parallelFor((n + kChunk - 1) / kChunk, [&](int chunk) {
+        for (int m = chunk * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
+            const size_t q = size_t(m);
+            const Vec3 x(p->px[q], p->py[q], p->pz[q]);
+            float* v[3] = {&p->vx[q], &p->vy[q], &p->vz[q]};
+            for (int axis = 0; axis < 3; ++axis) {
+                const Array3f& comp = vel.component(axis);
+                int b[3];
+                float f[3];
+                stencil(grid, comp, axis, x, b, f);
+                float value = 0.f, grad[3] = {0.f, 0.f, 0.f};
+                for (int c = 0; c < 8; ++c) {
+                    const int i = std::min(b[0] + (c & 1), comp.nx() - 1), j = std::min(b[1] + ((c >> 1) & 1), comp.ny() - 1),
+                              k = std::min(b[2] + ((c >> 2) & 1), comp.nz() - 1);
+                    const float wx = c & 1 ? f[0] : 1.f - f[0], wy = c & 2 ? f[1] : 1.f - f[1],
+                                wz = c & 4 ? f[2] : 1.f - f[2];
+                    const float u = comp(i, j, k);
+                    value += wx * wy * wz * u;
+                    // The gradient of the trilinear weight, per meter.
+                    grad[0] += (c & 1 ? 1.f : -1.f) * invH * wy * wz * u;
+                    grad[1] += (c & 2 ? 1.f : -1.f) * invH * wx * wz * u;
+                    grad[2] += (c & 4 ? 1.f : -1.f) * invH * wx * wy * u;
+                }
+                *v[axis] = value;
+                for (int d = 0; d < 3; ++d) p->c[3 * axis + d][q] = grad[d];
+            }
         }
     });
 }

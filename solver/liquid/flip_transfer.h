@@ -12,9 +12,14 @@ namespace stoke {
 
 // vel <- the weighted average of the particles' velocities at each face; faces no particle
 // reaches get 0 and weight 0. weights (optional) receives the summed weights per face. Serial over
-// the particles in their order, so the sums are the same bytes on every run.
+// the particles in their order, so the sums are the same bytes on every run. affine: APIC, each
+// particle's velocity at the face is v_p + C_p (x_face - x_p).
 void particlesToGrid(const GridSpec& grid, const LiquidParticles& particles, MacVelocity* vel,
-                     MacVelocity* weights = nullptr);
+                     MacVelocity* weights = nullptr, bool affine = false);
+
+// APIC's grid-to-particle transfer: v_p = sum w u, C_p = sum grad(w) u per component (exact for
+// a linear field, so a rigid rotation is kept).
+void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidParticles* particles);
 
 // Trilinear sample of the MAC field at a world point (each component on its own staggered lattice,
 // clamped at the domain).

@@ -79,6 +79,7 @@ LiquidSolver::LiquidSolver(const Scene& scene)
                     mParticles.push(p.x, p.y, p.z, 0.f, 0.f, 0.f, mNextId++);
                 }
             }
+    mVolumeParticles = mParticles.size();
 }
 
 float LiquidSolver::speedBound(int frame) const
@@ -141,6 +142,7 @@ void LiquidSolver::emitSources(int frame)
                                                        float(k) + uniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
                                                       g.dx;
                         mParticles.push(p.x, p.y, p.z, src.velocity.x, src.velocity.y, src.velocity.z, mNextId++);
+                        ++mVolumeParticles;
                     }
                 }
     }
@@ -191,21 +193,75 @@ void LiquidSolver::advectParticles(float dt)
         }
     });
     // Compact in order, so ids and order stay deterministic.
+    for (uint8_t g0 : gone) mVolumeParticles -= g0;
     size_t out = 0;
+    const std::vector<std::vector<float>*> arrays = mParticles.floatArrays();
     for (size_t p = 0; p < size_t(n); ++p) {
         if (gone[p]) continue;
-        mParticles.px[out] = mParticles.px[p];
-        mParticles.py[out] = mParticles.py[p];
-        mParticles.pz[out] = mParticles.pz[p];
-        mParticles.vx[out] = mParticles.vx[p];
-        mParticles.vy[out] = mParticles.vy[p];
-        mParticles.vz[out] = mParticles.vz[p];
+        for (std::vector<float>* a : arrays) (*a)[out] = (*a)[p];
         mParticles.id[out] = mParticles.id[p];
         ++out;
     }
-    for (auto* v : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
-        v->resize(out);
+    for (std::vector<float>* a : arrays) a->resize(out);
     mParticles.id.resize(out);
+}
+
+void LiquidSolver::reseed()
+{
+    // Bins of particles per cell, in particle order.
+    const GridSpec& g = mScene.grid;
+    const int ppc = mScene.liquid.particlesPerCell;
+    std::vector<uint32_t> count(g.cellCount(), 0);
+    std::vector<uint32_t> cellOf(mParticles.size());
+    for (size_t p = 0; p < mParticles.size(); ++p) {
+        const Vec3 q = g.worldToCellIndex(Vec3(mParticles.px[p], mParticles.py[p], mParticles.pz[p]));
+        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
+                  k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
+        cellOf[p] = uint32_t(mFlags.index(i, j, k));
+    }
+    // Crowded cells (over twice the seeding density, where the flow converges) keep their first
+    // 2 ppc particles.
+    std::vector<uint8_t> drop(mParticles.size(), 0);
+    size_t dropped = 0;
+    for (size_t p = 0; p < mParticles.size(); ++p)
+        if (++count[cellOf[p]] > uint32_t(2 * ppc)) drop[p] = 1, ++dropped;
+    if (dropped) {
+        const std::vector<std::vector<float>*> arrays = mParticles.floatArrays();
+        size_t out = 0;
+        for (size_t p = 0; p < mParticles.size(); ++p) {
+            if (drop[p]) continue;
+            for (std::vector<float>* a : arrays) (*a)[out] = (*a)[p];
+            mParticles.id[out] = mParticles.id[p];
+            ++out;
+        }
+        for (std::vector<float>* a : arrays) a->resize(out);
+        mParticles.id.resize(out);
+        for (uint32_t& c : count) c = std::min(c, uint32_t(2 * ppc));
+    }
+    // Sparse cells deep in the liquid (all six neighbours liquid, under half the density) are
+    // topped up to ppc with the grid's velocity, so the surface does not open holes inside.
+    const bool apic = mScene.liquid.method == LiquidMethod::Apic;
+    for (int k = 1; k + 1 < g.nz; ++k)
+        for (int j = 1; j + 1 < g.ny; ++j)
+            for (int i = 1; i + 1 < g.nx; ++i) {
+                const size_t c = mFlags.index(i, j, k);
+                if (count[c] * 2 >= uint32_t(ppc) || !isFluid(mFlags[c]) || isSolid(mFlags[c])) continue;
+                bool deep = true;
+                for (size_t nb : {c - 1, c + 1, c - size_t(g.nx), c + size_t(g.nx), c - size_t(g.nx) * size_t(g.ny),
+                                  c + size_t(g.nx) * size_t(g.ny)})
+                    deep = deep && isFluid(mFlags[nb]) && !isSolid(mFlags[nb]) && count[nb] > 0;
+                if (!deep) continue;
+                for (uint32_t m = count[c]; m < uint32_t(ppc); ++m) {
+                    const uint32_t salt = uint32_t(mStep * 977 + m * 3);
+                    const Vec3 x = g.origin + Vec3(float(i) + uniform(uint32_t(c), salt, mScene.liquid.seed + 1),
+                                                   float(j) + uniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
+                                                   float(k) + uniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
+                                                  g.dx;
+                    const Vec3 u = sampleMac(g, mVel, x);
+                    mParticles.push(x.x, x.y, x.z, u.x, u.y, u.z, mNextId++);
+                    (void)apic;  // a new particle's affine velocity starts at zero
+                }
+            }
 }
 
 SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
@@ -225,7 +281,8 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
 
     // Particles to grid; cells holding a particle are liquid, the others air unless solid.
     t0 = Clock::now();
-    particlesToGrid(g, mParticles, &mVel, &mWeights);
+    const bool apic = mScene.liquid.method == LiquidMethod::Apic;
+    particlesToGrid(g, mParticles, &mVel, &mWeights, apic);
     std::vector<uint8_t> occupied(g.cellCount(), 0);
     for (size_t p = 0; p < mParticles.size(); ++p) {
         const Vec3 q = g.worldToCellIndex(Vec3(mParticles.px[p], mParticles.py[p], mParticles.pz[p]));
@@ -257,8 +314,8 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     buildLiquidSurface(g, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing, g.dx, &mPhi);
     if (!mParticles.empty()) {
         const double now = stoke::liquidVolume(g, mPhi);
-        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mParticles.size());
-        const double want = mVolumePerParticle * double(mParticles.size());
+        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mVolumeParticles);
+        const double want = mVolumePerParticle * double(mVolumeParticles);
         mVolumeDivergence = want > 0.0 ? float(-(now - want) / want / kVolumeResponseSeconds) : 0.f;
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
@@ -270,8 +327,12 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     report.ms[kStagePressure] = msSince(t0);
 
     t0 = Clock::now();
-    gridToParticles(g, mVelBefore, mVel, mScene.liquid.flipRatio, &mParticles);
+    if (apic)
+        gridToParticlesApic(g, mVel, &mParticles);
+    else
+        gridToParticles(g, mVelBefore, mVel, mScene.liquid.flipRatio, &mParticles);
     advectParticles(dt);
+    reseed();
     report.particles = mParticles.size();
     report.ms[kStageParticles] = msSince(t0);
     for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
@@ -324,7 +385,8 @@ void LiquidSolver::writeExtra(std::ostream& os) const
     os.write(reinterpret_cast<const char*>(&n), sizeof n);
     os.write(reinterpret_cast<const char*>(&mNextId), sizeof mNextId);
     os.write(reinterpret_cast<const char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
+    os.write(reinterpret_cast<const char*>(&mVolumeParticles), sizeof mVolumeParticles);
+    for (const std::vector<float>* a : mParticles.floatArrays())
         os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
     os.write(reinterpret_cast<const char*>(mParticles.id.data()), std::streamsize(n * sizeof(uint32_t)));
 }
@@ -335,8 +397,9 @@ void LiquidSolver::readExtra(std::istream& is, const std::string& path)
     is.read(reinterpret_cast<char*>(&n), sizeof n);
     is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
     is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
+    is.read(reinterpret_cast<char*>(&mVolumeParticles), sizeof mVolumeParticles);
     if (!is || n > (uint64_t(1) << 34)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
-    for (auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz}) {
+    for (std::vector<float>* a : mParticles.floatArrays()) {
         a->resize(size_t(n));
         is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
     }

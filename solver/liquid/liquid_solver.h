@@ -57,6 +57,8 @@ public:
 private:
     void emitSources(int frame);
     void advectParticles(float dt);
+    // Keeps each cell's particle count within [ppc / 2, 2 ppc] in the liquid's interior.
+    void reseed();
 
     Scene mScene;
     std::vector<std::unique_ptr<Collider>> mColliders;
@@ -73,6 +75,7 @@ private:
     // at the start is kept; each substep measures the drift and the projection makes the liquid
     // cells converge or diverge by it over kVolumeResponseSeconds.
     double mVolumePerParticle = 0.0;  // m^3, from the seeded state
+    uint64_t mVolumeParticles = 0;    // particles the target volume counts: seeded and emitted, less those gone out
     float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this substep
     Array3f mTargetDivergence;
     Array3f mPhi;  // the level set the pressure solve places the surface by

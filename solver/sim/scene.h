@@ -172,7 +172,7 @@ struct OutputSettings {
 };
 
 // A FLIP liquid (docs/scenes.md, Liquid): particles on the MAC grid with a free surface.
-enum class LiquidMethod { Flip };
+enum class LiquidMethod { Flip, Apic };
 
 struct LiquidSource {
     std::string name;

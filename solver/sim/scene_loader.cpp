@@ -777,8 +777,7 @@ void readLiquid(const Reader& r, const Obj& root, Scene* scene)
     const Obj o(r, *lv, root.child("liquid"),
                 {"method", "flip_ratio", "particles_per_cell", "seed", "regions", "sources", "surface"});
     readOptional(o, "method", &liq.method, [&](const json& v, const std::string& p) {
-        r.choice(v, p, {"flip"});
-        return LiquidMethod::Flip;
+        return r.choice(v, p, {"flip", "apic"}) == 0 ? LiquidMethod::Flip : LiquidMethod::Apic;
     });
     readOptional(o, "flip_ratio", &liq.flipRatio, [&](const json& v, const std::string& p) {
         return r.number(v, p, "a FLIP fraction from 0 (PIC) to 1 (FLIP)", [](double x) { return x >= 0 && x <= 1; });
