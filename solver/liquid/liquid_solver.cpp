@@ -33,7 +33,7 @@ float uniform(uint32_t a, uint32_t b, uint32_t seed)
 }
 
 constexpr int kExtrapolationLayers = 4;  // a substep moves the liquid at most cfl cells
-constexpr double kVolumeResponseSeconds = 0.05;  // how fast a volume drift is corrected
+constexpr double kVolumeResponseSeconds = 0.025;  // how fast a volume drift is corrected
 
 bool inside(const std::vector<Shape>& shapes, const Vec3& p)
 {
@@ -291,7 +291,7 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
         occupied[mFlags.index(i, j, k)] = 1;
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
-        if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? kCellFluid : uint8_t(0);
+        if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);
     extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
     mVelBefore = mVel;
     report.ms[kStageAdvection] = msSince(t0);

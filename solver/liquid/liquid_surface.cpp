@@ -25,18 +25,42 @@ void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiu
         const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1);
         ++perCell[phi->index(i, j, k)];
     }
+    // Zhu and Bridson 2005: phi = |x - xbar| - r, xbar the particles' positions averaged with the
+    // kernel (1 - s^2)^3, s = distance / R, R = max(2 dx, 2 r); smoother than the union of the
+    // spheres, which stays the value where no particle is within R.
+    const float kernelR = std::max(2.f * g.dx, 2.f * r);
+    const int reachK = std::max(reach, int(std::ceil(kernelR / g.dx)));
     parallelFor(g.nz, [&](int k) {
-        for (int kk = std::max(0, k - reach); kk <= std::min(g.nz - 1, k + reach); ++kk)
+        const size_t slab = size_t(g.nx) * size_t(g.ny);
+        std::vector<double> sw(slab, 0.0), sx(slab, 0.0), sy(slab, 0.0), sz(slab, 0.0);
+        for (int kk = std::max(0, k - reachK); kk <= std::min(g.nz - 1, k + reachK); ++kk)
             for (uint32_t n : bins[size_t(kk)]) {
                 const Vec3 x(p.px[n], p.py[n], p.pz[n]);
                 const Vec3 q = g.worldToCellIndex(x);
                 const int ci = int(std::lround(q.x)), cj = int(std::lround(q.y));
-                for (int j = std::max(0, cj - reach); j <= std::min(g.ny - 1, cj + reach); ++j)
-                    for (int i = std::max(0, ci - reach); i <= std::min(g.nx - 1, ci + reach); ++i) {
-                        const float d = length(g.cellCentreWorld(i, j, k) - x) - r;
+                for (int j = std::max(0, cj - reachK); j <= std::min(g.ny - 1, cj + reachK); ++j)
+                    for (int i = std::max(0, ci - reachK); i <= std::min(g.nx - 1, ci + reachK); ++i) {
+                        const Vec3 c = g.cellCentreWorld(i, j, k);
+                        const float dist = length(c - x);
                         float& v = (*phi)(i, j, k);
-                        v = std::min(v, d);
+                        v = std::min(v, dist - r);
+                        const float s2 = dist * dist / (kernelR * kernelR);
+                        if (s2 >= 1.f) continue;
+                        const double w = double(1.f - s2) * double(1.f - s2) * double(1.f - s2);
+                        const size_t at = size_t(i) + size_t(g.nx) * size_t(j);
+                        sw[at] += w;
+                        sx[at] += w * x.x;
+                        sy[at] += w * x.y;
+                        sz[at] += w * x.z;
                     }
+            }
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const size_t at = size_t(i) + size_t(g.nx) * size_t(j);
+                if (!(sw[at] > 0.0)) continue;
+                const Vec3 c = g.cellCentreWorld(i, j, k);
+                const Vec3 mean(float(sx[at] / sw[at]), float(sy[at] / sw[at]), float(sz[at] / sw[at]));
+                (*phi)(i, j, k) = std::min(band, length(c - mean) - r);
             }
     });
     // A cell whose 26 neighbours all hold particles is deep in the liquid: well inside the band.

@@ -1,6 +1,7 @@
-// The liquid's surface as a level set built from its particles (Zhu and Bridson 2005, in its
-// simplest form): the distance to the nearest particle less the particle radius, deep liquid cells
-// set to the band's inside value so the sign is right far from the surface, then smoothed. Also
+// The liquid's surface as a level set built from its particles (Zhu and Bridson 2005): the
+// distance to the kernel-weighted mean position of the nearby particles less the particle radius
+// (the union of the particles' spheres where none is within the kernel), deep liquid cells set to
+// the band's inside value so the sign is right far from the surface, then smoothed. Also
 // the liquid's volume, from a smoothed Heaviside of that level set.
 #pragma once
 
