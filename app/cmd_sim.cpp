@@ -13,6 +13,7 @@
 #include "app/backend.h"
 #include "app/commands.h"
 #include "solver/anim/gltf_rig.h"
+#include "solver/anim/mesh_file.h"
 #include "solver/anim/obj_mesh.h"
 #include "app/progress.h"
 #include "solver/core/errors.h"
@@ -97,7 +98,7 @@ std::string colliderMeshText(const ColliderSpec& c)
 {
     char buf[256];
     if (!c.clip) {
-        const size_t tris = c.meshFile.size() > 4 && c.meshFile.substr(c.meshFile.size() - 4) == ".obj"
+        const size_t tris = meshFileKind(c.meshFile) == MeshFileKind::Obj
                                 ? readObjMesh(c.meshFile).triangles.size()
                                 : Rig::load(c.meshFile).restMesh().triangles.size();
         std::snprintf(buf, sizeof buf, "mesh %s (%zu triangles)", c.meshFile.c_str(), tris);

@@ -15,32 +15,13 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
 
+#include "render/ray_box.h"
 #include "solver/core/errors.h"
 
 namespace stoke {
 namespace {
 
 constexpr int kBisections = 12;
-
-// The parameter range [t0, t1] of o + t d inside the box [lo, hi]; false when it misses.
-bool clipToBox(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double* t0, double* t1)
-{
-    double a = *t0, b = *t1;
-    for (int k = 0; k < 3; ++k) {
-        if (d[k] == 0.f) {
-            if (o[k] < lo[k] || o[k] > hi[k]) return false;
-            continue;
-        }
-        const double inv = 1.0 / double(d[k]);
-        double n = (double(lo[k]) - double(o[k])) * inv, f = (double(hi[k]) - double(o[k])) * inv;
-        if (n > f) std::swap(n, f);
-        a = std::max(a, n);
-        b = std::min(b, f);
-    }
-    *t0 = a;
-    *t1 = b;
-    return a <= b;
-}
 
 }  // namespace
 

@@ -41,12 +41,6 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string padded(int frame)
-{
-    char buf[16];
-    std::snprintf(buf, sizeof buf, "%04d", frame);
-    return buf;
-}
 
 VolumeGrid::Request gridRequest(const RenderSettings& s)
 {
@@ -292,7 +286,7 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
             FrameTask t;
             t.frame = f;
             t.input = cacheFramePath(cacheDir, scene.name, f);
-            t.stem = scene.name + "." + padded(f);
+            t.stem = scene.name + "." + frameDigits(f);
             if (!fs::exists(t.input)) t.missing = t.input + ": missing cache frame " + std::to_string(f);
             tasks.push_back(t);
         }

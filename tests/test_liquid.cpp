@@ -132,10 +132,9 @@ TEST(LiquidSolverTest, ParticlesStayInTheDomainAndOutOfSolids)
     const LiquidParticles& p = *solver.liquidParticles();
     std::vector<int> count(g.cellCount(), 0);
     for (size_t n = 0; n < p.size(); ++n) {
-        const Vec3 q = g.worldToCellIndex(Vec3(p.px[n], p.py[n], p.pz[n]));
-        ++count[solver.flags().index(std::clamp(int(std::lround(q.x)), 0, g.nx - 1),
-                                     std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
-                                     std::clamp(int(std::lround(q.z)), 0, g.nz - 1))];
+        int c[3];
+        p.cellOf(g, n, c);
+        ++count[solver.flags().index(c[0], c[1], c[2])];
     }
     for (int c : count) EXPECT_LE(c, 2 * sc.liquid.particlesPerCell);
 }
@@ -172,7 +171,7 @@ TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
     for (int k = 0; k < sc.grid.nz; ++k)
         for (int i = 0; i < sc.grid.nx; ++i) reached |= sc.grid.cellCentreWorld(i, 0, k).x > 0.8f && phi(i, 0, k) < 0.f;
     EXPECT_TRUE(reached) << "the water spread along the floor past x = 0.8 m";
-    EXPECT_TRUE(std::filesystem::exists(dir("dam") + "/mesh/dam_break.0036.obj")) << "the meshed surface";
+    EXPECT_TRUE(std::filesystem::exists(meshFramePath(dir("dam"), "dam_break", 36))) << "the meshed surface";
 }
 
 TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)

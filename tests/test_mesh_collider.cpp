@@ -328,9 +328,7 @@ TEST_F(MeshColliderTest, ArmRunKeepsSmokeOutOfTheSolidAndCachesTheCollider)
             }
         EXPECT_GT(inside, 100u);
         // The posed mesh beside the cache is the rig's pose at the frame's end, t = f / fps.
-        const std::string meshPath = dir("a") + "/mesh/" + sc.name + "_arm." + std::string(f < 10 ? "000" : "00") +
-                                     std::to_string(f) + ".obj";
-        const TriangleMesh posed = readObjMesh(meshPath);
+        const TriangleMesh posed = readObjMesh(meshFramePath(dir("a"), sc.name + "_arm", f));
         std::vector<Vec3d> want;
         rig.pose(rig.findClip("Wave"), double(f) / 24.0, &want);
         ASSERT_EQ(want.size(), posed.positions.size());

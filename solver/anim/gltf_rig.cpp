@@ -9,6 +9,7 @@
 
 #include <tiny_gltf.h>
 
+#include "solver/anim/mesh_file.h"
 #include "solver/core/errors.h"
 
 namespace stoke {
@@ -130,8 +131,7 @@ bool loadModel(const std::string& path, tinygltf::Model* model, std::string* err
             return true;
         },
         nullptr);
-    const bool binary = path.size() >= 4 && (path.compare(path.size() - 4, 4, ".glb") == 0 ||
-                                             path.compare(path.size() - 4, 4, ".GLB") == 0);
+    const bool binary = meshFileKind(path) == MeshFileKind::Glb;
     return binary ? loader.LoadBinaryFromFile(model, err, warn, path)
                   : loader.LoadASCIIFromFile(model, err, warn, path);
 }

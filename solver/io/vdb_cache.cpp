@@ -281,11 +281,21 @@ std::string metadataText(const openvdb::Metadata& meta)
 
 }  // namespace
 
-std::string cacheFramePath(const std::string& outDir, const std::string& sceneName, int frame)
+std::string frameDigits(int frame)
 {
     char digits[16];
     std::snprintf(digits, sizeof(digits), "%04d", frame);
-    return outDir + "/cache/" + sceneName + "." + digits + ".vdb";
+    return digits;
+}
+
+std::string cacheFramePath(const std::string& outDir, const std::string& sceneName, int frame)
+{
+    return outDir + "/cache/" + sceneName + "." + frameDigits(frame) + ".vdb";
+}
+
+std::string meshFramePath(const std::string& outDir, const std::string& stem, int frame)
+{
+    return outDir + "/mesh/" + stem + "." + frameDigits(frame) + ".obj";
 }
 
 void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half,

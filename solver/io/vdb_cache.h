@@ -10,8 +10,12 @@
 
 namespace stoke {
 
+// The frame number zero-padded to 4 digits, as every per-frame file name has it: "0001".
+std::string frameDigits(int frame);
 // DIR/cache/<sceneName>.<frame padded to 4>.vdb
 std::string cacheFramePath(const std::string& outDir, const std::string& sceneName, int frame);
+// DIR/mesh/<stem>.<frame padded to 4>.obj (a liquid's surface, a collider's posed mesh).
+std::string meshFramePath(const std::string& outDir, const std::string& stem, int frame);
 
 // Writes the frame atomically (temporary file, then rename). Scalars are fog volumes (or half
 // floats when `half`), vectors are Vec3s grids; the transform places voxel centres at the cell

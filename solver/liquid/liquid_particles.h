@@ -2,9 +2,13 @@
 // (Houdini's and Blender's `id`), in a deterministic order (seeding order, then emission order).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "solver/core/grid_spec.h"
 
 namespace stoke {
 
@@ -27,6 +31,29 @@ struct LiquidParticles {
         vz.push_back(w);
         id.push_back(ident);
         for (auto& a : c) a.push_back(0.f);
+    }
+    // The cell (i, j, k) holding particle n, clamped to the grid.
+    void cellOf(const GridSpec& g, size_t n, int c[3]) const
+    {
+        const Vec3 q = g.worldToCellIndex(Vec3(px[n], py[n], pz[n]));
+        c[0] = std::clamp(int(std::lround(q.x)), 0, g.nx - 1);
+        c[1] = std::clamp(int(std::lround(q.y)), 0, g.ny - 1);
+        c[2] = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
+    }
+    // Removes the particles with drop[n] set, keeping the others in order (so ids and order stay
+    // deterministic).
+    void removeFlagged(const std::vector<uint8_t>& drop)
+    {
+        size_t out = 0;
+        const std::vector<std::vector<float>*> arrays = floatArrays();
+        for (size_t n = 0; n < size(); ++n) {
+            if (drop[n]) continue;
+            for (std::vector<float>* a : arrays) (*a)[out] = (*a)[n];
+            id[out] = id[n];
+            ++out;
+        }
+        for (std::vector<float>* a : arrays) a->resize(out);
+        id.resize(out);
     }
     // Every per-particle array, for moving particles as a whole (compaction, checkpoints).
     std::vector<std::vector<float>*> floatArrays()

@@ -121,10 +121,10 @@ void LiquidSolver::emitSources(int frame)
                 mParticles.vy[p] = src.velocity.y;
                 mParticles.vz[p] = src.velocity.z;
             }
-            const Vec3 q = g.worldToCellIndex(x);
-            const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
-                      k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
-            count[mFlags.index(i, j, k)] = uint16_t(std::min(65535, count[mFlags.index(i, j, k)] + 1));
+            int c[3];
+            mParticles.cellOf(g, p, c);
+            uint16_t& held = count[mFlags.index(c[0], c[1], c[2])];
+            held = uint16_t(std::min(65535, held + 1));
         }
         Vec3 lo, hi;
         src.shape.bounds(&lo, &hi);
@@ -192,18 +192,8 @@ void LiquidSolver::advectParticles(float dt)
             mParticles.pz[p] = x.z;
         }
     });
-    // Compact in order, so ids and order stay deterministic.
     for (uint8_t g0 : gone) mVolumeParticles -= g0;
-    size_t out = 0;
-    const std::vector<std::vector<float>*> arrays = mParticles.floatArrays();
-    for (size_t p = 0; p < size_t(n); ++p) {
-        if (gone[p]) continue;
-        for (std::vector<float>* a : arrays) (*a)[out] = (*a)[p];
-        mParticles.id[out] = mParticles.id[p];
-        ++out;
-    }
-    for (std::vector<float>* a : arrays) a->resize(out);
-    mParticles.id.resize(out);
+    mParticles.removeFlagged(gone);
 }
 
 void LiquidSolver::reseed()
@@ -214,10 +204,9 @@ void LiquidSolver::reseed()
     std::vector<uint32_t> count(g.cellCount(), 0);
     std::vector<uint32_t> cellOf(mParticles.size());
     for (size_t p = 0; p < mParticles.size(); ++p) {
-        const Vec3 q = g.worldToCellIndex(Vec3(mParticles.px[p], mParticles.py[p], mParticles.pz[p]));
-        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
-                  k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
-        cellOf[p] = uint32_t(mFlags.index(i, j, k));
+        int c[3];
+        mParticles.cellOf(g, p, c);
+        cellOf[p] = uint32_t(mFlags.index(c[0], c[1], c[2]));
     }
     // Crowded cells (over twice the seeding density, where the flow converges) keep their first
     // 2 ppc particles.
@@ -226,21 +215,12 @@ void LiquidSolver::reseed()
     for (size_t p = 0; p < mParticles.size(); ++p)
         if (++count[cellOf[p]] > uint32_t(2 * ppc)) drop[p] = 1, ++dropped;
     if (dropped) {
-        const std::vector<std::vector<float>*> arrays = mParticles.floatArrays();
-        size_t out = 0;
-        for (size_t p = 0; p < mParticles.size(); ++p) {
-            if (drop[p]) continue;
-            for (std::vector<float>* a : arrays) (*a)[out] = (*a)[p];
-            mParticles.id[out] = mParticles.id[p];
-            ++out;
-        }
-        for (std::vector<float>* a : arrays) a->resize(out);
-        mParticles.id.resize(out);
+        mParticles.removeFlagged(drop);
         for (uint32_t& c : count) c = std::min(c, uint32_t(2 * ppc));
     }
     // Sparse cells deep in the liquid (all six neighbours liquid, under half the density) are
-    // topped up to ppc with the grid's velocity, so the surface does not open holes inside.
-    const bool apic = mScene.liquid.method == LiquidMethod::Apic;
+    // topped up to ppc with the grid's velocity (and, for APIC, no affine part), so the surface
+    // does not open holes inside.
     for (int k = 1; k + 1 < g.nz; ++k)
         for (int j = 1; j + 1 < g.ny; ++j)
             for (int i = 1; i + 1 < g.nx; ++i) {
@@ -259,7 +239,6 @@ void LiquidSolver::reseed()
                                                   g.dx;
                     const Vec3 u = sampleMac(g, mVel, x);
                     mParticles.push(x.x, x.y, x.z, u.x, u.y, u.z, mNextId++);
-                    (void)apic;  // a new particle's affine velocity starts at zero
                 }
             }
 }
@@ -285,10 +264,9 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     particlesToGrid(g, mParticles, &mVel, &mWeights, apic);
     std::vector<uint8_t> occupied(g.cellCount(), 0);
     for (size_t p = 0; p < mParticles.size(); ++p) {
-        const Vec3 q = g.worldToCellIndex(Vec3(mParticles.px[p], mParticles.py[p], mParticles.pz[p]));
-        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1),
-                  k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
-        occupied[mFlags.index(i, j, k)] = 1;
+        int c[3];
+        mParticles.cellOf(g, p, c);
+        occupied[mFlags.index(c[0], c[1], c[2])] = 1;
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
         if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);

@@ -19,11 +19,10 @@ void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiu
     std::vector<std::vector<uint32_t>> bins(static_cast<size_t>(g.nz));
     std::vector<uint32_t> perCell(g.cellCount(), 0);
     for (size_t n = 0; n < p.size(); ++n) {
-        const Vec3 q = g.worldToCellIndex(Vec3(p.px[n], p.py[n], p.pz[n]));
-        const int k = std::clamp(int(std::lround(q.z)), 0, g.nz - 1);
-        bins[size_t(k)].push_back(uint32_t(n));
-        const int i = std::clamp(int(std::lround(q.x)), 0, g.nx - 1), j = std::clamp(int(std::lround(q.y)), 0, g.ny - 1);
-        ++perCell[phi->index(i, j, k)];
+        int c[3];
+        p.cellOf(g, n, c);
+        bins[size_t(c[2])].push_back(uint32_t(n));
+        ++perCell[phi->index(c[0], c[1], c[2])];
     }
     // Zhu and Bridson 2005: phi = |x - xbar| - r, xbar the particles' positions averaged with the
     // kernel (1 - s^2)^3, s = distance / R, R = max(2 dx, 2 r); smoother than the union of the

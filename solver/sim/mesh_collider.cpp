@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "solver/anim/gltf_rig.h"
+#include "solver/anim/mesh_file.h"
 #include "solver/anim/obj_mesh.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
@@ -17,14 +18,6 @@ namespace {
 // half a cell from its centre, MacCormack's backtrace reaches about one more, and the `collider`
 // cache grid is a level set of three cells each side as OpenVDB's tools expect.
 constexpr float kBandVoxels = 3.f;
-
-bool isGltf(const std::string& path)
-{
-    const auto dot = path.find_last_of('.');
-    std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext == ".gltf" || ext == ".glb";
-}
 
 }  // namespace
 
@@ -56,7 +49,7 @@ MeshCollider::MeshCollider(const ColliderSpec& spec, const GridSpec& grid, doubl
     m.file = spec.meshFile;
     m.animation = spec.animation;
     m.thickness = spec.thickness;
-    if (isGltf(spec.meshFile)) {
+    if (meshFileKind(spec.meshFile) != MeshFileKind::Obj) {  // the loader admits .obj, .gltf, .glb
         m.rig = Rig::load(spec.meshFile);
         m.mesh.triangles = m.rig->restMesh().triangles;
         if (spec.clip) {

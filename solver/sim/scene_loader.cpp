@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "solver/anim/gltf_rig.h"
+#include "solver/anim/mesh_file.h"
 #include "solver/anim/obj_mesh.h"
 #include "solver/core/errors.h"
 
@@ -1094,9 +1095,8 @@ void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
         file = fs::path(r.file()).parent_path() / file;
     }
     c->meshFile = file.lexically_normal().string();
-    std::string ext = file.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-    if (ext != ".obj" && ext != ".gltf" && ext != ".glb") {
+    const MeshFileKind kind = meshFileKind(c->meshFile);
+    if (kind == MeshFileKind::Unknown) {
         r.fail(fp, "\"" + fv.get<std::string>() + "\" is not a mesh file this version reads (.obj, .gltf or .glb)");
     }
     std::error_code ec;
@@ -1104,7 +1104,7 @@ void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
         r.fail(fp, "no such mesh file " + c->meshFile);
     }
     try {
-        if (ext == ".obj") {
+        if (kind == MeshFileKind::Obj) {
             readObjMesh(c->meshFile);
             if (o.has("clip")) {
                 r.fail(o.child("clip"), c->meshFile + " is an OBJ mesh, which has no skin or clips: a clip needs glTF");

@@ -62,10 +62,8 @@ void writeColliderMeshes(const Scene& scene, const std::vector<std::unique_ptr<C
     for (size_t c = 0; c < colliders.size() && c < scene.colliders.size(); ++c) {
         const TriangleMesh* mesh = colliders[c]->posedMesh();
         if (!mesh) continue;
-        char digits[16];
-        std::snprintf(digits, sizeof digits, "%04d", frame);
         makeDirectories(out + "/mesh");
-        writeObjFile(out + "/mesh/" + scene.name + "_" + scene.colliders[c].name + "." + digits + ".obj", *mesh, {},
+        writeObjFile(meshFramePath(out, scene.name + "_" + scene.colliders[c].name, frame), *mesh, {},
                      "stoke: collider \"" + scene.colliders[c].name + "\" at frame " + std::to_string(frame));
     }
 }
@@ -385,10 +383,8 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             // DIR/mesh/<scene>.0001.obj: the surface the cache's `surface` grid holds, with normals.
             std::vector<Vec3> normals;
             const TriangleMesh mesh = levelSetToMesh(g, solver.liquidSurface(), 3.f * g.dx, &normals);
-            char digits[16];
-            std::snprintf(digits, sizeof digits, "%04d", frame);
             makeDirectories(out + "/mesh");
-            writeObjFile(out + "/mesh/" + scene.name + "." + digits + ".obj", mesh, normals,
+            writeObjFile(meshFramePath(out, scene.name, frame), mesh, normals,
                          "stoke: liquid surface of \"" + scene.name + "\" at frame " + std::to_string(frame));
         }
         st.writeMs = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
