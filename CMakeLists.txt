@@ -22,6 +22,9 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(StokeDependencies)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# sqrt without errno: the same IEEE results, but inline, so loops with a sqrt vectorise. (Not
+# -ffast-math: NaN checks and bitwise determinism depend on IEEE behaviour.)
+add_compile_options(-fno-math-errno)
 
 # --- solver modules: one library each, so that a change in one rebuilds only its dependents ----
 add_library(stoke_core INTERFACE)
@@ -36,7 +39,8 @@ target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp
   solver/step/pcg_mic0.cpp
-  solver/step/multigrid.cpp)
+  solver/step/multigrid.cpp
+  solver/step/poisson_rows.cpp)
 target_link_libraries(stoke_pressure PUBLIC stoke_core)
 
 add_library(stoke_transport STATIC
@@ -118,4 +122,14 @@ include(cmake/StokeOpenCL.cmake)
 if(STOKE_HAVE_OPENCL)
   target_sources(stoke PRIVATE app/cmd_devices.cpp)
   target_link_libraries(stoke PRIVATE stoke_cl)
+endif()
+
+# --- micro-benchmarks (Google Benchmark) ------------------------------------------------------
+if(STOKE_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(stage_bench benchmarks/stage_bench.cpp)
+    target_link_libraries(stage_bench PRIVATE stoke_transport stoke_pressure benchmark::benchmark)
+    set_target_properties(stage_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+  endif()
 endif()

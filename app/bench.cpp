@@ -184,13 +184,12 @@ int runBench(const BenchOptions& o)
                 std::vector<double> stepMs, iters;
                 std::vector<std::vector<double>> stageMs(kStageCount);
                 for (int s = 0; s < o.steps; ++s) {
+                    // The step's wall time: its stages and what runs between them (the NaN scans).
+                    const auto t0 = std::chrono::steady_clock::now();
                     const SubstepReport r = solver->step(dt, t += dt, frame);
-                    double total = 0.0;
-                    for (int st = 0; st < kStageCount; ++st) {
-                        stageMs[size_t(st)].push_back(r.ms[size_t(st)]);
-                        total += r.ms[size_t(st)];
-                    }
-                    stepMs.push_back(total);
+                    stepMs.push_back(
+                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                    for (int st = 0; st < kStageCount; ++st) stageMs[size_t(st)].push_back(r.ms[size_t(st)]);
                     iters.push_back(r.pressure.iterations);
                     if (!o.quiet)
                         std::fprintf(stderr, "\rbench %s %d^3 %s: step %d/%d", backend.c_str(), res, label.c_str(),

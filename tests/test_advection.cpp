@@ -396,8 +396,17 @@ TEST(Advection, FourWidePathMatchesTheScalarReferenceBitForBit)
     // The sweeps run four samples at a time where they can and one at a time at the row ends; both
     // must give the bits of this plain scalar restatement of the RK2 backtrace (same operations,
     // same order), so the split point never shows in the result. nx = 13 leaves a remainder.
-    const GridSpec g = makeGrid(13, 9, 7, 0.05f);
-    const MacVelocity vel = swirlingFlow(g, 3.f);
+    // nx = 13 leaves a remainder; the gentle drift on a wider grid makes most vectors read runs
+    // of consecutive cells (the kernels' plain-load path), the swirl almost none.
+    for (int flow = 0; flow < 2; ++flow) {
+    const GridSpec g = flow == 0 ? makeGrid(13, 9, 7, 0.05f) : makeGrid(40, 12, 10, 0.05f);
+    MacVelocity vel = swirlingFlow(g, 3.f);
+    if (flow == 1) {
+        // 0.3 cells a step along x and a little along y, varying slowly.
+        for (size_t n = 0; n < vel.u.size(); ++n) vel.u[n] = 0.375f + 0.02f * vel.u[n];
+        for (size_t n = 0; n < vel.v.size(); ++n) vel.v[n] = 0.1f + 0.02f * vel.v[n];
+        for (size_t n = 0; n < vel.w.size(); ++n) vel.w[n] = 0.02f * vel.w[n];
+    }
     Array3f rho(g.nx, g.ny, g.nz);
     std::mt19937 rng(99);
     std::uniform_real_distribution<float> uni(0.f, 1.f);
@@ -446,8 +455,15 @@ TEST(Advection, FourWidePathMatchesTheScalarReferenceBitForBit)
                 const float want = (phi < lo(i, j, k) || phi > hi(i, j, k)) ? fwd(i, j, k) : phi;
                 mcMismatch += std::memcmp(&want, &mc(i, j, k), sizeof(float)) != 0;
             }
-    EXPECT_EQ(slMismatch, 0) << "semi-Lagrangian samples that differ from the scalar reference";
-    EXPECT_EQ(mcMismatch, 0) << "MacCormack samples that differ from the scalar reference";
+    // In place (the solver's way: rings of slabs instead of whole scratch fields) gives the same.
+    Array3f inPlace = rho;
+    adv.advectScalars(AdvectionScheme::MacCormack, vel, dt, {&inPlace}, {&inPlace});
+    int inPlaceMismatch = 0;
+    for (size_t n = 0; n < mc.size(); ++n) inPlaceMismatch += std::memcmp(&mc[n], &inPlace[n], sizeof(float)) != 0;
+    EXPECT_EQ(slMismatch, 0) << "semi-Lagrangian samples that differ from the scalar reference, flow " << flow;
+    EXPECT_EQ(mcMismatch, 0) << "MacCormack samples that differ from the scalar reference, flow " << flow;
+    EXPECT_EQ(inPlaceMismatch, 0) << "in-place MacCormack samples that differ, flow " << flow;
+    }
 }
 
 TEST(Advection, RejectsMismatchedShapes)

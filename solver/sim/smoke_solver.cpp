@@ -132,16 +132,41 @@ void SmokeSolver::updateColliders(double t0, double t1)
 
 void SmokeSolver::checkFinite(int frame, int stage) const
 {
+    // Only the fields the stage writes: one that a stage leaves alone cannot turn bad in it, and
+    // a scan of every field after every stage cost as much as the forces stage at 128^3.
+    unsigned written = 0;
+    switch (stage) {
+    case kStageSources: written = kCheckVelocity | kCheckDensity | kCheckTemperature | kCheckFuel; break;
+    case kStageAdvection:
+        written = kCheckVelocity | kCheckDensity | kCheckTemperature | kCheckFuel | kCheckFlame;
+        break;
+    case kStageCombustion: written = burns() ? kCheckDensity | kCheckTemperature | kCheckFuel | kCheckFlame : 0u; break;
+    case kStageForces: written = kCheckVelocity; break;
+    case kStageViscosity: written = mViscosity ? kCheckVelocity : 0u; break;
+    case kStagePressure: written = kCheckVelocity | kCheckPressure; break;
+    default: written = ~0u;
+    }
+    checkFields(frame, stage, written);
+}
+
+void SmokeSolver::checkFields(int frame, int stage, unsigned which) const
+{
     constexpr float kAny = -std::numeric_limits<float>::infinity();
     const struct {
         const char* name;
         const Array3f* a;
         float lowest;  // a temperature below 0 K is as broken as a NaN
-    } fields[] = {{"vel.x", &mVel.u, kAny},           {"vel.y", &mVel.v, kAny},
-                  {"vel.z", &mVel.w, kAny},           {"density", &mDensity, kAny},
-                  {"temperature", &mTemperature, 0.f}, {"pressure", &mPressure, kAny},
-                  {"fuel", &mFuel, kAny},             {"flame", &mFlame, kAny}};
+        unsigned bit;
+    } fields[] = {{"vel.x", &mVel.u, kAny, kCheckVelocity},
+                  {"vel.y", &mVel.v, kAny, kCheckVelocity},
+                  {"vel.z", &mVel.w, kAny, kCheckVelocity},
+                  {"density", &mDensity, kAny, kCheckDensity},
+                  {"temperature", &mTemperature, 0.f, kCheckTemperature},
+                  {"pressure", &mPressure, kAny, kCheckPressure},
+                  {"fuel", &mFuel, kAny, kCheckFuel},
+                  {"flame", &mFlame, kAny, kCheckFlame}};
     for (const auto& f : fields) {
+        if (!(which & f.bit)) continue;
         const size_t bad = firstInvalid(*f.a, f.lowest);
         if (bad == std::numeric_limits<size_t>::max()) continue;
         const int nx = f.a->nx(), ny = f.a->ny();

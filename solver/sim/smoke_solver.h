@@ -70,7 +70,14 @@ public:
     double totalFuel() const override;
 
 private:
+    // Throws SimulationError naming the frame, the stage, the field and the sample where a field
+    // the stage wrote holds a NaN, an Inf or (temperature) a value below 0 K.
     void checkFinite(int frame, int stage) const;
+    enum : unsigned {
+        kCheckVelocity = 1, kCheckDensity = 2, kCheckTemperature = 4, kCheckPressure = 8, kCheckFuel = 16,
+        kCheckFlame = 32
+    };
+    void checkFields(int frame, int stage, unsigned which) const;
     // Poses the moving colliders over the substep [t0, t1] (s): solid cells and solid face
     // velocities at t1, nothing left inside the solid, wall faces at the solid's velocity.
     void updateColliders(double t0Seconds, double t1Seconds);

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -30,6 +32,88 @@ void requireFields(const GridSpec& g, const FlagGrid& flags, const MacVelocity& 
     if (!ok)
         throw std::invalid_argument(std::string(who) +
                                     ": the flags or the velocity do not match the grid's shape");
+}
+
+// keep ? x : +0 by a bit mask rather than a select, which GCC 12 will not vectorise: the same
+// bits, and the loops below run on whole vectors.
+inline float keepOrZero(float x, bool keep)
+{
+    uint32_t b;
+    std::memcpy(&b, &x, sizeof b);
+    b &= 0u - uint32_t(keep);
+    std::memcpy(&x, &b, sizeof x);
+    return x;
+}
+
+inline bool eitherSolid(uint8_t a, uint8_t b) { return ((a | b) & kCellSolid) != 0; }
+
+// The neighbour rows of a row of cells for the curl at cell centres (VorticityConfinement::apply).
+struct CurlRow {
+    float sy, sz, sx;  // 1 / (the distance each central difference spans), 1/m
+    size_t dv, dw;     // to the upper face of a cell along y, z
+    const float *uJp, *uJm, *uKp, *uKm, *vC, *vKp, *vKm, *wC, *wJp, *wJm;
+};
+
+// omega and |omega| of cells 1 .. nx - 2 of a row (central differences of cell-centred
+// velocities). A plain function of plain pointers: the loop vectorises.
+void curlInterior(const CurlRow& r, int nx, float* __restrict ox, float* __restrict oy, float* __restrict oz,
+                  float* __restrict om)
+{
+    const float sy = r.sy, sz = r.sz, sx = r.sx;
+    const size_t dv = r.dv, dw = r.dw;
+    const float *uJp = r.uJp, *uJm = r.uJm, *uKp = r.uKp, *uKm = r.uKm, *vC = r.vC, *vKp = r.vKp, *vKm = r.vKm,
+                *wC = r.wC, *wJp = r.wJp, *wJm = r.wJm;
+    for (int i = 1; i < nx - 1; ++i) {
+        const float a = (0.5f * (wJp[i] + wJp[i + dw]) - 0.5f * (wJm[i] + wJm[i + dw])) * sy -
+                        (0.5f * (vKp[i] + vKp[i + dv]) - 0.5f * (vKm[i] + vKm[i + dv])) * sz;
+        const float b = (0.5f * (uKp[i] + uKp[i + 1]) - 0.5f * (uKm[i] + uKm[i + 1])) * sz -
+                        (0.5f * (wC[i + 1] + wC[i + 1 + dw]) - 0.5f * (wC[i - 1] + wC[i - 1 + dw])) * sx;
+        const float c = (0.5f * (vC[i + 1] + vC[i + 1 + dv]) - 0.5f * (vC[i - 1] + vC[i - 1 + dv])) * sx -
+                        (0.5f * (uJp[i] + uJp[i + 1]) - 0.5f * (uJm[i] + uJm[i + 1])) * sy;
+        ox[i] = a;
+        oy[i] = b;
+        oz[i] = c;
+        om[i] = std::sqrt(a * a + b * b + c * c);
+    }
+}
+
+// |omega| of a row's neighbours, and what sets the confinement strength of its cells.
+struct ForceRow {
+    float sy, sz;  // 1 / (cells each y, z difference spans)
+    float strength, boostStrength;
+    const float *mC, *mYm, *mYp, *mZm, *mZp;
+    const uint8_t* flags;
+    const float* boost;  // or null
+};
+
+// The confinement force of cells 1 .. nx - 2 of a row, over their omega (ox, oy, oz) in place.
+template <bool kBoost>
+void forceInteriorT(const ForceRow& r, int nx, float* __restrict ox, float* __restrict oy, float* __restrict oz)
+{
+    const float sy = r.sy, sz = r.sz, strength = r.strength, boostStrength = r.boostStrength;
+    const float *mC = r.mC, *mYm = r.mYm, *mYp = r.mYp, *mZm = r.mZm, *mZp = r.mZp, *bst = r.boost;
+    const uint8_t* fl = r.flags;
+    for (int i = 1; i < nx - 1; ++i) {
+        const float ex = (mC[i + 1] - mC[i - 1]) * 0.5f;
+        const float ey = (mYp[i] - mYm[i]) * sy;
+        const float ez = (mZp[i] - mZm[i]) * sz;
+        const float inv = 1.f / (std::sqrt(ex * ex + ey * ey + ez * ez) + 1e-20f);
+        const float nX = ex * inv, nY = ey * inv, nZ = ez * inv;
+        const float a = ox[i], b = oy[i], c = oz[i];
+        const bool fluid = !isSolid(fl[i]);
+        const float s = kBoost ? strength + boostStrength * bst[i] : strength;
+        ox[i] = keepOrZero(s * (nY * c - nZ * b), fluid);
+        oy[i] = keepOrZero(s * (nZ * a - nX * c), fluid);
+        oz[i] = keepOrZero(s * (nX * b - nY * a), fluid);
+    }
+}
+
+void forceInterior(const ForceRow& r, int nx, float* ox, float* oy, float* oz)
+{
+    if (r.boost)
+        forceInteriorT<true>(r, nx, ox, oy, oz);
+    else
+        forceInteriorT<false>(r, nx, ox, oy, oz);
 }
 
 }  // namespace
@@ -58,8 +142,7 @@ void addBuoyancy(const GridSpec& grid, const FlagGrid& flags, const Array3f& den
             for (int i = 0; i < count; ++i) {
                 const float aLo = -alpha * rl[i] + beta * (tl[i] - ambientK);
                 const float aHi = -alpha * rh[i] + beta * (th[i] - ambientK);
-                const bool solid = ((fl[i] | fh[i]) & kCellSolid) != 0;
-                c[i] += solid ? 0.f : scale * (0.5f * (aLo + aHi));
+                c[i] += keepOrZero(scale * (0.5f * (aLo + aHi)), !eitherSolid(fl[i], fh[i]));
             }
         });
     }
@@ -154,8 +237,10 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
                 om[i] = std::sqrt(a * a + b * b + c * c);
             };
             curl(0, 0, std::min(1, nx - 1), span(0, std::min(1, nx - 1)) * invDx);
-            const float sxIn = 0.5f * invDx;
-            for (int i = 1; i < nx - 1; ++i) curl(i, i - 1, i + 1, sxIn);
+            // The interior, the same arithmetic as curl(), in a function of its own so that it
+            // vectorises (GCC 12 leaves the loop scalar inside this lambda).
+            const CurlRow rows{sy, sz, 0.5f * invDx, dv, dw, uJp, uJm, uKp, uKm, vC, vKp, vKm, wC, wJp, wJm};
+            curlInterior(rows, nx, ox, oy, oz, om);
             if (nx > 1) curl(nx - 1, nx - 2, nx - 1, invDx);
         }
     });
@@ -190,14 +275,16 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
                 const float inv = 1.f / (std::sqrt(ex * ex + ey * ey + ez * ez) + 1e-20f);
                 const float nX = ex * inv, nY = ey * inv, nZ = ez * inv;
                 const float a = ox[i], b = oy[i], c = oz[i];
-                const bool solid = isSolid(fl[i]);  // no force inside solids
+                const bool fluid = !isSolid(fl[i]);  // no force inside solids
                 const float s = bst ? strength + boostStrength * bst[i] : strength;
-                ox[i] = solid ? 0.f : s * (nY * c - nZ * b);
-                oy[i] = solid ? 0.f : s * (nZ * a - nX * c);
-                oz[i] = solid ? 0.f : s * (nX * b - nY * a);
+                ox[i] = keepOrZero(s * (nY * c - nZ * b), fluid);
+                oy[i] = keepOrZero(s * (nZ * a - nX * c), fluid);
+                oz[i] = keepOrZero(s * (nX * b - nY * a), fluid);
             };
             force(0, 0, std::min(1, nx - 1), span(0, std::min(1, nx - 1)));
-            for (int i = 1; i < nx - 1; ++i) force(i, i - 1, i + 1, 0.5f);
+            // The interior, the same arithmetic as force(), vectorised (see curlInterior).
+            const ForceRow rows{sy, sz, strength, boostStrength, mC, mYm, mYp, mZm, mZp, fl, bst};
+            forceInterior(rows, nx, ox, oy, oz);
             if (nx > 1) force(nx - 1, nx - 2, nx - 1, 1.f);
         }
     });
@@ -211,8 +298,7 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
             const float *al = fa + lo, *ah = fa + hi;
             const uint8_t *fl = flag + lo, *fh = flag + hi;
             for (int i = 0; i < count; ++i) {
-                const bool solid = ((fl[i] | fh[i]) & kCellSolid) != 0;
-                c[i] += solid ? 0.f : dt * (0.5f * (al[i] + ah[i]));
+                c[i] += keepOrZero(dt * (0.5f * (al[i] + ah[i])), !eitherSolid(fl[i], fh[i]));
             }
         });
     }

@@ -142,25 +142,57 @@ STOKE_INTERP_INLINE void laneIndices(VecI v, int* out)
 
 // The 8 corner samples in the scalar order (x-pairs of rows y0z0, y1z0, y0z1, y1z1). The lanes'
 // offsets are shared by every field of the lattice's shape; `data` picks the field.
+// `run`: the lanes' brackets are consecutive cells of one row (lane l at z0[0] + l), as they are
+// wherever the flow barely changes over the vector's cells (most of a smoke domain): then a row's
+// lower and upper samples are two plain vector loads, the same values the pairs would give.
 struct CornerIndex {
     alignas(32) int z0[kLanes];
     alignas(32) int z1[kLanes];
+    bool run;
 };
+
+STOKE_INTERP_INLINE VecI laneOffsetsI()
+{
+    VecI r = {};
+    for (int l = 0; l < kLanes; ++l) r[l] = l;
+    return r;
+}
+
+STOKE_INTERP_INLINE bool consecutive(VecI idx)
+{
+    const VecI d = (idx - laneOffsetsI()) == splatI(idx[0]);
+    bool all = true;
+    for (int l = 0; l < kLanes; ++l) all = all && d[l] != 0;
+    return all;
+}
 
 STOKE_INTERP_INLINE void cornerIndex(const LatticeV& f, const BracketV& x, const BracketV& y,
                                      const BracketV& z, CornerIndex* c)
 {
-    laneIndices(x.i + y.i * f.yStride + z.i * f.zStride, c->z0);
+    const VecI idx = x.i + y.i * f.yStride + z.i * f.zStride;
+    laneIndices(idx, c->z0);
+    c->run = consecutive(idx);
+}
+
+// A row's samples at the lanes' brackets and one cell up, as (lower, upper) vectors.
+STOKE_INTERP_INLINE void rowSamples(const float* row, const int* idx, bool run, VecF* lower, VecF* upper)
+{
+    if (run) {
+        *lower = loadV(row + idx[0]);
+        *upper = loadV(row + idx[0] + 1);
+    } else {
+        loadPairs(row, idx, lower, upper);
+    }
 }
 
 STOKE_INTERP_INLINE void corners(const float* data, const Lattice& f, const CornerIndex& c,
                                  VecF s[8])
 {
     const float* z1 = data + f.z.step;
-    loadPairs(data, c.z0, &s[0], &s[1]);
-    loadPairs(data + f.y.step, c.z0, &s[2], &s[3]);
-    loadPairs(z1, c.z0, &s[4], &s[5]);
-    loadPairs(z1 + f.y.step, c.z0, &s[6], &s[7]);
+    rowSamples(data, c.z0, c.run, &s[0], &s[1]);
+    rowSamples(data + f.y.step, c.z0, c.run, &s[2], &s[3]);
+    rowSamples(z1, c.z0, c.run, &s[4], &s[5]);
+    rowSamples(z1 + f.y.step, c.z0, c.run, &s[6], &s[7]);
 }
 
 // A ring's two z rows sit at independent slots.
@@ -178,18 +210,21 @@ STOKE_INTERP_INLINE void cornerIndex(const RingLatticeV& f, const BracketV& x, c
                                      const BracketV& z, CornerIndex* c)
 {
     const VecI row = x.i + y.i * f.shape.yStride;
-    laneIndices(row + (z.i & f.slotMask) * f.slab, c->z0);
-    laneIndices(row + ((z.i + f.zStep) & f.slotMask) * f.slab, c->z1);
+    const VecI i0 = row + (z.i & f.slotMask) * f.slab, i1 = row + ((z.i + f.zStep) & f.slotMask) * f.slab;
+    laneIndices(i0, c->z0);
+    laneIndices(i1, c->z1);
+    // Consecutive in both z rows: one z (so one slot) for every lane and consecutive rows.
+    c->run = consecutive(i0) && consecutive(i1);
 }
 
 STOKE_INTERP_INLINE void corners(const float* data, const RingLattice& f, const CornerIndex& c,
                                  VecF s[8])
 {
     const size_t ys = f.shape.y.step;
-    loadPairs(data, c.z0, &s[0], &s[1]);
-    loadPairs(data + ys, c.z0, &s[2], &s[3]);
-    loadPairs(data, c.z1, &s[4], &s[5]);
-    loadPairs(data + ys, c.z1, &s[6], &s[7]);
+    rowSamples(data, c.z0, c.run, &s[0], &s[1]);
+    rowSamples(data + ys, c.z0, c.run, &s[2], &s[3]);
+    rowSamples(data, c.z1, c.run, &s[4], &s[5]);
+    rowSamples(data + ys, c.z1, c.run, &s[6], &s[7]);
 }
 
 STOKE_INTERP_INLINE VecF blend8(const VecF s[8], const BracketV& x, const BracketV& y,
