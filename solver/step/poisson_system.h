@@ -250,8 +250,8 @@ void gaussSeidelRow(const uint8_t* t, const float* b, const float* c, const floa
 // One Gauss-Seidel half-sweep on slice k over the cells of one colour (red: i + j + k even): each
 // reads only cells of the other colour. Returns b . x over the slice afterwards when dot is set.
 // Rows of at least kVectorRow cells form every interior cell vectorised into a buffer and copy the
-// colour's half back (2.2 times faster than a stride-2 scalar loop at 128^3 with AVX2); the copy
-// writes only the colour's cells, which no other thread reads meanwhile.
+// colour's half back (stage_bench's BM_GaussSeidelRows times both ways); the copy writes only the
+// colour's cells, which no other thread reads meanwhile.
 inline double smoothSlice(const StencilGrid& g, const float* b, float* x, int colour, int k,
                           bool dot)
 {
