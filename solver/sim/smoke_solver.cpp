@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -43,8 +44,14 @@ size_t firstInvalid(const Array3f& a, float lowest)
     auto invalid = [lowest](float x) { return !(x >= lowest) || !std::isfinite(x); };
     parallelFor(a.nz(), [&](int k) {
         const float* p = a.data() + slab * size_t(k);
-        bool bad = false;
-        for (size_t n = 0; n < slab; ++n) bad |= invalid(p[n]);
+        // NaN and Inf have every exponent bit set; below `lowest` is a compare (false for NaN,
+        // which the bits catch). Integer ops and no early exit, so the scan vectorises.
+        uint32_t bad = 0;
+        for (size_t n = 0; n < slab; ++n) {
+            uint32_t bits;
+            std::memcpy(&bits, p + n, sizeof bits);
+            bad |= uint32_t((bits & 0x7f800000u) == 0x7f800000u) | uint32_t(p[n] < lowest);
+        }
         if (!bad) return;
         for (size_t n = 0; n < slab; ++n)
             if (invalid(p[n])) {
