@@ -17,8 +17,10 @@ set(STOKE_KERNEL_FILES
   kernels/layout_check.cl
   kernels/reduce.cl
   kernels/sources.cl
+  kernels/colliders.cl
   kernels/advection.cl
   kernels/forces.cl
+  kernels/viscosity.cl
   kernels/combustion.cl
   kernels/embers.cl
   kernels/vorticity.cl
@@ -45,8 +47,10 @@ add_library(stoke_cl STATIC
   solver/cl/cl_runtime.cpp
   solver/cl/cl_reduce.cpp
   solver/cl/cl_sources.cpp
+  solver/cl/cl_colliders.cpp
   solver/cl/cl_advection.cpp
   solver/cl/cl_forces.cpp
+  solver/cl/cl_viscosity.cpp
   solver/cl/cl_combustion.cpp
   solver/cl/cl_embers.cpp
   solver/cl/cl_pressure.cpp

@@ -193,6 +193,7 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
 {
     const ulong chunk = get_global_id(0);
     const ulong begin = chunk * STOKE_EMBER_CHUNK;
+    if (begin >= n) return; /* the range is rounded up to the fixed work-group size */
     const ulong end = begin + STOKE_EMBER_CHUNK < n ? begin + STOKE_EMBER_CHUNK : n;
     ulong survivors = 0;
     for (ulong m = begin; m < end; ++m) {
@@ -252,6 +253,7 @@ __kernel void ember_compact(EMBER_SOA(p), EMBER_SOA(q), __global const uchar* al
 {
     const ulong chunk = get_global_id(0);
     const ulong begin = chunk * STOKE_EMBER_CHUNK;
+    if (begin >= n) return; /* the range is rounded up to the fixed work-group size */
     const ulong end = begin + STOKE_EMBER_CHUNK < n ? begin + STOKE_EMBER_CHUNK : n;
     ulong out = offset[chunk];
     for (ulong m = begin; m < end; ++m) {

@@ -21,7 +21,8 @@ add_dependencies(test_sim stoke)
 stoke_add_test(test_embers SOURCES test_embers.cpp LIBS stoke_sim stoke_io)
 find_package(OpenCL QUIET)
 if(OpenCL_FOUND)
-  stoke_add_test(test_opencl SOURCES test_opencl_runtime.cpp test_opencl_stages.cpp test_opencl_plume.cpp LIBS stoke_cl)
+  stoke_add_test(test_opencl SOURCES test_opencl_runtime.cpp test_opencl_stages.cpp test_opencl_plume.cpp
+  test_opencl_viscosity.cpp LIBS stoke_cl)
 endif()
 # The renderer: physics against closed forms, golden images through `stoke compare`, the CLI.
 stoke_add_test(test_render SOURCES test_render_physics.cpp test_render_images.cpp test_render_cli.cpp
@@ -40,6 +41,8 @@ stoke_add_test(test_render_liquid SOURCES test_render_liquid.cpp LIBS stoke_rend
 # Fire on the OpenCL backend: combustion and boosted confinement parity, the campfire against the CPU.
 if(OpenCL_FOUND)
   stoke_add_test(test_opencl_fire SOURCES test_opencl_fire.cpp LIBS stoke_cl)
+  # Moving, emitting and skinned colliders on the OpenCL backend against the CPU.
+  stoke_add_test(test_opencl_colliders SOURCES test_opencl_colliders.cpp LIBS stoke_cl)
 endif()
 stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)
 # Animated meshes: glTF loading, samplers, skinning against Blender's own pose of the arm fixture.

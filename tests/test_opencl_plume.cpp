@@ -143,18 +143,5 @@ TEST(OpenClPlume, NanNamesFrameStageAndField)
     }
 }
 
-TEST(OpenClPlume, ViscousScenesAreRefusedWithAReason)
-{
-    STOKE_REQUIRE_OPENCL();
-    Scene s = test::smallPlume(8);
-    s.gas.viscosity = 1e-3f;
-    try {
-        ClSmokeSolver solver(s);
-        FAIL() << "a viscous scene was accepted";
-    } catch (const SimulationError& e) {
-        EXPECT_NE(std::string(e.what()).find("has no viscosity solve yet"), std::string::npos) << e.what();
-    }
-}
-
 }  // namespace
 }  // namespace stoke

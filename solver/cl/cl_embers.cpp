@@ -9,6 +9,7 @@
 namespace stoke {
 namespace {
 constexpr size_t kChunk = 64;  // particles per work-item of the advance and the compaction
+constexpr size_t kGroup = 8;   // work-items per work-group of those two (fixed: see advance())
 // The substep constants' slots (kernels/embers.cl, EC_*).
 enum { kH, kH2, kH3, kW1, kW2, kW3, kDrag, kBx, kBy, kBz, kAmbient, kDecayHalf, kDecay34, kDecayFull, kDeath,
        kMinX, kMinY, kMinZ, kMaxX, kMaxY, kMaxZ, kConstantCount };
@@ -154,7 +155,11 @@ void ClEmbers::advance(const ClMac& vel, float ambientK, const Vec3& up, float d
     mAdvance.setArg(a++, mConstants.get());
     mAdvance.setArg(a++, mAlive.get());
     mAdvance.setArg(a++, mChunkCount.get());
-    launch(mRt, mAdvance, cl::NDRange(chunks));
+    // The particle count changes every substep; a fixed work-group size over a range rounded up to
+    // it means one compiled specialisation (PoCL compiles again for every new work-group shape: at
+    // 64^3 that cost ~100 ms a substep of the standard fire step until its cache held them all).
+    const size_t global = (chunks + kGroup - 1) / kGroup * kGroup;
+    launchLocal(mRt, mAdvance, cl::NDRange(global), cl::NDRange(kGroup));
     launch(mRt, mPrefix, cl::NDRange(1), mChunkCount.get(), mChunkOffset.get(), cl_ulong(chunks), mTotal.get());
     const size_t survivors = size_t(readTotal());
     if (survivors == mSize) return;
@@ -163,7 +168,7 @@ void ClEmbers::advance(const ClMac& vel, float ambientK, const Vec3& up, float d
     mCompact.setArg(20, mAlive.get());
     mCompact.setArg(21, mChunkOffset.get());
     mCompact.setArg(22, cl_ulong(mSize));
-    launch(mRt, mCompact, cl::NDRange(chunks));
+    launchLocal(mRt, mCompact, cl::NDRange(global), cl::NDRange(kGroup));
     std::swap(mA, mB);
     mSize = survivors;
 }

@@ -1,12 +1,12 @@
-// The device pressure projection; see cl_pressure.h. The host builds the levels once: each
-// level's cell bytes (kind and diagonal, poisson::StencilGrid's encoding and computeDiagonals),
-// the per-axis transfer tables, and a program compiled for the level's size.
+// The device pressure projection; see cl_pressure.h. The host builds the levels once: the per-axis
+// transfer tables and a program compiled for each level's size. Each level's cell bytes (kind and
+// diagonal, poisson::StencilGrid's encoding and computeDiagonals) and the sealed regions are
+// derived from the flags on the host, again whenever the flags change (setFlags).
 #include "solver/cl/cl_pressure.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <string>
 
 #include "kernels/layout.h"
@@ -109,36 +109,16 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
                        const DomainBoundary& boundary)
     : mRt(rt), mReducer(reducer), mGrid(grid), mBoundary(boundary)
 {
-    // The fine level's cell bytes.
-    std::vector<poisson::StencilGrid> grids(1);
+    // The levels' sizes: halve until at most kCoarsestSize a side.
+    std::vector<poisson::StencilGrid>& grids = mHostLevels;
+    grids.resize(1);
     grids[0].resize(grid.nx, grid.ny, grid.nz);
     for (int f = 0; f < 6; ++f) grids[0].openFace[size_t(f)] = boundary.faces[size_t(f)].type == BoundaryType::Open;
-    for (size_t n = 0; n < grids[0].count(); ++n) grids[0].type[n] = kindOf(flags[n]);
-    grids[0].computeDiagonals();
-
-    // Coarse levels: halve until at most kCoarsestSize a side. A coarse cell is Dirichlet if any
-    // child is, else fluid if any child is, else solid.
     while (std::max({grids.back().nx, grids.back().ny, grids.back().nz}) > kCoarsestSize) {
         const poisson::StencilGrid& f = grids.back();
         poisson::StencilGrid c;
         c.resize((f.nx + 1) / 2, (f.ny + 1) / 2, (f.nz + 1) / 2);
         c.openFace = f.openFace;
-        for (int K = 0; K < c.nz; ++K)
-            for (int J = 0; J < c.ny; ++J)
-                for (int I = 0; I < c.nx; ++I) {
-                    uint8_t kinds = 0;
-                    for (int dk = 0; dk < 2; ++dk)
-                        for (int dj = 0; dj < 2; ++dj)
-                            for (int di = 0; di < 2; ++di) {
-                                const int i = 2 * I + di, j = 2 * J + dj, k = 2 * K + dk;
-                                if (i < f.nx && j < f.ny && k < f.nz) kinds |= f.type[f.rowOffset(j, k) + size_t(i)];
-                            }
-                    c.type[c.rowOffset(J, K) + size_t(I)] =
-                        (kinds & poisson::kDirichletBit) ? poisson::kDirichletBit
-                                                         : ((kinds & poisson::kUnknownBit) ? poisson::kUnknownBit
-                                                                                           : poisson::kSolidBit);
-                }
-        c.computeDiagonals();
         grids.push_back(std::move(c));
     }
 
@@ -156,7 +136,7 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
         level->ny = g.ny;
         level->nz = g.nz;
         level->count = g.count();
-        level->type = uploaded(rt, g.type);
+        level->type = ClBytes(rt, g.count());
         ClDefines defs = gridDefines(g.nx, g.ny, g.nz);
         std::vector<std::string> files = {"pressure.cl"};
         if (l == 0) {
@@ -210,11 +190,69 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
         mGradient[a] = fine.kernel(gradient[a]);
     }
 
+    // The flood fill's storage, sized once so that setFlags allocates nothing.
+    mLabel = ClBytes(rt, n);
+    mMeans = ClFloats(rt, kMaxSealedRegions);
+    mHostLabel.assign(n, 0);
+    mRegion.assign(n, -1);
+    mQueue.reserve(n);
+    mRegionCells.reserve(kMaxSealedRegions);
+    for (size_t c = 0; c < n; ++c) grids[0].type[c] = kindOf(flags[c]);
+    rebuildTopology();
+}
+
+bool ClPressure::setFlags(const FlagGrid& flags)
+{
+    poisson::StencilGrid& g = mHostLevels[0];
+    if (flags.nx() != g.nx || flags.ny() != g.ny || flags.nz() != g.nz)
+        throw SimulationError("OpenCL pressure: the flags' grid does not match the solver's");
+    uint8_t diff = 0;
+    for (size_t c = 0; c < g.count(); ++c) {
+        const uint8_t kind = kindOf(flags[c]);
+        diff |= uint8_t((g.type[c] & poisson::kKindBits) ^ kind);
+        g.type[c] = uint8_t((g.type[c] & poisson::kDiagonalBits) | kind);
+    }
+    if (diff == 0) return false;
+    rebuildTopology();
+    return true;
+}
+
+void ClPressure::rebuildTopology()
+{
+    // The fine level's kinds are set; its diagonals, then the coarse levels. A coarse cell is
+    // Dirichlet if any child is, else fluid if any child is, else solid.
+    std::vector<poisson::StencilGrid>& grids = mHostLevels;
+    grids[0].computeDiagonals();
+    for (size_t l = 1; l < grids.size(); ++l) {
+        const poisson::StencilGrid& f = grids[l - 1];
+        poisson::StencilGrid& c = grids[l];
+        for (int K = 0; K < c.nz; ++K)
+            for (int J = 0; J < c.ny; ++J)
+                for (int I = 0; I < c.nx; ++I) {
+                    uint8_t kinds = 0;
+                    for (int dk = 0; dk < 2; ++dk)
+                        for (int dj = 0; dj < 2; ++dj)
+                            for (int di = 0; di < 2; ++di) {
+                                const int i = 2 * I + di, j = 2 * J + dj, k = 2 * K + dk;
+                                if (i < f.nx && j < f.ny && k < f.nz)
+                                    kinds |= uint8_t(f.type[f.rowOffset(j, k) + size_t(i)] & poisson::kKindBits);
+                            }
+                    c.type[c.rowOffset(J, K) + size_t(I)] =
+                        (kinds & poisson::kDirichletBit) ? poisson::kDirichletBit
+                                                         : ((kinds & poisson::kUnknownBit) ? poisson::kUnknownBit
+                                                                                           : poisson::kSolidBit);
+                }
+        c.computeDiagonals();
+    }
+    for (size_t l = 0; l < grids.size(); ++l) mLevels[l]->type.upload(mRt, grids[l].type.data());
+
     // Sealed regions: groups of fluid cells that no Dirichlet condition reaches (a closed box, a
     // pocket behind a collider), found by a flood fill from the Dirichlet boundary.
     const poisson::StencilGrid& g = grids[0];
-    std::vector<uint8_t> label(n, 0);
-    std::vector<int> region(n, -1);  // -2: reached from a Dirichlet face
+    const size_t n = g.count();
+    std::vector<int>& region = mRegion;  // -2: reached from a Dirichlet face
+    std::fill(region.begin(), region.end(), -1);
+    mRegionCells.clear();
     const int nx = g.nx, ny = g.ny, nz = g.nz;
     auto unknown = [&](size_t c) { return (g.type[c] & poisson::kUnknownBit) != 0; };
     auto touchesDirichlet = [&](int i, int j, int k) {
@@ -231,16 +269,13 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
             }
         return false;
     };
-    int sealed = 0;
-    std::deque<size_t> queue;
+    // Breadth first, the queue a vector read from its front (each cell enters it at most once).
     auto flood = [&](size_t start, int id) {
         region[start] = id;
-        queue.push_back(start);
-        double cells = 0;
-        while (!queue.empty()) {
-            const size_t c = queue.front();
-            queue.pop_front();
-            cells += 1;
+        mQueue.clear();
+        mQueue.push_back(start);
+        for (size_t head = 0; head < mQueue.size(); ++head) {
+            const size_t c = mQueue[head];
             const int i = int(c % size_t(nx)), j = int((c / size_t(nx)) % size_t(ny)), k = int(c / (size_t(nx) * size_t(ny)));
             const int p[3] = {i, j, k}, sz[3] = {nx, ny, nz};
             for (int a = 0; a < 3; ++a)
@@ -251,10 +286,10 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
                     const size_t m = g.rowOffset(q[1], q[2]) + size_t(q[0]);
                     if (!unknown(m) || region[m] != -1) continue;
                     region[m] = id;
-                    queue.push_back(m);
+                    mQueue.push_back(m);
                 }
         }
-        return cells;
+        return double(mQueue.size());
     };
     for (int k = 0; k < nz; ++k)
         for (int j = 0; j < ny; ++j)
@@ -264,16 +299,14 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
             }
     for (size_t c = 0; c < n; ++c) {
         if (!unknown(c) || region[c] != -1) continue;
-        if (sealed == kMaxSealedRegions)
+        if (int(mRegionCells.size()) == kMaxSealedRegions)
             throw SimulationError("OpenCL pressure: the scene has more than " + std::to_string(kMaxSealedRegions) +
                                   " sealed fluid regions (no open face or empty cell reaches them); the OpenCL "
                                   "backend supports at most that many");
-        mRegionCells.push_back(flood(c, sealed));
-        ++sealed;
+        mRegionCells.push_back(flood(c, int(mRegionCells.size())));
     }
-    for (size_t c = 0; c < n; ++c) label[c] = region[c] >= 0 ? uint8_t(region[c] + 1) : 0;
-    mLabel = uploaded(rt, label);
-    mMeans = ClFloats(rt, kMaxSealedRegions);
+    for (size_t c = 0; c < n; ++c) mHostLabel[c] = region[c] >= 0 ? uint8_t(region[c] + 1) : 0;
+    mLabel.upload(mRt, mHostLabel.data());
 }
 
 ClPressure::~ClPressure() = default;

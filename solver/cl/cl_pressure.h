@@ -6,8 +6,9 @@
 // b - A x, and groups of fluid cells no Dirichlet face reaches have their means removed (at most
 // kMaxSealedRegions such groups; more is an error naming the count).
 //
-// The set-up (cell kinds, diagonals, levels, transfer tables, sealed regions) is done once on the
-// host from the flags and the boundary: the colliders and domain faces do not move during a run.
+// The set-up is done on the host: the levels' programs and transfer tables once (they depend on the
+// grid and the domain faces only), the cell kinds, diagonals, coarse cell kinds and sealed regions
+// from the flags at construction and again by setFlags when moving colliders change them.
 #pragma once
 
 #include <memory>
@@ -18,6 +19,7 @@
 #include "solver/core/boundary.h"
 #include "solver/core/cell_flags.h"
 #include "solver/sim/scene.h"
+#include "solver/step/poisson_system.h"
 #include "solver/step/pressure.h"
 
 namespace stoke {
@@ -31,6 +33,11 @@ public:
                const DomainBoundary& boundary);
     ~ClPressure();
 
+    // Re-derives everything the solve takes from the flags (the levels' cell bytes, the sealed
+    // regions) when they differ from the last flags seen; returns whether they did. Allocates
+    // nothing; throws SimulationError for more than kMaxSealedRegions sealed regions.
+    bool setFlags(const FlagGrid& flags);
+
     // Sets every prescribed face (ClPressure::project calls it first).
     void enforceBoundary(const ClBytes& flags, const ClMac& solidVelocity, ClMac* vel);
 
@@ -43,6 +50,8 @@ public:
 
 private:
     struct Level;
+    // From mHostLevels[0]'s kinds: its diagonals, the coarse levels, the sealed regions; uploaded.
+    void rebuildTopology();
     double precondition();
     void vcycle();
     void removeMeans(ClFloats* a);
@@ -54,7 +63,11 @@ private:
     GridSpec mGrid;
     DomainBoundary mBoundary;
     std::vector<std::unique_ptr<Level>> mLevels;  // 0 the fine grid
+    std::vector<poisson::StencilGrid> mHostLevels;  // the levels' cell bytes on the host
     ClBytes mLabel;                                // sealed region + 1, 0 elsewhere
+    std::vector<uint8_t> mHostLabel;
+    std::vector<int> mRegion;     // the flood fill's region per cell
+    std::vector<size_t> mQueue;   // the flood fill's queue
     std::vector<double> mRegionCells;
     ClFloats mMeans;
     ClFloats mB, mR, mZ, mD, mQ;

@@ -30,27 +30,19 @@ ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene
 {
     if (scene.liquid.enabled)
         throw SimulationError("the OpenCL backend has no liquid solver yet; run \"" + scene.path + "\" with --backend cpu");
-    if (scene.gas.viscosity > 0.f)
-        throw SimulationError("the OpenCL backend has no viscosity solve yet; run \"" + scene.path +
-                              "\" with --backend cpu or gas.viscosity 0");
-    for (const ColliderSpec& c : scene.colliders) {
-        const char* what = !c.animation.keys.empty() || c.clip ? "moving colliders" : (c.emit ? "emitting colliders" : nullptr);
-        if (what)
-            throw SimulationError(std::string("the OpenCL backend has no ") + what + " yet (collider \"" + c.name +
-                                  "\"); run \"" + scene.path + "\" with --backend cpu");
-    }
     const GridSpec& g = scene.grid;
     mRt = std::make_unique<ClRuntime>(deviceIndex);
     try {
         mReducer = std::make_unique<ClReducer>(*mRt);
         mColliders = makeColliders(scene);
-        MacVelocity solid;
-        voxelizeColliders(g, mColliders, &mFlags, &solid);
+        for (const auto& c : mColliders) mCollidersMove = mCollidersMove || c->moves();
+        voxelizeColliders(g, mColliders, &mFlags, &mHostSolid);
         const size_t n = g.cellCount();
         mFlagsDev = ClBytes(*mRt, n);
         mFlagsDev.upload(*mRt, mFlags.data());
         mSolid = ClMac(*mRt, g);
-        mSolid.upload(*mRt, solid);
+        mSolid.upload(*mRt, mHostSolid);
+        mDeviceColliders = std::make_unique<ClColliders>(*mRt, g);
         mVel = ClMac(*mRt, g);
         mVelScratch = ClMac(*mRt, g);
         for (int a = 0; a < 3; ++a) mVel.component(a).fill(*mRt, 0.f);
@@ -63,6 +55,7 @@ ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene
         mSources = std::make_unique<ClSources>(*mRt, g);
         mAdvection = std::make_unique<ClAdvection>(*mRt, g);
         mForces = std::make_unique<ClForces>(*mRt, g);
+        if (scene.gas.viscosity > 0.f) mViscosity = std::make_unique<ClViscosity>(*mRt, *mReducer, g, scene.boundary);
         mPressureSolver = std::make_unique<ClPressure>(*mRt, *mReducer, g, mFlags, scene.boundary);
         if (burns()) {
             for (ClFloats* f : {&mFuel, &mFlame, &mBurned}) {
@@ -166,7 +159,18 @@ float ClSmokeSolver::speedBound(int frame) const
     for (const Source& s : mScene.sources)
         if (s.velocity && frame >= s.startFrame && frame <= s.endFrame)
             bound = std::max(bound, double(length(*s.velocity)));
+    bound = std::max(bound, colliderSpeedBound(mScene, mColliders, frame));
     return float(bound);
+}
+
+void ClSmokeSolver::updateColliders(double t0, double t1)
+{
+    mDeviceColliders->pose(mColliders, t1, t1 - t0, &mFlags, &mHostSolid, &mFlagsDev, &mSolid);
+    mPressureSolver->setFlags(mFlags);
+    mDeviceColliders->clearSolids(mFlagsDev, mScene.gas.ambientTemperature, &mDensity, &mTemperature,
+                                  burns() ? &mFuel : nullptr, burns() ? &mFlame : nullptr);
+    // Faces on the solid move with it, so that advection near the wall sees the wall's motion.
+    mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
 }
 
 void ClSmokeSolver::checkFinite(int frame, int stage, const std::vector<int>& fields) const
@@ -220,7 +224,9 @@ SubstepReport ClSmokeSolver::step(float dt, double timeEnd, int frame)
                                             : std::vector<int>{kU, kV, kW, kDensity, kTemperature};
     try {
         auto t0 = Clock::now();
+        if (mCollidersMove) updateColliders(timeEnd - double(dt), timeEnd);
         mSources->apply(mScene, frame, timeEnd, dt, &mDensity, &mTemperature, fireOn ? &mFuel : nullptr, &mVel);
+        mDeviceColliders->emit(mScene, mColliders, frame, dt, &mDensity, &mTemperature, fireOn ? &mFuel : nullptr);
         rt.finish();
         report.ms[kStageSources] = msSince(t0);
         checkFinite(frame, kStageSources, scalars);
@@ -261,6 +267,16 @@ SubstepReport ClSmokeSolver::step(float dt, double timeEnd, int frame)
         rt.finish();
         report.ms[kStageForces] = msSince(t0);
         checkFinite(frame, kStageForces, {kU, kV, kW});
+
+        // As SmokeSolver::step: prescribed faces set first, since the solve holds them fixed.
+        t0 = Clock::now();
+        if (mViscosity) {
+            mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
+            report.viscosity = mViscosity->diffuse(mFlagsDev, gas.viscosity, dt, 1e-6, 200, &mVel);
+        }
+        rt.finish();
+        report.ms[kStageViscosity] = msSince(t0);
+        if (mViscosity) checkFinite(frame, kStageViscosity, {kU, kV, kW});
 
         t0 = Clock::now();
         const bool expands = fireOn && fire.expansion > 0.f;

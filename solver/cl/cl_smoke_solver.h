@@ -5,13 +5,17 @@
 // Fire: combustion, cooling, the expansion divergence, fuel and flame advection and the flame's
 // confinement boost run on the device. Embers are device particles (cl_embers.h): emitted from the
 // burned field and advanced on the device, read into a host EmberSystem only when embers() is
-// asked (per frame). Not ported: viscosity; such scenes are refused with a message that says so.
+// asked (per frame). Moving colliders (keyframed or skinned) are posed and voxelised on the host
+// each substep and their flags and face velocities uploaded; emitting colliders' shell weights are
+// computed on the host and added on the device (cl_colliders.h). Viscosity (gas.viscosity > 0) is
+// the implicit CG solve of cl_viscosity.h.
 #pragma once
 
 #include <memory>
 #include <vector>
 
 #include "solver/cl/cl_advection.h"
+#include "solver/cl/cl_colliders.h"
 #include "solver/cl/cl_combustion.h"
 #include "solver/cl/cl_embers.h"
 #include "solver/cl/cl_forces.h"
@@ -19,6 +23,7 @@
 #include "solver/cl/cl_pressure.h"
 #include "solver/cl/cl_reduce.h"
 #include "solver/cl/cl_sources.h"
+#include "solver/cl/cl_viscosity.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/embers.h"
 #include "solver/sim/smoke_solver.h"
@@ -69,19 +74,27 @@ public:
 
 private:
     void checkFinite(int frame, int stage, const std::vector<int>& fields) const;
+    // SmokeSolver::updateColliders on the device: the colliders posed at t1, the flags and solid
+    // face velocities re-voxelised and uploaded, the pressure solve's topology rebuilt if they
+    // changed, nothing left inside the solid, wall faces at the solid's velocity.
+    void updateColliders(double t0Seconds, double t1Seconds);
 
     Scene mScene;
     std::unique_ptr<ClRuntime> mRt;
     std::unique_ptr<ClReducer> mReducer;
-    std::vector<std::unique_ptr<Collider>> mColliders;  // static here: voxelised once on the host
-    FlagGrid mFlags;
+    std::vector<std::unique_ptr<Collider>> mColliders;
+    bool mCollidersMove = false;  // any keyframed or clipped collider: re-voxelised every substep
+    FlagGrid mFlags;              // host mirrors of mFlagsDev and mSolid, rewritten in place
+    MacVelocity mHostSolid;
     ClBytes mFlagsDev;
     ClMac mSolid, mVel, mVelScratch;
     ClFloats mDensity, mTemperature, mPressure;
     ClFloats mFuel, mFlame, mBurned;  // fire only
     std::unique_ptr<ClSources> mSources;
+    std::unique_ptr<ClColliders> mDeviceColliders;
     std::unique_ptr<ClAdvection> mAdvection;
     std::unique_ptr<ClForces> mForces;
+    std::unique_ptr<ClViscosity> mViscosity;  // only when the scene has viscosity
     std::unique_ptr<ClPressure> mPressureSolver;
     std::unique_ptr<ClCombustion> mCombustion;
     std::unique_ptr<ClEmbers> mDevEmbers;

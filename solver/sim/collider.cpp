@@ -166,30 +166,62 @@ void colliderDistance(const GridSpec& grid, const std::vector<std::unique_ptr<Co
     });
 }
 
+double colliderSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame)
+{
+    bool moving = false;
+    for (const auto& c : colliders) moving = moving || c->moves();
+    if (!moving) return 0.0;
+    const double fps = scene.time.fps, cfl = std::max(1.0, double(scene.time.cfl));
+    double bound = 0.0;
+    for (const auto& c : colliders) bound = std::max(bound, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
+    return bound;
+}
+
+const ColliderEmit* activeColliderEmit(const Scene& scene, size_t c, int frame)
+{
+    if (c >= scene.colliders.size()) return nullptr;
+    const std::optional<ColliderEmit>& emit = scene.colliders[c].emit;
+    if (!emit || frame < emit->startFrame || frame > emit->endFrame) return nullptr;
+    return &*emit;
+}
+
+bool colliderEmissionBox(const GridSpec& g, const Collider& col, int lo[3], int hi[3])
+{
+    col.cellBounds(g, lo, hi);
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(0, lo[a] - 2);
+        hi[a] = std::min(g.count(a) - 1, hi[a] + 2);
+    }
+    return lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2];
+}
+
+void colliderEmissionWeights(const GridSpec& g, const Collider& col, const int lo[3], const int hi[3], float* weights)
+{
+    const size_t bx = size_t(hi[0] - lo[0] + 1), by = size_t(hi[1] - lo[1] + 1);
+    parallelFor(hi[2] - lo[2] + 1, [&](int kk) {
+        float* w = weights + bx * by * size_t(kk);
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i)
+                *w++ = colliderEmissionWeight(col.signedDistance(g.cellCentreWorld(i, j, lo[2] + kk)), g.dx);
+    });
+}
+
 void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
                            float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel)
 {
     const GridSpec& g = scene.grid;
     const float ambient = scene.gas.ambientTemperature;
-    for (size_t c = 0; c < colliders.size() && c < scene.colliders.size(); ++c) {
-        const std::optional<ColliderEmit>& emit = scene.colliders[c].emit;
-        if (!emit || frame < emit->startFrame || frame > emit->endFrame) continue;
+    for (size_t c = 0; c < colliders.size(); ++c) {
+        const ColliderEmit* emit = activeColliderEmit(scene, c, frame);
+        if (!emit) continue;
         const Collider& col = *colliders[c];
         int lo[3], hi[3];
-        col.cellBounds(g, lo, hi);
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::max(0, lo[a] - 2);
-            hi[a] = std::min(g.count(a) - 1, hi[a] + 2);
-        }
-        if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
+        if (!colliderEmissionBox(g, col, lo, hi)) continue;
         parallelFor(hi[2] - lo[2] + 1, [&](int kk) {
             const int k = lo[2] + kk;
             for (int j = lo[1]; j <= hi[1]; ++j)
                 for (int i = lo[0]; i <= hi[0]; ++i) {
-                    // A shell one voxel thick just outside the surface, antialiased over a voxel.
-                    const float d = col.signedDistance(g.cellCentreWorld(i, j, k));
-                    const float w = std::clamp(0.5f - (d - g.dx) / g.dx, 0.f, 1.f) *
-                                    (1.f - std::clamp(0.5f - d / g.dx, 0.f, 1.f));
+                    const float w = colliderEmissionWeight(col.signedDistance(g.cellCentreWorld(i, j, k)), g.dx);
                     if (w <= 0.f) continue;
                     (*density)(i, j, k) += emit->density * dt * w;
                     if (fuel && emit->fuel > 0.f) (*fuel)(i, j, k) += emit->fuel * dt * w;

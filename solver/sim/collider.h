@@ -3,6 +3,7 @@
 // collider3.h). The solver voxelises them into solid cells and a solid-velocity MAC grid.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -76,10 +77,32 @@ private:
 // Colliders posed at the scene's start time, (time.start - 1) / fps.
 std::vector<std::unique_ptr<Collider>> makeColliders(const Scene& scene);
 
+// The collider term of a solver's speed bound (m/s) for `frame`: when any collider moves, the
+// fastest collider's speed over the frame times the CFL number (at least 1), so that a substep
+// moves a collider at most one cell even where the CFL number allows more and a thin solid cannot
+// pass a cell without marking it. 0 when nothing moves. Every backend's speedBound adds this.
+double colliderSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame);
+
 // Colliders with an `emit` block inject density, fuel and heat in a shell one voxel thick just
 // outside their surface (colliders[i] is scene.colliders[i]); fuel may be null (no fire).
 void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
                            float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel);
+
+// What applyColliderEmission is made of, shared with the OpenCL backend so the two cannot drift.
+// The emit block of scene.colliders[c] if it emits during `frame`, else null.
+const ColliderEmit* activeColliderEmit(const Scene& scene, size_t c, int frame);
+// The index box [lo, hi] of cells a collider's emission may reach: its cell bounds grown by two
+// cells, clipped to the grid. False when the box is empty.
+bool colliderEmissionBox(const GridSpec& grid, const Collider& collider, int lo[3], int hi[3]);
+// The emission weight (0..1) of a cell whose centre is at signed distance d (m) from the surface:
+// a shell one voxel thick just outside the surface, antialiased over a voxel of size dx (m).
+inline float colliderEmissionWeight(float d, float dx)
+{
+    return std::clamp(0.5f - (d - dx) / dx, 0.f, 1.f) * (1.f - std::clamp(0.5f - d / dx, 0.f, 1.f));
+}
+// The weights of every cell of the box [lo, hi], x fastest, into weights (the box's cell count).
+void colliderEmissionWeights(const GridSpec& grid, const Collider& collider, const int lo[3], const int hi[3],
+                             float* weights);
 
 // The signed distance (m) at every cell centre to the union of the colliders, clamped to
 // [-band, band]: what the `collider` level-set cache grid holds.

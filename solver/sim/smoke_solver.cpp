@@ -107,13 +107,7 @@ float SmokeSolver::speedBound(int frame) const
     for (const Source& s : mScene.sources)
         if (s.velocity && frame >= s.startFrame && frame <= s.endFrame)
             bound = std::max(bound, double(length(*s.velocity)));
-    if (mCollidersMove) {
-        // A substep moves a collider at most one cell even where the CFL number allows more, so
-        // that a thin solid cannot pass a cell without marking it.
-        const double fps = mScene.time.fps, cfl = std::max(1.0, double(mScene.time.cfl));
-        for (const auto& c : mColliders)
-            bound = std::max(bound, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
-    }
+    bound = std::max(bound, colliderSpeedBound(mScene, mColliders, frame));
     return float(bound);
 }
 
