@@ -39,8 +39,7 @@ target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp
   solver/step/pcg_mic0.cpp
-  solver/step/multigrid.cpp
-  solver/step/poisson_rows.cpp)
+  solver/step/multigrid.cpp)
 target_link_libraries(stoke_pressure PUBLIC stoke_core)
 
 add_library(stoke_transport STATIC

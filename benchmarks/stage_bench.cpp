@@ -13,7 +13,6 @@
 
 #include "solver/step/advection.h"
 #include "solver/step/forces.h"
-#include "solver/step/poisson_system.h"
 #include "solver/step/pressure.h"
 
 namespace stoke {
@@ -153,39 +152,6 @@ void BM_PressureProject(benchmark::State& state)
 }
 BENCHMARK(BM_PressureProject)->Args({128, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One red half-sweep of Gauss-Seidel over a 128^3 grid's interior rows, as the smoother's two
-// paths do it: 0, the stride-2 scalar loop; 1, every cell vectorised into a buffer and the red
-// half copied back (poisson::smoothSlice's path for rows of 16 cells or more).
-void BM_GaussSeidelRows(benchmark::State& state)
-{
-    const int n = 128;
-    const size_t slab = size_t(n) * size_t(n);
-    std::vector<float> x(slab * size_t(n), 0.5f), b(slab * size_t(n), 0.25f);
-    std::vector<uint8_t> t(slab * size_t(n), uint8_t(6 | poisson::kUnknownBit));
-    std::vector<float> buf(static_cast<size_t>(n));
-    const bool vector = state.range(0) != 0;
-    for (auto _ : state) {
-        for (int k = 1; k < n - 1; ++k)
-            for (int j = 1; j < n - 1; ++j) {
-                const size_t off = slab * size_t(k) + size_t(n) * size_t(j);
-                float* c = x.data() + off;
-                const float *ym = c - n, *yp = c + n, *zm = c - slab, *zp = c + slab, *bb = b.data() + off;
-                const uint8_t* tt = t.data() + off;
-                const int first = 2 - ((j + k) & 1);
-                if (vector) {
-                    poisson::gaussSeidelRow(tt, bb, c, ym, yp, zm, zp, n, buf.data());
-                    for (int i = first; i < n - 1; i += 2) c[i] = buf[size_t(i)];
-                } else {
-                    for (int i = first; i < n - 1; i += 2)
-                        c[i] = poisson::kInverseDiagonal[tt[i] & poisson::kDiagonalBits] *
-                               (bb[i] + (((ym[i] + yp[i]) + (zm[i] + zp[i])) + (c[i - 1] + c[i + 1])));
-                }
-            }
-        benchmark::DoNotOptimize(x.data());
-    }
-    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(slab) * n);
-}
-BENCHMARK(BM_GaussSeidelRows)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace stoke

@@ -18,7 +18,6 @@
 #include <tbb/global_control.h>
 
 #include "solver/core/errors.h"
-#include "solver/step/poisson_system.h"
 #include "solver/step/pressure.h"
 
 namespace stoke {
@@ -763,32 +762,3 @@ TEST(Errors, BadInputsAreRejected)
 }  // namespace
 }  // namespace stoke
 
-// The vectorised smoother row gives the bits of the scalar Gauss-Seidel formula on every cell, for
-// every diagonal (0 .. 6) and row length, so the red-black sweep is unchanged by it.
-TEST(Smoother, VectorRowMatchesScalarFormulaBitwise)
-{
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> val(-3.f, 3.f);
-    std::uniform_int_distribution<int> diag(0, 6);
-    for (int nx : {3, 16, 17, 128, 1000}) {
-        const size_t n0 = size_t(nx);
-        std::vector<uint8_t> t(n0);
-        std::vector<float> b(n0), c(n0), ym(n0), yp(n0), zm(n0), zp(n0), out(n0, 0.f);
-        for (int i = 0; i < nx; ++i) {
-            const int d = diag(rng);
-            t[size_t(i)] = uint8_t(d | (d > 0 ? stoke::poisson::kUnknownBit : 0));
-            for (auto* a : {&b, &c, &ym, &yp, &zm, &zp}) (*a)[size_t(i)] = val(rng);
-        }
-        stoke::poisson::gaussSeidelRow(t.data(), b.data(), c.data(), ym.data(), yp.data(), zm.data(), zp.data(), nx,
-                                       out.data());
-        for (int i = 1; i < nx - 1; ++i) {
-            const size_t n = size_t(i);
-            const float expect = stoke::poisson::kInverseDiagonal[t[n] & stoke::poisson::kDiagonalBits] *
-                                 (b[n] + (((ym[n] + yp[n]) + (zm[n] + zp[n])) + (c[n - 1] + c[n + 1])));
-            uint32_t e, g;
-            std::memcpy(&e, &expect, 4);
-            std::memcpy(&g, &out[n], 4);
-            ASSERT_EQ(e, g) << "nx " << nx << ", cell " << i;
-        }
-    }
-}

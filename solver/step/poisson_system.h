@@ -240,45 +240,16 @@ inline float inverseDiagonal(uint8_t t)
 constexpr float kInverseDiagonal[8] = {0.f,       1.f,       1.f / 2.f, 1.f / 3.f,
                                        1.f / 4.f, 1.f / 5.f, 1.f / 6.f, 0.f};
 
-// The Gauss-Seidel value of every interior cell 1 .. nx - 2 of a row, of either colour, into out:
-// inverseDiagonal(t) (b + ((ym + yp) + (zm + zp) + (c[i - 1] + c[i + 1]))), the scalar sweep's
-// operations in its order. Compiled for AVX2 and plain x86-64 and chosen at run time
-// (poisson_rows.cpp); both give the same bits.
-void gaussSeidelRow(const uint8_t* t, const float* b, const float* c, const float* ym, const float* yp,
-                    const float* zm, const float* zp, int nx, float* out);
-
 // One Gauss-Seidel half-sweep on slice k over the cells of one colour (red: i + j + k even): each
 // reads only cells of the other colour. Returns b . x over the slice afterwards when dot is set.
-// Rows of at least kVectorRow cells form every interior cell vectorised into a buffer and copy the
-// colour's half back (stage_bench's BM_GaussSeidelRows times both ways); the copy writes only the
-// colour's cells, which no other thread reads meanwhile.
+// (A stride-2 scalar loop measured faster than forming every cell vectorised and keeping half:
+// an AVX2 row into a buffer with the colour's half copied back made the 128^3 MGPCG solve 11%
+// slower, 289 ms against 260 in stage_bench's BM_PressureProject.)
 inline double smoothSlice(const StencilGrid& g, const float* b, float* x, int colour, int k,
                           bool dot)
 {
-    constexpr int kVectorRow = 16, kMaxRow = 1024;
     double s = 0.0;
     const int nx = g.nx;
-    if (nx >= kVectorRow && nx <= kMaxRow) {
-        float buf[kMaxRow];
-        for (int j = 0; j < g.ny; ++j) {
-            const size_t off = g.rowOffset(j, k);
-            const uint8_t* t = g.type.data() + off;
-            const RowView<float> v = rowView(g, x, g.zeroF.data(), j, k);
-            const float* bb = b + off;
-            float* o = x + off;
-            gaussSeidelRow(t, bb, v.c, v.ym, v.yp, v.zm, v.zp, nx, buf);
-            int i = (colour + j + k) & 1;
-            if (i == 0) {
-                o[0] = kInverseDiagonal[t[0] & kDiagonalBits] * (bb[0] + v.neighbourSum(0, nx));
-                i = 2;
-            }
-            for (; i < nx - 1; i += 2) o[i] = buf[i];
-            if (i == nx - 1)
-                o[i] = kInverseDiagonal[t[i] & kDiagonalBits] * (bb[i] + v.neighbourSum(i, nx));
-            if (dot) s += rowDot(bb, o, nx);
-        }
-        return s;
-    }
     for (int j = 0; j < g.ny; ++j) {
         const size_t off = g.rowOffset(j, k);
         const uint8_t* t = g.type.data() + off;
