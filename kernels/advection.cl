@@ -159,9 +159,19 @@ inline void stoke_departure(int layout, __global const float* u, __global const 
  * (every field has fewer than 2^31 samples, checked on the host). */
 typedef float8 F8;
 typedef int8 I8;
-#define G8(f, p) ((F8)((f)[(p).s0], (f)[(p).s1], (f)[(p).s2], (f)[(p).s3], (f)[(p).s4], (f)[(p).s5], \
-                       (f)[(p).s6], (f)[(p).s7]))
 #define LANES ((I8)(0, 1, 2, 3, 4, 5, 6, 7))
+
+/* Lanes whose indices are consecutive samples of one row (lane l at p.s0 + l), as a row's own
+ * samples are and as brackets are wherever the flow barely changes over 8 cells (most of a smoke
+ * domain): those load as one vector. */
+inline int v_run(I8 p) { return all((p - LANES) == (I8)(p.s0)); }
+
+inline F8 v_gather(__global const float* f, I8 p)
+{
+    if (v_run(p)) return vload8(0, f + p.s0);
+    return (F8)(f[p.s0], f[p.s1], f[p.s2], f[p.s3], f[p.s4], f[p.s5], f[p.s6], f[p.s7]);
+}
+#define G8(f, p) v_gather((f), (p))
 
 inline F8 v_min(F8 a, F8 b) { return select(a, b, b < a); }
 inline F8 v_max(F8 a, F8 b) { return select(a, b, a < b); }
@@ -181,11 +191,36 @@ typedef struct {
     F8 tx, ty, tz;
 } Corner8;
 
+/* A row's samples at the lanes' brackets (lo) and one cell up (hi): two plain vector loads for a
+ * run, else each lane's pair as one 64-bit load. The same values either way. */
+inline void v_pairs(__global const float* f, I8 p, int run, F8* lo, F8* hi)
+{
+    if (run) {
+        *lo = vload8(0, f + p.s0);
+        *hi = vload8(0, f + p.s0 + 1);
+        return;
+    }
+    const float2 a0 = vload2(0, f + p.s0), a1 = vload2(0, f + p.s1), a2 = vload2(0, f + p.s2),
+                 a3 = vload2(0, f + p.s3), a4 = vload2(0, f + p.s4), a5 = vload2(0, f + p.s5),
+                 a6 = vload2(0, f + p.s6), a7 = vload2(0, f + p.s7);
+    *lo = (F8)(a0.x, a1.x, a2.x, a3.x, a4.x, a5.x, a6.x, a7.x);
+    *hi = (F8)(a0.y, a1.y, a2.y, a3.y, a4.y, a5.y, a6.y, a7.y);
+}
+
 inline void v_corners(__global const float* f, int sx, int sy, int sz, const Corner8* c, F8 s[8])
 {
     const int ys = sy > 1 ? sx : 0, zs = sz > 1 ? sx * sy : 0, xs = sx > 1 ? 1 : 0;
     const I8 p00 = c->i + c->j * sx + c->k * (sx * sy);
     const I8 p10 = p00 + ys, p01 = p00 + zs, p11 = p01 + ys;
+    if (xs) {
+        /* p10, p01 and p11 are p00 shifted by constants: one test for all four rows. */
+        const int run = v_run(p00);
+        v_pairs(f, p00, run, &s[0], &s[1]);
+        v_pairs(f, p10, run, &s[2], &s[3]);
+        v_pairs(f, p01, run, &s[4], &s[5]);
+        v_pairs(f, p11, run, &s[6], &s[7]);
+        return;
+    }
     s[0] = G8(f, p00);
     s[1] = G8(f, p00 + xs);
     s[2] = G8(f, p10);
