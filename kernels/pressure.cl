@@ -53,6 +53,27 @@ __kernel void smooth_scale(__global const float* b, __global const uchar* type, 
     x[n] = b[n] * stoke_inverse_diagonal(type[n]);
 }
 
+#if STOKE_ROWS
+/* One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == colour (red 0, black 1): each
+ * reads only cells of the other colour. The row form for CPU devices: one work-item per row (j, k)
+ * steps through the row's cells of the colour, with the neighbour rows' tests made once. */
+__kernel void smooth_colour(__global const float* b, __global const uchar* type, __global float* x, int colour)
+{
+    const int j = get_global_id(0), k = get_global_id(1);
+    const size_t row = stoke_linear_index(0, j, k, NX, NY);
+    __global const float* ym = j > 0 ? x + row - NX : 0;
+    __global const float* yp = j + 1 < NY ? x + row + NX : 0;
+    __global const float* zm = k > 0 ? x + row - SXY : 0;
+    __global const float* zp = k + 1 < NZ ? x + row + SXY : 0;
+    __global float* c = x + row;
+    for (int i = (j + k + colour) & 1; i < NX; i += 2) {
+        const float xm = i > 0 ? c[i - 1] : 0.f, xp = i + 1 < NX ? c[i + 1] : 0.f;
+        const float sum = (((ym ? ym[i] : 0.f) + (yp ? yp[i] : 0.f)) + ((zm ? zm[i] : 0.f) + (zp ? zp[i] : 0.f))) +
+                          (xm + xp);
+        c[i] = stoke_inverse_diagonal(type[row + i]) * (b[row + i] + sum);
+    }
+}
+#else
 /* One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == colour (red 0, black 1):
  * each reads only cells of the other colour. Global size ((NX + 1) / 2, NY, NZ). */
 __kernel void smooth_colour(__global const float* b, __global const uchar* type, __global float* x, int colour)
@@ -63,6 +84,7 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
     const size_t n = stoke_linear_index(i, j, k, NX, NY);
     x[n] = stoke_inverse_diagonal(type[n]) * (b[n] + stoke_neighbours(x, i, j, k, n));
 }
+#endif
 
 /* x += alpha d, r -= alpha q (x in stoke_xreal). */
 __kernel void cg_update(__global stoke_xreal* x, __global float* r, __global const float* d, __global const float* q,

@@ -104,16 +104,22 @@ __kernel void find_invalid(__global const float* a0, __global const float* a1, _
     __global const float* a = as[f];
     const ulong n = ns[f];
     const float lowest = lows[f];
-    uint best = 0xffffffffu;
+    /* First a branch-free pass (NaN and Inf have every exponent bit set; below `lowest` is a
+     * compare, false for NaN), which vectorises; only a chunk with a bad sample is searched. */
+    uint bad = 0;
     STOKE_REDUCE_LOOP(n)
     {
         const float v = a[m];
+        bad |= (uint)((as_uint(v) & 0x7f800000u) == 0x7f800000u) | (uint)(v < lowest);
+    }
+    if (!bad) return;
+    for (ulong m = stoke_b_; m < stoke_e_; ++m) {
+        const float v = a[m];
         if (!(v >= lowest) || !isfinite(v)) {
-            best = (uint)m;
-            break;  /* the chunk runs in index order: the first hit is its smallest */
+            atomic_min(first + f, (uint)m); /* the chunk runs in index order: the first hit is its smallest */
+            return;
         }
     }
-    if (best != 0xffffffffu) atomic_min(first + f, best);
 }
 
 /* partial[3 g + c] = max |a_c[m]| over the group's chunk of component c (a0, a1, a2 of n0, n1, n2

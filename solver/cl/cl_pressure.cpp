@@ -353,7 +353,9 @@ void ClPressure::vcycle()
     auto resOf = [&](size_t l) -> ClFloats& { return l == 0 ? mQ : mLevels[l]->res; };
     auto half = [&](size_t l, int colour) {
         Level& lv = *mLevels[l];
-        launch(mRt, lv.colour, cl::NDRange(size_t((lv.nx + 1) / 2), size_t(lv.ny), size_t(lv.nz)), bOf(l).get(),
+        const cl::NDRange range = mRt.rows() ? cl::NDRange(size_t(lv.ny), size_t(lv.nz))
+                                             : cl::NDRange(size_t((lv.nx + 1) / 2), size_t(lv.ny), size_t(lv.nz));
+        launch(mRt, lv.colour, range, bOf(l).get(),
                lv.type.get(), xOf(l).get(), cl_int(colour));
     };
     for (size_t l = 0; l + 1 < L; ++l) {
@@ -365,7 +367,7 @@ void ClPressure::vcycle()
         half(l, 1);
         launch(mRt, lv.residual, lv.range(), bOf(l).get(), xOf(l).get(), lv.type.get(), resOf(l).get());
         Level& c = *mLevels[l + 1];
-        launch(mRt, c.restrict_, c.range(), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(), c.rw[0].get(),
+        launch(mRt, c.restrict_, mRt.samples(c.nx, c.ny, c.nz), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(), c.rw[0].get(),
                c.rf[1].get(), c.rw[1].get(), c.rf[2].get(), c.rw[2].get(), c.restrictScale);
     }
     Level& last = *mLevels[L - 1];
@@ -374,7 +376,7 @@ void ClPressure::vcycle()
     for (size_t l = L - 1; l-- > 0;) {
         Level& lv = *mLevels[l];
         Level& c = *mLevels[l + 1];
-        launch(mRt, c.prolong, lv.range(), xOf(l + 1).get(), lv.type.get(), xOf(l).get(), c.pc[0].get(),
+        launch(mRt, c.prolong, mRt.samples(lv.nx, lv.ny, lv.nz), xOf(l + 1).get(), lv.type.get(), xOf(l).get(), c.pc[0].get(),
                c.pw[0].get(), c.pc[1].get(), c.pw[1].get(), c.pc[2].get(), c.pw[2].get());
         // The mirror image of the way down: black, red, black, red.
         half(l, 1);

@@ -30,12 +30,13 @@ void run(GasSolver& solver, const Scene& scene, int steps, ClRuntime* rt)
 {
     const float dt = float(scene.frameSeconds() / 2.0);
     double t = 0.0;
-    for (int s = 0; s < 2; ++s) solver.step(dt, t += dt, 0);
+    const int frame = scene.time.startFrame;  // as stoke bench: the sources are on
+    for (int s = 0; s < 2; ++s) solver.step(dt, t += dt, frame);
     if (rt) rt->takeKernelTimes();
     std::vector<std::vector<double>> ms(kStageCount);
     std::vector<double> total;
     for (int s = 0; s < steps; ++s) {
-        const SubstepReport r = solver.step(dt, t += dt, 0);
+        const SubstepReport r = solver.step(dt, t += dt, frame);
         double sum = 0.0;
         for (int st = 0; st < kStageCount; ++st) {
             ms[size_t(st)].push_back(r.ms[size_t(st)]);
