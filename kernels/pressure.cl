@@ -66,12 +66,45 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
     __global const float* zm = k > 0 ? x + row - SXY : 0;
     __global const float* zp = k + 1 < NZ ? x + row + SXY : 0;
     __global float* c = x + row;
-    for (int i = (j + k + colour) & 1; i < NX; i += 2) {
-        const float xm = i > 0 ? c[i - 1] : 0.f, xp = i + 1 < NX ? c[i + 1] : 0.f;
-        const float sum = (((ym ? ym[i] : 0.f) + (yp ? yp[i] : 0.f)) + ((zm ? zm[i] : 0.f) + (zp ? zp[i] : 0.f))) +
-                          (xm + xp);
-        c[i] = stoke_inverse_diagonal(type[row + i]) * (b[row + i] + sum);
+    __global const float* bb = b + row;
+    __global const uchar* t = type + row;
+    const int first = (j + k + colour) & 1;
+    /* The scalar form of cell i (also the row's ends). */
+#define STOKE_GS_CELL(i)                                                                                       \
+    {                                                                                                          \
+        const float xm = (i) > 0 ? c[(i) - 1] : 0.f, xp = (i) + 1 < NX ? c[(i) + 1] : 0.f;                     \
+        const float sum =                                                                                      \
+            (((ym ? ym[i] : 0.f) + (yp ? yp[i] : 0.f)) + ((zm ? zm[i] : 0.f) + (zp ? zp[i] : 0.f))) + (xm + xp); \
+        c[i] = stoke_inverse_diagonal(t[i]) * (bb[i] + sum);                                                   \
     }
+    int i = first;
+    if (i == 0) {
+        STOKE_GS_CELL(0);
+        i = 2;
+    }
+    /* Blocks of 8 cells of the colour (i, i + 2, ..., i + 14) as float8: each stream's 16
+     * consecutive samples loaded once and split into even and odd lanes. The same IEEE operations
+     * in the same order as the scalar form; only the colour's cells are stored. */
+    for (; i + 16 <= NX - 1; i += 16) {
+        const float8 zero = (float8)0.f;
+        const float8 left = vload16(0, c + i - 1).even, right = vload16(0, c + i + 1).even;
+        const float8 a = ym ? vload16(0, ym + i).even : zero, bq = yp ? vload16(0, yp + i).even : zero;
+        const float8 e = zm ? vload16(0, zm + i).even : zero, f = zp ? vload16(0, zp + i).even : zero;
+        const float8 sum = ((a + bq) + (e + f)) + (left + right);
+        const float8 d = convert_float8(convert_int8(vload16(0, t + i).even) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS));
+        const float8 inv = select((float8)0.f, (float8)1.f / d, d != 0.f);
+        const float8 out = inv * (vload16(0, bb + i).even + sum);
+        c[i] = out.s0;
+        c[i + 2] = out.s1;
+        c[i + 4] = out.s2;
+        c[i + 6] = out.s3;
+        c[i + 8] = out.s4;
+        c[i + 10] = out.s5;
+        c[i + 12] = out.s6;
+        c[i + 14] = out.s7;
+    }
+    for (; i < NX; i += 2) STOKE_GS_CELL(i);
+#undef STOKE_GS_CELL
 }
 #else
 /* One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == colour (red 0, black 1):

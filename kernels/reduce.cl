@@ -30,12 +30,30 @@ inline void stoke_tree_max(__local float* s, __global float* out)
     const ulong stoke_e_ = stoke_b_ + stoke_c_ < (n) ? stoke_b_ + stoke_c_ : (n);                  \
     for (ulong m = stoke_b_; m < stoke_e_; ++m)
 
+/* The work-item's chunk of [0, n) as 8-wide vectors and a scalar tail: eight independent sums
+ * instead of one chain of dependent additions (which, a few cycles each, bounded a CG dot product
+ * on PoCL at about 1 ms per 2M samples), added in a fixed order, so the bytes stay the same on a
+ * given device and size. */
+#define STOKE_REDUCE_BOUNDS(n)                                                                    \
+    const ulong stoke_c_ = stoke_reduce_chunk(n), stoke_b_ = get_global_id(0) * stoke_c_;          \
+    const ulong stoke_e_ = stoke_b_ + stoke_c_ < (n) ? stoke_b_ + stoke_c_ : (n);                  \
+    ulong stoke_v_ = stoke_b_;                                                                     \
+    if (stoke_e_ > stoke_b_) stoke_v_ = stoke_b_ + (stoke_e_ - stoke_b_) / 8 * 8;
+
+inline float stoke_lanes_sum(float8 v)
+{
+    return ((v.s0 + v.s1) + (v.s2 + v.s3)) + ((v.s4 + v.s5) + (v.s6 + v.s7));
+}
+
 /* partial[g] = sum of a[m] b[m] over the group's elements. */
 __kernel void reduce_dot(__global const float* a, __global const float* b, ulong n, __global float* partial)
 {
     __local float s[STOKE_REDUCE_WG];
-    float acc = 0.f;
-    STOKE_REDUCE_LOOP(n) acc += a[m] * b[m];
+    STOKE_REDUCE_BOUNDS(n)
+    float8 acc8 = (float8)0.f;
+    for (ulong m = stoke_b_; m < stoke_v_; m += 8) acc8 += vload8(0, a + m) * vload8(0, b + m);
+    float acc = stoke_lanes_sum(acc8);
+    for (ulong m = stoke_v_; m < stoke_e_; ++m) acc += a[m] * b[m];
     s[get_local_id(0)] = acc;
     stoke_tree_sum(s, partial);
 }
@@ -66,8 +84,11 @@ __kernel void reduce_masked_sum_x(__global const stoke_xreal* a, __global const 
 __kernel void reduce_sum(__global const float* a, ulong n, __global float* partial)
 {
     __local float s[STOKE_REDUCE_WG];
-    float acc = 0.f;
-    STOKE_REDUCE_LOOP(n) acc += a[m];
+    STOKE_REDUCE_BOUNDS(n)
+    float8 acc8 = (float8)0.f;
+    for (ulong m = stoke_b_; m < stoke_v_; m += 8) acc8 += vload8(0, a + m);
+    float acc = stoke_lanes_sum(acc8);
+    for (ulong m = stoke_v_; m < stoke_e_; ++m) acc += a[m];
     s[get_local_id(0)] = acc;
     stoke_tree_sum(s, partial);
 }
