@@ -27,6 +27,74 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
     return ((ym + yp) + (zm + zp)) + (xm + xp);
 }
 
+#if STOKE_ROWS
+/* The row forms of the stencils for CPU devices: one work-item per row (j, k), blocks of 8 cells
+ * as vectors (the neighbour rows' presence tested once a row), the row's two end cells scalar. The
+ * same IEEE operations in the same order as the per-sample forms below. T is float or double. */
+#define STOKE_STENCIL_ROW(T, T8, LOAD8, x, CELL, BLOCK)                                              \
+    const int j = get_global_id(0), k = get_global_id(1);                                           \
+    const size_t row = stoke_linear_index(0, j, k, NX, NY);                                         \
+    __global const T* c = x + row;                                                                  \
+    __global const T* ym = j > 0 ? c - NX : 0;                                                      \
+    __global const T* yp = j + 1 < NY ? c + NX : 0;                                                 \
+    __global const T* zm = k > 0 ? c - SXY : 0;                                                     \
+    __global const T* zp = k + 1 < NZ ? c + SXY : 0;                                                \
+    __global const uchar* t = type + row;                                                           \
+    int i = 0;                                                                                      \
+    for (; i < 1 && i < NX; ++i) CELL;                                                              \
+    for (; i + 8 <= NX - 1; i += 8) {                                                               \
+        const T8 zero = (T8)0;                                                                      \
+        const T8 cc = LOAD8(0, c + i);                                                              \
+        const T8 s = ((ym ? LOAD8(0, ym + i) : zero) + (yp ? LOAD8(0, yp + i) : zero)) +            \
+                     ((zm ? LOAD8(0, zm + i) : zero) + (zp ? LOAD8(0, zp + i) : zero)) +            \
+                     (LOAD8(0, c + i - 1) + LOAD8(0, c + i + 1));                                   \
+        const int8 ti = convert_int8(vload8(0, t + i));                                             \
+        BLOCK;                                                                                      \
+    }                                                                                               \
+    for (; i < NX; ++i) CELL;
+
+/* The scalar neighbour sum of cell i of the row (zero beyond the domain). */
+#define STOKE_ROW_NEIGHBOURS(i)                                                                      \
+    ((((ym ? ym[i] : 0) + (yp ? yp[i] : 0)) + ((zm ? zm[i] : 0) + (zp ? zp[i] : 0))) +             \
+     (((i) > 0 ? c[(i) - 1] : 0) + ((i) + 1 < NX ? c[(i) + 1] : 0)))
+
+#define STOKE_UNKNOWN8(ti) convert_float8(((ti) >> 3) & (int8)1)
+#define STOKE_DIAGONAL8(ti) convert_float8((ti) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS))
+
+/* out = A x. */
+__kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out)
+{
+    STOKE_STENCIL_ROW(float, float8, vload8, x,
+                      out[row + i] = stoke_unknown(t[i]) * (stoke_diagonal(t[i]) * c[i] - STOKE_ROW_NEIGHBOURS(i)),
+                      vstore8(STOKE_UNKNOWN8(ti) * (STOKE_DIAGONAL8(ti) * cc - s), 0, out + row + i))
+}
+
+/* res = b - A x. */
+__kernel void stencil_residual(__global const float* b, __global const float* x, __global const uchar* type,
+                               __global float* res)
+{
+    STOKE_STENCIL_ROW(float, float8, vload8, x,
+                      res[row + i] = stoke_unknown(t[i]) * (b[row + i] - stoke_diagonal(t[i]) * c[i] + STOKE_ROW_NEIGHBOURS(i)),
+                      vstore8(STOKE_UNKNOWN8(ti) * (vload8(0, b + row + i) - STOKE_DIAGONAL8(ti) * cc + s), 0, res + row + i))
+}
+
+/* r = b - A x in stoke_xreal from the solution itself (CG's check of its recursive residual). */
+__kernel void true_residual(__global const float* b, __global const stoke_xreal* x, __global const uchar* type,
+                            __global float* r)
+{
+    STOKE_STENCIL_ROW(stoke_xreal, STOKE_XREAL8, STOKE_XLOAD8, x,
+                      r[row + i] = (t[i] & STOKE_POISSON_UNKNOWN)
+                                       ? (float)((stoke_xreal)b[row + i] - (stoke_xreal)stoke_diagonal(t[i]) * c[i] +
+                                                 STOKE_ROW_NEIGHBOURS(i))
+                                       : 0.f,
+                      {
+                          const STOKE_XREAL8 v = STOKE_XCONVERT8(vload8(0, b + row + i)) -
+                                                 STOKE_XCONVERT8(STOKE_DIAGONAL8(ti)) * cc + s;
+                          const float8 f = convert_float8(v);
+                          vstore8(select((float8)0.f, f, ((ti >> 3) & (int8)1) != (int8)0), 0, r + row + i);
+                      })
+}
+#else
 /* out = A x. */
 __kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out)
 {
@@ -45,6 +113,7 @@ __kernel void stencil_residual(__global const float* b, __global const float* x,
     const uchar t = type[n];
     res[n] = stoke_unknown(t) * (b[n] - stoke_diagonal(t) * x[n] + stoke_neighbours(x, i, j, k, n));
 }
+#endif
 
 /* x = b / diag everywhere: the red half-sweep from x = 0 (the black one then overwrites black). */
 __kernel void smooth_scale(__global const float* b, __global const uchar* type, __global float* x)
@@ -129,6 +198,7 @@ __kernel void cg_update(__global stoke_xreal* x, __global float* r, __global con
 }
 
 /* The true residual r = b - A x, formed in stoke_xreal from the solution. */
+#if !STOKE_ROWS
 __kernel void true_residual(__global const float* b, __global const stoke_xreal* x, __global const uchar* type,
                             __global float* r)
 {
@@ -141,6 +211,7 @@ __kernel void true_residual(__global const float* b, __global const stoke_xreal*
     const stoke_xreal s = ((ym + yp) + (zm + zp)) + (xm + xp);
     r[n] = (t & STOKE_POISSON_UNKNOWN) ? (float)((stoke_xreal)b[n] - (stoke_xreal)stoke_diagonal(t) * x[n] + s) : 0.f;
 }
+#endif
 
 /* subtract_means for the solution. */
 __kernel void subtract_means_x(__global stoke_xreal* a, __global const uchar* label, __constant const float* means)

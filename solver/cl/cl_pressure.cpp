@@ -365,7 +365,7 @@ void ClPressure::vcycle()
         half(l, 1);
         half(l, 0);
         half(l, 1);
-        launch(mRt, lv.residual, lv.range(), bOf(l).get(), xOf(l).get(), lv.type.get(), resOf(l).get());
+        launch(mRt, lv.residual, mRt.samples(lv.nx, lv.ny, lv.nz), bOf(l).get(), xOf(l).get(), lv.type.get(), resOf(l).get());
         Level& c = *mLevels[l + 1];
         launch(mRt, c.restrict_, mRt.samples(c.nx, c.ny, c.nz), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(), c.rw[0].get(),
                c.rf[1].get(), c.rw[1].get(), c.rf[2].get(), c.rw[2].get(), c.restrictScale);
@@ -398,7 +398,7 @@ double ClPressure::precondition()
 double ClPressure::trueResidual()
 {
     const size_t n = mGrid.cellCount();
-    launch(mRt, mTrueResidual, cellRange(mGrid), mB.get(), mX.get(), mLevels[0]->type.get(), mR.get());
+    launch(mRt, mTrueResidual, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mB.get(), mX.get(), mLevels[0]->type.get(), mR.get());
     return mReducer.dot(mR, mR, n);
 }
 
@@ -445,7 +445,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
                 mD.copyFrom(mRt, mZ);
                 restart = false;
             }
-            launch(mRt, mApply, cellRange(mGrid), mD.get(), type.get(), mQ.get());
+            launch(mRt, mApply, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mD.get(), type.get(), mQ.get());
             const double dq = mReducer.dot(mD, mQ, n);
             if (!(dq > 0.0) || !(rz > 0.0)) {
                 if (resIsTrue) break;
