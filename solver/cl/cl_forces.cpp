@@ -25,13 +25,18 @@ ClForces::ClForces(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
     mMag = ClFloats(rt, n);
 }
 
+cl::NDRange ClForces::faceRows(int axis) const
+{
+    return mRt.samples(mGrid.nx + (axis == 0), mGrid.ny + (axis == 1), mGrid.nz + (axis == 2));
+}
+
 void ClForces::addBuoyancy(const ClBytes& flags, const ClFloats& density, const ClFloats& temperatureK,
                            float ambientK, float alpha, float beta, const Vec3& up, float dt, ClMac* vel)
 {
     for (int a = 0; a < 3; ++a) {
         if (up[a] == 0.f) continue;
         const float scale = dt * up[a];
-        launch(mRt, mBuoyancy[a], faceRange(mGrid, a), vel->component(a).get(), density.get(), temperatureK.get(),
+        launch(mRt, mBuoyancy[a], faceRows(a), vel->component(a).get(), density.get(), temperatureK.get(),
                flags.get(), ambientK, alpha, beta, scale);
     }
 }
@@ -54,7 +59,7 @@ void ClForces::confineVorticity(const ClBytes& flags, float epsilon, float dt, C
            boosted ? boostField->get() : mMag.get(), boost * mGrid.dx, cl_int(boosted ? 1 : 0));
     const ClFloats* force[3] = {&mWx, &mWy, &mWz};
     for (int a = 0; a < 3; ++a)
-        launch(mRt, mFaceForce[a], faceRange(mGrid, a), vel->component(a).get(), force[a]->get(), flags.get(), dt);
+        launch(mRt, mFaceForce[a], faceRows(a), vel->component(a).get(), force[a]->get(), flags.get(), dt);
 }
 
 }  // namespace stoke

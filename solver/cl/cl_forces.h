@@ -21,6 +21,8 @@ public:
                           const ClFloats* boostField = nullptr, float boost = 0.f);
 
 private:
+    // The launch range over component axis's faces: one per face, or per face row on CPU devices.
+    cl::NDRange faceRows(int axis) const;
     ClRuntime& mRt;
     GridSpec mGrid;
     std::unique_ptr<ClProgram> mProgram;
