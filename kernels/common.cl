@@ -6,14 +6,12 @@
 /* The pressure solution is kept in double where the device has it, as on the CPU: in float the
  * true residual b - A x cannot get below about 1e-5 of |b| once x is large (an inflow's potential). */
 typedef double stoke_xreal;
-#define STOKE_XREAL8 double8
-#define STOKE_XLOAD8 vload8
-#define STOKE_XCONVERT8 convert_double8
+#define STOKE_XREAL4 double4
+#define STOKE_XCONVERT4 convert_double4
 #else
 typedef float stoke_xreal;
-#define STOKE_XREAL8 float8
-#define STOKE_XLOAD8 vload8
-#define STOKE_XCONVERT8 convert_float8
+#define STOKE_XREAL4 float4
+#define STOKE_XCONVERT4 convert_float4
 #endif
 
 /* std::min and std::max with their operand order (fmin/fmax treat NaN differently). */

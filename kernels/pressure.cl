@@ -31,7 +31,7 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
 /* The row forms of the stencils for CPU devices: one work-item per row (j, k), blocks of 8 cells
  * as vectors (the neighbour rows' presence tested once a row), the row's two end cells scalar. The
  * same IEEE operations in the same order as the per-sample forms below. T is float or double. */
-#define STOKE_STENCIL_ROW(T, T8, LOAD8, x, CELL, BLOCK)                                              \
+#define STOKE_STENCIL_ROW(T, TV, W, x, CELL, BLOCK)                                                  \
     const int j = get_global_id(0), k = get_global_id(1);                                           \
     const size_t row = stoke_linear_index(0, j, k, NX, NY);                                         \
     __global const T* c = x + row;                                                                  \
@@ -42,13 +42,13 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
     __global const uchar* t = type + row;                                                           \
     int i = 0;                                                                                      \
     for (; i < 1 && i < NX; ++i) CELL;                                                              \
-    for (; i + 8 <= NX - 1; i += 8) {                                                               \
-        const T8 zero = (T8)0;                                                                      \
-        const T8 cc = LOAD8(0, c + i);                                                              \
-        const T8 s = ((ym ? LOAD8(0, ym + i) : zero) + (yp ? LOAD8(0, yp + i) : zero)) +            \
-                     ((zm ? LOAD8(0, zm + i) : zero) + (zp ? LOAD8(0, zp + i) : zero)) +            \
-                     (LOAD8(0, c + i - 1) + LOAD8(0, c + i + 1));                                   \
-        const int8 ti = convert_int8(vload8(0, t + i));                                             \
+    for (; i + W <= NX - 1; i += W) {                                                               \
+        const TV zero = (TV)0;                                                                      \
+        const TV cc = vload##W(0, c + i);                                                                \
+        const TV s = ((ym ? vload##W(0, ym + i) : zero) + (yp ? vload##W(0, yp + i) : zero)) +            \
+                     ((zm ? vload##W(0, zm + i) : zero) + (zp ? vload##W(0, zp + i) : zero)) +            \
+                     (vload##W(0, c + i - 1) + vload##W(0, c + i + 1));                                   \
+        const int##W ti = convert_int##W(vload##W(0, t + i));                                             \
         BLOCK;                                                                                      \
     }                                                                                               \
     for (; i < NX; ++i) CELL;
@@ -64,7 +64,7 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
 /* out = A x. */
 __kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out)
 {
-    STOKE_STENCIL_ROW(float, float8, vload8, x,
+    STOKE_STENCIL_ROW(float, float8, 8, x,
                       out[row + i] = stoke_unknown(t[i]) * (stoke_diagonal(t[i]) * c[i] - STOKE_ROW_NEIGHBOURS(i)),
                       vstore8(STOKE_UNKNOWN8(ti) * (STOKE_DIAGONAL8(ti) * cc - s), 0, out + row + i))
 }
@@ -73,7 +73,7 @@ __kernel void stencil_apply(__global const float* x, __global const uchar* type,
 __kernel void stencil_residual(__global const float* b, __global const float* x, __global const uchar* type,
                                __global float* res)
 {
-    STOKE_STENCIL_ROW(float, float8, vload8, x,
+    STOKE_STENCIL_ROW(float, float8, 8, x,
                       res[row + i] = stoke_unknown(t[i]) * (b[row + i] - stoke_diagonal(t[i]) * c[i] + STOKE_ROW_NEIGHBOURS(i)),
                       vstore8(STOKE_UNKNOWN8(ti) * (vload8(0, b + row + i) - STOKE_DIAGONAL8(ti) * cc + s), 0, res + row + i))
 }
@@ -82,16 +82,16 @@ __kernel void stencil_residual(__global const float* b, __global const float* x,
 __kernel void true_residual(__global const float* b, __global const stoke_xreal* x, __global const uchar* type,
                             __global float* r)
 {
-    STOKE_STENCIL_ROW(stoke_xreal, STOKE_XREAL8, STOKE_XLOAD8, x,
+    /* 4 wide: a double8 would be a 512-bit vector, which the CPU device's ABI has only with AVX-512. */
+    STOKE_STENCIL_ROW(stoke_xreal, STOKE_XREAL4, 4, x,
                       r[row + i] = (t[i] & STOKE_POISSON_UNKNOWN)
                                        ? (float)((stoke_xreal)b[row + i] - (stoke_xreal)stoke_diagonal(t[i]) * c[i] +
                                                  STOKE_ROW_NEIGHBOURS(i))
                                        : 0.f,
                       {
-                          const STOKE_XREAL8 v = STOKE_XCONVERT8(vload8(0, b + row + i)) -
-                                                 STOKE_XCONVERT8(STOKE_DIAGONAL8(ti)) * cc + s;
-                          const float8 f = convert_float8(v);
-                          vstore8(select((float8)0.f, f, ((ti >> 3) & (int8)1) != (int8)0), 0, r + row + i);
+                          const float4 d = convert_float4(ti & (int4)((int)STOKE_POISSON_DIAGONAL_BITS));
+                          const STOKE_XREAL4 v = STOKE_XCONVERT4(vload4(0, b + row + i)) - STOKE_XCONVERT4(d) * cc + s;
+                          vstore4(select((float4)0.f, convert_float4(v), ((ti >> 3) & (int4)1) != (int4)0), 0, r + row + i);
                       })
 }
 #else
@@ -123,6 +123,10 @@ __kernel void smooth_scale(__global const float* b, __global const uchar* type, 
 }
 
 #if STOKE_ROWS
+/* Samples p[0], p[2], ..., p[14], from two 8-wide loads (a float16 would be a 512-bit vector, which
+ * the CPU device's ABI has only with AVX-512). */
+#define STOKE_EVEN16(p) shuffle2(vload8(0, (p)), vload8(0, (p) + 8), (uint8)(0, 2, 4, 6, 8, 10, 12, 14))
+
 /* One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == colour (red 0, black 1): each
  * reads only cells of the other colour. The row form for CPU devices: one work-item per row (j, k)
  * steps through the row's cells of the colour, with the neighbour rows' tests made once. */
@@ -156,13 +160,13 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
      * in the same order as the scalar form; only the colour's cells are stored. */
     for (; i + 16 <= NX - 1; i += 16) {
         const float8 zero = (float8)0.f;
-        const float8 left = vload16(0, c + i - 1).even, right = vload16(0, c + i + 1).even;
-        const float8 a = ym ? vload16(0, ym + i).even : zero, bq = yp ? vload16(0, yp + i).even : zero;
-        const float8 e = zm ? vload16(0, zm + i).even : zero, f = zp ? vload16(0, zp + i).even : zero;
+        const float8 left = STOKE_EVEN16(c + i - 1), right = STOKE_EVEN16(c + i + 1);
+        const float8 a = ym ? STOKE_EVEN16(ym + i) : zero, bq = yp ? STOKE_EVEN16(yp + i) : zero;
+        const float8 e = zm ? STOKE_EVEN16(zm + i) : zero, f = zp ? STOKE_EVEN16(zp + i) : zero;
         const float8 sum = ((a + bq) + (e + f)) + (left + right);
         const float8 d = convert_float8(convert_int8(vload16(0, t + i).even) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS));
         const float8 inv = select((float8)0.f, (float8)1.f / d, d != 0.f);
-        const float8 out = inv * (vload16(0, bb + i).even + sum);
+        const float8 out = inv * (STOKE_EVEN16(bb + i) + sum);
         c[i] = out.s0;
         c[i + 2] = out.s1;
         c[i + 4] = out.s2;
