@@ -125,7 +125,7 @@ __kernel void smooth_scale(__global const float* b, __global const uchar* type, 
 #if STOKE_ROWS
 /* Samples p[0], p[2], ..., p[14], from two 8-wide loads (a float16 would be a 512-bit vector, which
  * the CPU device's ABI has only with AVX-512). */
-#define STOKE_EVEN16(p) shuffle2(vload8(0, (p)), vload8(0, (p) + 8), (uint8)(0, 2, 4, 6, 8, 10, 12, 14))
+#define STOKE_EVEN16(p) ((float8)(vload8(0, (p)).even, vload8(0, (p) + 8).even))
 
 /* One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == colour (red 0, black 1): each
  * reads only cells of the other colour. The row form for CPU devices: one work-item per row (j, k)
