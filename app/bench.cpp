@@ -145,6 +145,42 @@ Json particleRun(size_t count)
             {"particles_per_second", double(count) / (med * 1e-3)}};
 }
 
+// The median over `steps` pairs of (a step on `backend`) / (a step on the CPU), the two solvers
+// stepping in turn through the same scene after their warm-up: both see the machine in the same
+// state, where separate runs a minute apart on a shared VM drift by tens of percent. Null where the
+// backend cannot run the scene.
+Json pairedRatio(const std::string& backend, int device, const Scene& scene, const BenchOptions& o)
+{
+    std::unique_ptr<GasSolver> cpu, other;
+    try {
+        cpu = gasSolverFactory("cpu", device)(scene);
+        other = gasSolverFactory(backend, device)(scene);
+    } catch (const SimulationError&) {
+        return nullptr;
+    }
+    const float dt = float(scene.frameSeconds() / 2.0);
+    const int frame = scene.time.startFrame;
+    double tc = 0.0, to = 0.0;
+    for (int s = 0; s < o.warmupSteps; ++s) {
+        cpu->step(dt, tc += dt, frame);
+        other->step(dt, to += dt, frame);
+    }
+    std::vector<double> q;
+    for (int s = 0; s < o.steps; ++s) {
+        auto t0 = Clock::now();
+        cpu->step(dt, tc += dt, frame);
+        const double c = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        t0 = Clock::now();
+        other->step(dt, to += dt, frame);
+        q.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / c);
+        if (!o.quiet)
+            std::fprintf(stderr, "\rbench %s against cpu, %d^3 paired: step %d/%d", backend.c_str(), scene.grid.nx,
+                         s + 1, o.steps);
+    }
+    if (!o.quiet) std::fprintf(stderr, "\n");
+    return median(q);
+}
+
 }  // namespace
 
 int runBench(const BenchOptions& o)
@@ -288,9 +324,20 @@ int runBench(const BenchOptions& o)
                 const Json* cpu = find("cpu", res, label);
                 const Json* other = find(backend, res, label);
                 if (!cpu || !other) continue;
-                const double q = (*other)["step_ms_median"].get<double>() / (*cpu)["step_ms_median"].get<double>();
-                ratios[backend + "_over_cpu_" + what + "_" + std::to_string(res)] = q;
-                std::printf("%s / cpu step, %s %d^3: %.2f\n", backend.c_str(), label.c_str(), res, q);
+                const double separate =
+                    (*other)["step_ms_median"].get<double>() / (*cpu)["step_ms_median"].get<double>();
+                const std::string key = backend + "_over_cpu_" + what + "_" + std::to_string(res);
+                const Scene scene = !o.scenePath.empty() ? resampledScene(what, res)
+                                    : what == "fire"     ? standardFireScene(res)
+                                                         : standardSmokeScene(res);
+                const Json paired = pairedRatio(backend, o.device, scene, o);
+                ratios[key] = paired.is_null() ? Json(separate) : paired;
+                ratios[key + "_separate_runs"] = separate;
+                if (paired.is_null())
+                    std::printf("%s / cpu step, %s %d^3: %.2f\n", backend.c_str(), label.c_str(), res, separate);
+                else
+                    std::printf("%s / cpu step, %s %d^3: %.2f (median of %d paired steps; %.2f from the runs above)\n",
+                                backend.c_str(), label.c_str(), res, paired.get<double>(), o.steps, separate);
             }
         }
     for (Json& c : colliders) {
