@@ -5,48 +5,110 @@
 
 #define CIDX ((size_t)i + (size_t)STOKE_NX * ((size_t)j + (size_t)STOKE_NY * (size_t)k))
 
+#if STOKE_ROWS
+/* The row forms for CPU devices: blocks of 8 cells as vectors, the branches as selects (each lane
+ * the per-cell form's operations and result), the rest of the row per cell. */
+inline float8 c8_max(float8 a, float8 b) { return select(a, b, a < b); } /* stoke_max lane by lane */
+inline float8 c8_min(float8 a, float8 b) { return select(a, b, b < a); } /* stoke_min lane by lane */
+#define C8(p) vload8(0, (p) + row + i)
+#define C8_ROW                                                                                        \
+    const int j = get_global_id(0), k = get_global_id(1);                                             \
+    const size_t row = (size_t)STOKE_NX * ((size_t)j + (size_t)STOKE_NY * (size_t)k);                 \
+    int i = 0;                                                                                        \
+    for (; i + 8 <= STOKE_NX; i += 8)
+#endif
+
 /* burned = the fuel burned during the substep; flame fades and is raised where fuel burns. */
+inline void stoke_burn_cell(__global float* fuel, __global float* flame, __global float* density,
+                            __global float* temperature, __global float* burned, __global const uchar* flags,
+                            float burnFraction, float flameKeep, float ignitionK, float heatRelease, float maxK,
+                            float smokeYield, float burnPerSubstep, size_t n)
+{
+    const float f = fuel[n], t = temperature[n];
+    const float fl = flame[n] * flameKeep;
+    float b = 0.f;
+    if (f > 0.f && t > ignitionK && !(flags[n] & STOKE_CELL_SOLID)) {
+        b = f * burnFraction;
+        fuel[n] = f - b;
+        temperature[n] = stoke_max(t, stoke_min(t + heatRelease * b, maxK));
+        density[n] += smokeYield * b;
+        flame[n] = stoke_max(fl, stoke_min(1.f, b / burnPerSubstep));
+    } else {
+        flame[n] = fl;
+    }
+    burned[n] = b;
+}
+
+#if STOKE_ROWS
+__kernel void burn_fuel(__global float* fuel, __global float* flame, __global float* density,
+                        __global float* temperature, __global float* burned, __global const uchar* flags,
+                        float burnFraction, float flameKeep, float ignitionK, float heatRelease, float maxK,
+                        float smokeYield, float burnPerSubstep)
+{
+    C8_ROW
+    {
+        const float8 f = C8(fuel), t = C8(temperature), fl = C8(flame) * flameKeep, d = C8(density);
+        const int8 fluid = (convert_int8(vload8(0, flags + row + i)) & (int8)STOKE_CELL_SOLID) == (int8)0;
+        const int8 burns = (f > 0.f) & (t > ignitionK) & fluid;
+        const float8 b = select((float8)0.f, f * burnFraction, burns);
+        vstore8(select(f, f - b, burns), 0, fuel + row + i);
+        vstore8(select(t, c8_max(t, c8_min(t + heatRelease * b, (float8)maxK)), burns), 0, temperature + row + i);
+        vstore8(select(d, d + smokeYield * b, burns), 0, density + row + i);
+        vstore8(select(fl, c8_max(fl, c8_min((float8)1.f, b / burnPerSubstep)), burns), 0, flame + row + i);
+        vstore8(b, 0, burned + row + i);
+    }
+    for (; i < STOKE_NX; ++i)
+        stoke_burn_cell(fuel, flame, density, temperature, burned, flags, burnFraction, flameKeep, ignitionK,
+                        heatRelease, maxK, smokeYield, burnPerSubstep, row + i);
+}
+#else
 __kernel void burn_fuel(__global float* fuel, __global float* flame, __global float* density,
                         __global float* temperature, __global float* burned, __global const uchar* flags,
                         float burnFraction, float flameKeep, float ignitionK, float heatRelease, float maxK,
                         float smokeYield, float burnPerSubstep)
 {
     STOKE_EACH(STOKE_NX)
-    {
-        const size_t n = CIDX;
-        const float f = fuel[n], t = temperature[n];
-        const float fl = flame[n] * flameKeep;
-        float b = 0.f;
-        if (f > 0.f && t > ignitionK && !(flags[n] & STOKE_CELL_SOLID)) {
-            b = f * burnFraction;
-            fuel[n] = f - b;
-            temperature[n] = stoke_max(t, stoke_min(t + heatRelease * b, maxK));
-            density[n] += smokeYield * b;
-            flame[n] = stoke_max(fl, stoke_min(1.f, b / burnPerSubstep));
-        } else {
-            flame[n] = fl;
-        }
-        burned[n] = b;
+    stoke_burn_cell(fuel, flame, density, temperature, burned, flags, burnFraction, flameKeep, ignitionK,
+                    heatRelease, maxK, smokeYield, burnPerSubstep, CIDX);
+}
+#endif
+
+/* Radiative (exact T^4 law) or Newtonian cooling of gas hotter than ambient. */
+inline void stoke_cool_cell(__global float* temperature, float ambientK, float span, float rate, float dt,
+                            float newtonKeep, int radiative, size_t n)
+{
+    const float t = temperature[n];
+    const float excess = t - ambientK;
+    if (excess <= 0.f) return;
+    if (radiative) {
+        const float th = excess / span;
+        temperature[n] = ambientK + span * th / cbrt(1.f + 3.f * rate * th * th * th * dt);
+    } else {
+        temperature[n] = ambientK + excess * newtonKeep;
     }
 }
 
-/* Radiative (exact T^4 law) or Newtonian cooling of gas hotter than ambient. */
 __kernel void cool_gas(__global float* temperature, float ambientK, float span, float rate, float dt,
                        float newtonKeep, int radiative)
 {
-    STOKE_EACH(STOKE_NX)
+#if STOKE_ROWS
+    C8_ROW
     {
-        const size_t n = CIDX;
-        const float t = temperature[n];
-        const float excess = t - ambientK;
-        if (excess <= 0.f) continue;
+        const float8 t = C8(temperature);
+        const float8 excess = t - ambientK;
+        float8 cooled;
         if (radiative) {
-            const float th = excess / span;
-            temperature[n] = ambientK + span * th / cbrt(1.f + 3.f * rate * th * th * th * dt);
+            const float8 th = excess / span;
+            cooled = ambientK + span * th / cbrt(1.f + 3.f * rate * th * th * th * dt);
         } else {
-            temperature[n] = ambientK + excess * newtonKeep;
+            cooled = ambientK + excess * newtonKeep;
         }
+        vstore8(select(t, cooled, excess > 0.f), 0, temperature + row + i);
     }
+    for (; i < STOKE_NX; ++i) stoke_cool_cell(temperature, ambientK, span, rate, dt, newtonKeep, radiative, row + i);
+#else
+    STOKE_EACH(STOKE_NX) stoke_cool_cell(temperature, ambientK, span, rate, dt, newtonKeep, radiative, CIDX);
+#endif
 }
 
 /* field *= scale (the burned fuel into the divergence the projection must produce). */
