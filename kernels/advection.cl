@@ -447,52 +447,55 @@ __kernel void advect_fwd_cells(STOKE_SCALAR_ARGS(src), STOKE_SCALAR_OUT(fwd), ST
                                STOKE_SCALAR_OUT(hi), __global const float* u, __global const float* v,
                                __global const float* w, float s, int count)
 {
-    __global const float* srcs[4] = {src0, src1, src2, src3};
-    __global float* fwds[4] = {fwd0, fwd1, fwd2, fwd3};
-    __global float* los[4] = {lo0, lo1, lo2, lo3};
-    __global float* his[4] = {hi0, hi1, hi2, hi3};
+    /* The fields one by one, written out (no arrays of pointers: PoCL then keeps them in registers). */
+#define STOKE_FWD_FIELD(f)                                                                            \
+    if (count > f) {                                                                                  \
+        F8 q[8];                                                                                      \
+        v_corners(src##f, NX, NY, NZ, &c, q);                                                         \
+        v_store(fwd##f, row, i0, NX, v_blend(q, &c));                                                 \
+        v_store(lo##f, row, i0, NX, v_lo8(q));                                                        \
+        v_store(hi##f, row, i0, NX, v_hi8(q));                                                        \
+    }
     STOKE_ROW_LOOP(NX, NY)
     {
         STOKE_LANES(NX)
         F8 gx, gy, gz;
         v_departure(-1, u, v, w, s, i, j, k, &gx, &gy, &gz);
         const Corner8 c = v_bracket3(NX, NY, NZ, gx, gy, gz);
-        for (int f = 0; f < 4; ++f) {
-            if (f >= count) break;
-            F8 q[8];
-            v_corners(srcs[f], NX, NY, NZ, &c, q);
-            v_store(fwds[f], row, i0, NX, v_blend(q, &c));
-            v_store(los[f], row, i0, NX, v_lo8(q));
-            v_store(his[f], row, i0, NX, v_hi8(q));
-        }
+        STOKE_FWD_FIELD(0)
+        STOKE_FWD_FIELD(1)
+        STOKE_FWD_FIELD(2)
+        STOKE_FWD_FIELD(3)
     }
+#undef STOKE_FWD_FIELD
 }
 
 __kernel void advect_mc_cells(STOKE_SCALAR_OUT(field), STOKE_SCALAR_ARGS(fwd), STOKE_SCALAR_ARGS(lo),
                               STOKE_SCALAR_ARGS(hi), __global const float* u, __global const float* v,
                               __global const float* w, float s, int count)
 {
-    __global float* fields[4] = {field0, field1, field2, field3};
-    __global const float* fwds[4] = {fwd0, fwd1, fwd2, fwd3};
-    __global const float* los[4] = {lo0, lo1, lo2, lo3};
-    __global const float* his[4] = {hi0, hi1, hi2, hi3};
+#define STOKE_MC_FIELD(f)                                                                             \
+    if (count > f) {                                                                                  \
+        F8 q[8];                                                                                      \
+        v_corners(fwd##f, NX, NY, NZ, &c, q);                                                         \
+        const F8 back = v_blend(q, &c);                                                               \
+        const F8 fw = v_load(fwd##f, row, i);                                                         \
+        const F8 phi = fw + 0.5f * (v_load(field##f, row, i) - back);                                 \
+        const I8 out = (phi < v_load(lo##f, row, i)) | (phi > v_load(hi##f, row, i));                 \
+        v_store(field##f, row, i0, NX, select(phi, fw, out));                                         \
+    }
     STOKE_ROW_LOOP(NX, NY)
     {
         STOKE_LANES(NX)
         F8 gx, gy, gz;
         v_departure(-1, u, v, w, -s, i, j, k, &gx, &gy, &gz);
         const Corner8 c = v_bracket3(NX, NY, NZ, gx, gy, gz);
-        for (int f = 0; f < 4; ++f) {
-            if (f >= count) break;
-            F8 q[8];
-            v_corners(fwds[f], NX, NY, NZ, &c, q);
-            const F8 back = v_blend(q, &c);
-            const F8 fw = v_load(fwds[f], row, i);
-            const F8 phi = fw + 0.5f * (v_load(fields[f], row, i) - back);
-            const I8 out = (phi < v_load(los[f], row, i)) | (phi > v_load(his[f], row, i));
-            v_store(fields[f], row, i0, NX, select(phi, fw, out));
-        }
+        STOKE_MC_FIELD(0)
+        STOKE_MC_FIELD(1)
+        STOKE_MC_FIELD(2)
+        STOKE_MC_FIELD(3)
     }
+#undef STOKE_MC_FIELD
 }
 
 #else
