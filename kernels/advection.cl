@@ -16,7 +16,7 @@
 #define NZ STOKE_NZ
 
 /* The lower sample of the bracket of coordinate g on an axis of n samples; *t the upper weight. */
-inline int stoke_bracket(int n, float g, float* t)
+STOKE_INLINE int stoke_bracket(int n, float g, float* t)
 {
     g = g > 0.f ? g : 0.f; /* a NaN reads sample 0 */
     g = stoke_min(g, (float)(n - 1));
@@ -31,7 +31,7 @@ typedef struct {
 } Corner;
 
 /* The 8 samples around the bracketed point, as interp::Corners orders them. */
-inline void stoke_corners(__global const float* f, int sx, int sy, int sz, const Corner* c, float s[8])
+STOKE_INLINE void stoke_corners(__global const float* f, int sx, int sy, int sz, const Corner* c, float s[8])
 {
     const size_t ys = sy > 1 ? (size_t)sx : 0, zs = sz > 1 ? (size_t)sx * (size_t)sy : 0;
     const size_t xs = sx > 1 ? 1 : 0;
@@ -47,7 +47,7 @@ inline void stoke_corners(__global const float* f, int sx, int sy, int sz, const
     s[7] = f[p11 + xs];
 }
 
-inline float stoke_blend(const float s[8], const Corner* c)
+STOKE_INLINE float stoke_blend(const float s[8], const Corner* c)
 {
     const float c00 = stoke_lerp(s[0], s[1], c->tx);
     const float c10 = stoke_lerp(s[2], s[3], c->tx);
@@ -56,7 +56,7 @@ inline float stoke_blend(const float s[8], const Corner* c)
     return stoke_lerp(stoke_lerp(c00, c10, c->ty), stoke_lerp(c01, c11, c->ty), c->tz);
 }
 
-inline Corner stoke_bracket3(int sx, int sy, int sz, float gx, float gy, float gz)
+STOKE_INLINE Corner stoke_bracket3(int sx, int sy, int sz, float gx, float gy, float gz)
 {
     Corner c;
     c.i = stoke_bracket(sx, gx, &c.tx);
@@ -65,7 +65,7 @@ inline Corner stoke_bracket3(int sx, int sy, int sz, float gx, float gy, float g
     return c;
 }
 
-inline float stoke_trilinear(__global const float* f, int sx, int sy, int sz, float gx, float gy, float gz)
+STOKE_INLINE float stoke_trilinear(__global const float* f, int sx, int sy, int sz, float gx, float gy, float gz)
 {
     const Corner c = stoke_bracket3(sx, sy, sz, gx, gy, gz);
     float s[8];
@@ -74,7 +74,7 @@ inline float stoke_trilinear(__global const float* f, int sx, int sy, int sz, fl
 }
 
 /* Velocity at a point q in cell-index space (interp::velocityAtCellIndex). */
-inline void stoke_velocity_at(__global const float* u, __global const float* v, __global const float* w,
+STOKE_INLINE void stoke_velocity_at(__global const float* u, __global const float* v, __global const float* w,
                               float qx, float qy, float qz, float* ux, float* uy, float* uz)
 {
     Corner c;
@@ -98,13 +98,13 @@ inline void stoke_velocity_at(__global const float* u, __global const float* v, 
 #define IV(a, b, c) ((size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)(NY + 1) * (size_t)(c)))
 #define IW(a, b, c) ((size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)NY * (size_t)(c)))
 
-inline float stoke_mean4(__global const float* f, size_t a, size_t b, size_t c, size_t d)
+STOKE_INLINE float stoke_mean4(__global const float* f, size_t a, size_t b, size_t c, size_t d)
 {
     return stoke_lerp(stoke_lerp(f[a], f[b], 0.5f), stoke_lerp(f[c], f[d], 0.5f), 0.5f);
 }
 
 /* Velocity at sample (i, j, k) of a field of the given layout (interp::velocityAtSample). */
-inline void stoke_velocity_at_sample(int layout, __global const float* u, __global const float* v,
+STOKE_INLINE void stoke_velocity_at_sample(int layout, __global const float* u, __global const float* v,
                                      __global const float* w, int i, int j, int k, float* ux, float* uy,
                                      float* uz)
 {
@@ -132,7 +132,7 @@ inline void stoke_velocity_at_sample(int layout, __global const float* u, __glob
 
 /* The RK2 departure point of sample (i, j, k) after s = dt / dx cells per (m/s)
  * (interp::departureAt), in the field's own index space. */
-inline void stoke_departure(int layout, __global const float* u, __global const float* v,
+STOKE_INLINE void stoke_departure(int layout, __global const float* u, __global const float* v,
                             __global const float* w, float s, int i, int j, int k, float* gx, float* gy,
                             float* gz)
 {
@@ -164,20 +164,20 @@ typedef int8 I8;
 /* Lanes whose indices are consecutive samples of one row (lane l at p.s0 + l), as a row's own
  * samples are and as brackets are wherever the flow barely changes over 8 cells (most of a smoke
  * domain): those load as one vector. */
-inline int v_run(I8 p) { return all((p - LANES) == (I8)(p.s0)); }
+STOKE_INLINE int v_run(I8 p) { return all((p - LANES) == (I8)(p.s0)); }
 
-inline F8 v_gather(__global const float* f, I8 p)
+STOKE_INLINE F8 v_gather(__global const float* f, I8 p)
 {
     if (v_run(p)) return vload8(0, f + p.s0);
     return (F8)(f[p.s0], f[p.s1], f[p.s2], f[p.s3], f[p.s4], f[p.s5], f[p.s6], f[p.s7]);
 }
 #define G8(f, p) v_gather((f), (p))
 
-inline F8 v_min(F8 a, F8 b) { return select(a, b, b < a); }
-inline F8 v_max(F8 a, F8 b) { return select(a, b, a < b); }
-inline F8 v_lerp(F8 a, F8 b, F8 t) { return a + t * (b - a); }
+STOKE_INLINE F8 v_min(F8 a, F8 b) { return select(a, b, b < a); }
+STOKE_INLINE F8 v_max(F8 a, F8 b) { return select(a, b, a < b); }
+STOKE_INLINE F8 v_lerp(F8 a, F8 b, F8 t) { return a + t * (b - a); }
 
-inline I8 v_bracket(int n, F8 g, F8* t)
+STOKE_INLINE I8 v_bracket(int n, F8 g, F8* t)
 {
     g = select((F8)0.f, g, g > 0.f);
     g = v_min(g, (F8)(float)(n - 1));
@@ -193,7 +193,7 @@ typedef struct {
 
 /* A row's samples at the lanes' brackets (lo) and one cell up (hi): two plain vector loads for a
  * run, else each lane's pair as one 64-bit load. The same values either way. */
-inline void v_pairs(__global const float* f, I8 p, int run, F8* lo, F8* hi)
+STOKE_INLINE void v_pairs(__global const float* f, I8 p, int run, F8* lo, F8* hi)
 {
     if (run) {
         *lo = vload8(0, f + p.s0);
@@ -207,7 +207,7 @@ inline void v_pairs(__global const float* f, I8 p, int run, F8* lo, F8* hi)
     *hi = (F8)(a0.y, a1.y, a2.y, a3.y, a4.y, a5.y, a6.y, a7.y);
 }
 
-inline void v_corners(__global const float* f, int sx, int sy, int sz, const Corner8* c, F8 s[8])
+STOKE_INLINE void v_corners(__global const float* f, int sx, int sy, int sz, const Corner8* c, F8 s[8])
 {
     const int ys = sy > 1 ? sx : 0, zs = sz > 1 ? sx * sy : 0, xs = sx > 1 ? 1 : 0;
     const I8 p00 = c->i + c->j * sx + c->k * (sx * sy);
@@ -231,7 +231,7 @@ inline void v_corners(__global const float* f, int sx, int sy, int sz, const Cor
     s[7] = G8(f, p11 + xs);
 }
 
-inline F8 v_blend(const F8 s[8], const Corner8* c)
+STOKE_INLINE F8 v_blend(const F8 s[8], const Corner8* c)
 {
     const F8 c00 = v_lerp(s[0], s[1], c->tx);
     const F8 c10 = v_lerp(s[2], s[3], c->tx);
@@ -240,7 +240,7 @@ inline F8 v_blend(const F8 s[8], const Corner8* c)
     return v_lerp(v_lerp(c00, c10, c->ty), v_lerp(c01, c11, c->ty), c->tz);
 }
 
-inline Corner8 v_bracket3(int sx, int sy, int sz, F8 gx, F8 gy, F8 gz)
+STOKE_INLINE Corner8 v_bracket3(int sx, int sy, int sz, F8 gx, F8 gy, F8 gz)
 {
     Corner8 c;
     c.i = v_bracket(sx, gx, &c.tx);
@@ -249,7 +249,7 @@ inline Corner8 v_bracket3(int sx, int sy, int sz, F8 gx, F8 gy, F8 gz)
     return c;
 }
 
-inline F8 v_trilinear(__global const float* f, int sx, int sy, int sz, F8 gx, F8 gy, F8 gz)
+STOKE_INLINE F8 v_trilinear(__global const float* f, int sx, int sy, int sz, F8 gx, F8 gy, F8 gz)
 {
     const Corner8 c = v_bracket3(sx, sy, sz, gx, gy, gz);
     F8 s[8];
@@ -257,7 +257,7 @@ inline F8 v_trilinear(__global const float* f, int sx, int sy, int sz, F8 gx, F8
     return v_blend(s, &c);
 }
 
-inline void v_velocity_at(__global const float* u, __global const float* v, __global const float* w, F8 qx,
+STOKE_INLINE void v_velocity_at(__global const float* u, __global const float* v, __global const float* w, F8 qx,
                           F8 qy, F8 qz, F8* ux, F8* uy, F8* uz)
 {
     Corner8 c;
@@ -281,12 +281,12 @@ inline void v_velocity_at(__global const float* u, __global const float* v, __gl
 #define VV(a, b, c) ((a) + NX * ((b) + (NY + 1) * (c)))
 #define VW(a, b, c) ((a) + NX * ((b) + NY * (c)))
 
-inline F8 v_mean4(__global const float* f, I8 a, I8 b, I8 c, I8 d)
+STOKE_INLINE F8 v_mean4(__global const float* f, I8 a, I8 b, I8 c, I8 d)
 {
     return v_lerp(v_lerp(G8(f, a), G8(f, b), (F8)0.5f), v_lerp(G8(f, c), G8(f, d), (F8)0.5f), (F8)0.5f);
 }
 
-inline void v_velocity_at_sample(int layout, __global const float* u, __global const float* v,
+STOKE_INLINE void v_velocity_at_sample(int layout, __global const float* u, __global const float* v,
                                  __global const float* w, I8 i, int j, int k, F8* ux, F8* uy, F8* uz)
 {
     const F8 h = (F8)0.5f;
@@ -312,7 +312,7 @@ inline void v_velocity_at_sample(int layout, __global const float* u, __global c
     }
 }
 
-inline void v_departure(int layout, __global const float* u, __global const float* v, __global const float* w,
+STOKE_INLINE void v_departure(int layout, __global const float* u, __global const float* v, __global const float* w,
                         float s, I8 i, int j, int k, F8* gx, F8* gy, F8* gz)
 {
     const float halfS = 0.5f * s;
@@ -330,7 +330,7 @@ inline void v_departure(int layout, __global const float* u, __global const floa
 }
 
 /* Stores the lanes of x that lie in the row (i0 .. i0 + 7 clipped to SX). */
-inline void v_store(__global float* f, size_t row, int i0, int sx, F8 x)
+STOKE_INLINE void v_store(__global float* f, size_t row, int i0, int sx, F8 x)
 {
     if (i0 + 8 <= sx) {
         vstore8(x, 0, f + row + (size_t)i0);
@@ -341,13 +341,13 @@ inline void v_store(__global float* f, size_t row, int i0, int sx, F8 x)
     for (int l = 0; l < 8; ++l)
         if (i0 + l < sx) f[row + (size_t)(i0 + l)] = t[l];
 }
-inline F8 v_load(__global const float* f, size_t row, I8 i) { return G8(f + row, i); }
+STOKE_INLINE F8 v_load(__global const float* f, size_t row, I8 i) { return G8(f + row, i); }
 
-inline F8 v_lo8(const F8 q[8])
+STOKE_INLINE F8 v_lo8(const F8 q[8])
 {
     return v_min(v_min(v_min(q[0], q[1]), v_min(q[2], q[3])), v_min(v_min(q[4], q[5]), v_min(q[6], q[7])));
 }
-inline F8 v_hi8(const F8 q[8])
+STOKE_INLINE F8 v_hi8(const F8 q[8])
 {
     return v_max(v_max(v_max(q[0], q[1]), v_max(q[2], q[3])), v_max(v_max(q[4], q[5]), v_max(q[6], q[7])));
 }
@@ -505,12 +505,12 @@ __kernel void advect_mc_cells(STOKE_SCALAR_OUT(field), STOKE_SCALAR_ARGS(fwd), S
     for (int i = get_global_id(0); i < (SX); i += (SX))
 
 /* The bounds of the 8 samples a forward step read. */
-inline float stoke_lo8(const float q[8])
+STOKE_INLINE float stoke_lo8(const float q[8])
 {
     return stoke_min(stoke_min(stoke_min(q[0], q[1]), stoke_min(q[2], q[3])),
                      stoke_min(stoke_min(q[4], q[5]), stoke_min(q[6], q[7])));
 }
-inline float stoke_hi8(const float q[8])
+STOKE_INLINE float stoke_hi8(const float q[8])
 {
     return stoke_max(stoke_max(stoke_max(q[0], q[1]), stoke_max(q[2], q[3])),
                      stoke_max(stoke_max(q[4], q[5]), stoke_max(q[6], q[7])));

@@ -14,12 +14,17 @@ typedef float stoke_xreal;
 #define STOKE_XCONVERT4 convert_float4
 #endif
 
+/* Helpers the kernels' hot loops call: PoCL's LLVM left some of them as calls, passing their vector
+ * arrays through the stack (a fifth of advection's instructions were spills), so they are forced
+ * inline. */
+#define STOKE_INLINE inline __attribute__((always_inline))
+
 /* std::min and std::max with their operand order (fmin/fmax treat NaN differently). */
-inline float stoke_min(float a, float b) { return b < a ? b : a; }
-inline float stoke_max(float a, float b) { return a < b ? b : a; }
-inline float stoke_clamp(float v, float lo, float hi) { return v < lo ? lo : (hi < v ? hi : v); }
-inline float stoke_lerp(float a, float b, float t) { return a + t * (b - a); }
-inline int stoke_clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+STOKE_INLINE float stoke_min(float a, float b) { return b < a ? b : a; }
+STOKE_INLINE float stoke_max(float a, float b) { return a < b ? b : a; }
+STOKE_INLINE float stoke_clamp(float v, float lo, float hi) { return v < lo ? lo : (hi < v ? hi : v); }
+STOKE_INLINE float stoke_lerp(float a, float b, float t) { return a + t * (b - a); }
+STOKE_INLINE int stoke_clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 /* The samples a work-item owns in a simple per-sample kernel: an x-row (j, k) on CPU devices
  * (STOKE_ROWS, set by the host for every program; ClRuntime::samples gives the range), else one
