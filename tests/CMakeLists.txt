@@ -43,6 +43,13 @@ if(OpenCL_FOUND)
   stoke_add_test(test_opencl_fire SOURCES test_opencl_fire.cpp LIBS stoke_cl)
   # Moving, emitting and skinned colliders on the OpenCL backend against the CPU.
   stoke_add_test(test_opencl_colliders SOURCES test_opencl_colliders.cpp LIBS stoke_cl)
+  # The same parity suites with the kernels GPUs get (one work-item per sample, STOKE_CL_ROWS=0),
+  # built and run on PoCL, so that the form no CPU device picks by itself stays correct.
+  foreach(suite test_opencl test_opencl_fire test_opencl_colliders)
+    add_test(NAME ${suite}_per_sample_form COMMAND ${suite})
+    set_tests_properties(${suite}_per_sample_form PROPERTIES ENVIRONMENT "STOKE_CL_ROWS=0" LABELS opencl-gpu-form
+      TIMEOUT 900)
+  endforeach()
 endif()
 stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)
 # Animated meshes: glTF loading, samplers, skinning against Blender's own pose of the arm fixture.
