@@ -4,10 +4,26 @@
 #include <cmath>
 #include <string>
 
+#include "solver/anim/keyframes.h"
 #include "solver/sim/scene.h"
 #include "solver/sim/scene_loader.h"
 
 namespace stoke::test {
+
+// A rigid key at t seconds: translate (m), a turn about z in degrees, and a scale.
+inline TransformKey transformKey(double t, Vec3 translate, double angleDegZ = 0.0, Vec3 scale = Vec3(1.f, 1.f, 1.f))
+{
+    TransformKey k;
+    k.timeSeconds = t;
+    k.translate = translate;
+    const Quaternion q = quaternionFromAxisAngle({0, 0, 1}, angleDegZ * 3.14159265358979323846 / 180.0);
+    k.rotate[0] = q.w;
+    k.rotate[1] = q.x;
+    k.rotate[2] = q.y;
+    k.rotate[3] = q.z;
+    k.scale = scale;
+    return k;
+}
 
 // A closed box of free-slip walls, n cells a side over 1 m, MGPCG to `tolerance`.
 inline Scene closedBox(int nx, int ny, int nz, double tolerance = 1e-6)

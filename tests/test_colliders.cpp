@@ -28,19 +28,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-TransformKey key(double t, Vec3 translate, double angleDegZ = 0.0, Vec3 scale = Vec3(1.f, 1.f, 1.f))
-{
-    TransformKey k;
-    k.timeSeconds = t;
-    k.translate = translate;
-    const Quaternion q = quaternionFromAxisAngle({0, 0, 1}, angleDegZ * kPi / 180.0);
-    k.rotate[0] = q.w;
-    k.rotate[1] = q.x;
-    k.rotate[2] = q.y;
-    k.rotate[3] = q.z;
-    k.scale = scale;
-    return k;
-}
 
 // Angle (degrees) of a rotation about z, from where it sends the x axis.
 double angleAboutZ(const Quaternion& q)
@@ -55,7 +42,7 @@ TEST(Keyframes, LinearAtAndBetweenKeys)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Linear;
-    a.keys = {key(0.0, Vec3(0, 0, 0), 0.0, Vec3(1, 1, 1)), key(2.0, Vec3(2, 4, 0), 90.0, Vec3(3, 1, 1))};
+    a.keys = {test::transformKey(0.0, Vec3(0, 0, 0), 0.0, Vec3(1, 1, 1)), test::transformKey(2.0, Vec3(2, 4, 0), 90.0, Vec3(3, 1, 1))};
     const RigidPose k1 = samplePose(a, 2.0);
     EXPECT_NEAR(2.0, k1.translate.x, 1e-12);
     EXPECT_NEAR(4.0, k1.translate.y, 1e-12);
@@ -75,7 +62,7 @@ TEST(Keyframes, StepHoldsEachKeyUntilTheNext)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Step;
-    a.keys = {key(0.0, Vec3(1, 0, 0), 10.0), key(1.0, Vec3(2, 0, 0), 20.0), key(3.0, Vec3(5, 0, 0), 30.0)};
+    a.keys = {test::transformKey(0.0, Vec3(1, 0, 0), 10.0), test::transformKey(1.0, Vec3(2, 0, 0), 20.0), test::transformKey(3.0, Vec3(5, 0, 0), 30.0)};
     EXPECT_NEAR(1.0, samplePose(a, 0.999).translate.x, 1e-12);
     EXPECT_NEAR(10.0, angleAboutZ(samplePose(a, 0.999).rotate), 1e-9);
     EXPECT_NEAR(2.0, samplePose(a, 1.0).translate.x, 1e-12);
@@ -88,7 +75,7 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Smooth;
-    a.keys = {key(0, Vec3(0, 0, 0)), key(1, Vec3(0, 0, 0)), key(2, Vec3(1, 0, 0)), key(3, Vec3(3, 0, 0))};
+    a.keys = {test::transformKey(0, Vec3(0, 0, 0)), test::transformKey(1, Vec3(0, 0, 0)), test::transformKey(2, Vec3(1, 0, 0)), test::transformKey(3, Vec3(3, 0, 0))};
     for (int i = 0; i < 4; ++i)
         EXPECT_NEAR(a.keys[size_t(i)].translate.x, samplePose(a, double(i)).translate.x, 1e-12) << "key " << i;
     // Tangents at t = 1 and 2: (1 - 0) / 2 and (3 - 0) / 2; the Hermite basis at s = 1/2 gives
@@ -98,7 +85,7 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
     // Keys on a line at constant speed, unevenly spaced in time, give exactly that motion.
     ColliderAnimation line;
     line.interpolation = Interpolation::Smooth;
-    for (double t : {0.0, 0.5, 2.0, 2.2, 4.0}) line.keys.push_back(key(t, Vec3(float(2 * t), 1.f, float(-t))));
+    for (double t : {0.0, 0.5, 2.0, 2.2, 4.0}) line.keys.push_back(test::transformKey(t, Vec3(float(2 * t), 1.f, float(-t))));
     for (double t = 0.0; t <= 4.0; t += 0.0625) {
         const RigidPose p = samplePose(line, t);
         EXPECT_NEAR(2 * t, p.translate.x, 1e-5) << "t = " << t;
@@ -109,10 +96,10 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
     // unit sphere.
     ColliderAnimation turn;
     turn.interpolation = Interpolation::Smooth;
-    turn.keys = {key(0, {}, 0), key(1, {}, 30), key(2, {}, 60), key(3, {}, 90)};
+    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 30), test::transformKey(2, {}, 60), test::transformKey(3, {}, 90)};
     EXPECT_NEAR(45.0, angleAboutZ(samplePose(turn, 1.5).rotate), 1e-9);
     EXPECT_NEAR(15.0, angleAboutZ(samplePose(turn, 0.5).rotate), 1e-9);
-    turn.keys = {key(0, {}, 0), key(1, {}, 10), key(2, {}, 80), key(3, {}, 90)};
+    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 10), test::transformKey(2, {}, 80), test::transformKey(3, {}, 90)};
     for (int i = 0; i < 4; ++i)
         EXPECT_NEAR(angleAboutZ(poseOfKey(turn.keys[size_t(i)]).rotate),
                     angleAboutZ(samplePose(turn, double(i)).rotate), 1e-9);
@@ -147,7 +134,7 @@ TEST(KeyframedCollider, VelocityIsTheMaterialPointsMotion)
     box.min = Vec3(-0.1f, -0.1f, -0.1f);
     box.max = Vec3(0.1f, 0.1f, 0.1f);
     ColliderAnimation a;
-    a.keys = {key(0, Vec3(0, 0, 0)), key(1, Vec3(0.5f, 0, 0))};
+    a.keys = {test::transformKey(0, Vec3(0, 0, 0)), test::transformKey(1, Vec3(0.5f, 0, 0))};
     KeyframedCollider c(box, a, 0.0);
     EXPECT_LT(c.signedDistance(Vec3(0, 0, 0)), 0.f);
     c.update(0.5, 0.01);
@@ -159,7 +146,7 @@ TEST(KeyframedCollider, VelocityIsTheMaterialPointsMotion)
 
     // A turn about z at 1 rad/s: v = omega x r, to O(omega dt) for the chord.
     ColliderAnimation spin;
-    spin.keys = {key(0, {}, 0), key(1, {}, 180.0 / kPi)};
+    spin.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 180.0 / kPi)};
     KeyframedCollider s(box, spin, 0.0);
     s.update(0.5, 1e-3);
     const Vec3 w = s.velocityAt(Vec3(0.05f, 0, 0));
@@ -182,7 +169,7 @@ Scene pistonTube(float speed)
     c.shape.type = ShapeType::Box;
     c.shape.min = Vec3(-0.05f, -1.f, -1.f);
     c.shape.max = Vec3(0.05f, 1.f, 1.f);
-    c.animation.keys = {key(0.0, Vec3(0.3f, 0.f, 0.f)), key(1.0, Vec3(0.3f + speed, 0.f, 0.f))};
+    c.animation.keys = {test::transformKey(0.0, Vec3(0.3f, 0.f, 0.f)), test::transformKey(1.0, Vec3(0.3f + speed, 0.f, 0.f))};
     s.colliders.push_back(c);
     return s;
 }

@@ -23,39 +23,9 @@
 namespace stoke {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-TransformKey key(double t, Vec3 translate, double angleDegZ = 0.0)
-{
-    TransformKey k;
-    k.timeSeconds = t;
-    k.translate = translate;
-    const Quaternion q = quaternionFromAxisAngle({0, 0, 1}, angleDegZ * kPi / 180.0);
-    k.rotate[0] = q.w;
-    k.rotate[1] = q.x;
-    k.rotate[2] = q.y;
-    k.rotate[3] = q.z;
-    return k;
-}
-
-float maxAbs(const Array3f& a)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
-    return m;
-}
-
-float maxDiff(const Array3f& a, const Array3f& b)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
-    return m;
-}
-
-bool sameBytes(const Array3f& a, const Array3f& b)
-{
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using test::maxAbs;
+using test::maxDiff;
+using test::sameBytes;
 
 // A 1 m box of 32^3 cells open at the top, a layer of smoke at mid height and a warm source below;
 // a 0.2 x 0.12 x 0.2 m box sweeps through the layer along x at 0.6 m/s (0.4 cells a substep of
@@ -79,7 +49,7 @@ Scene sweptBox()
     c.shape.type = ShapeType::Box;
     c.shape.min = Vec3(-0.1f, -0.06f, -0.1f);
     c.shape.max = Vec3(0.1f, 0.06f, 0.1f);
-    c.animation.keys = {key(0.0, Vec3(0.25f, 0.5f, 0.5f)), key(1.0, Vec3(0.85f, 0.5f, 0.5f), 30.0)};
+    c.animation.keys = {test::transformKey(0.0, Vec3(0.25f, 0.5f, 0.5f)), test::transformKey(1.0, Vec3(0.85f, 0.5f, 0.5f), 30.0)};
     s.colliders.push_back(c);
     s.output.dir = "";
     return s;
@@ -326,29 +296,7 @@ TEST(OpenClColliders, TwoRunsWithAMovingEmittingColliderGiveTheSameBytes)
     Scene scene = sweptBox();
     scene.grid = {16, 16, 16, 1.f / 16.f, Vec3(0.f, 0.f, 0.f)};
     scene.colliders[0].emit = ColliderEmit{6.f, 0.f, 420.f, 1, 100};
-    auto run = [&](MacVelocity* v, Array3f* d, Array3f* tK, Array3f* p) {
-        ClSmokeSolver s(scene);
-        double time = 0.0;
-        for (int i = 0; i < 6; ++i) {
-            time += 1.0 / 48.0;
-            s.step(1.f / 48.f, time, 1 + i / 2);
-        }
-        *v = s.velocity();
-        *d = s.density();
-        *tK = s.temperature();
-        *p = s.pressure();
-    };
-    MacVelocity v1, v2;
-    Array3f d1, d2, t1, t2, p1, p2;
-    run(&v1, &d1, &t1, &p1);
-    run(&v2, &d2, &t2, &p2);
-    EXPECT_TRUE(sameBytes(v1.u, v2.u));
-    EXPECT_TRUE(sameBytes(v1.v, v2.v));
-    EXPECT_TRUE(sameBytes(v1.w, v2.w));
-    EXPECT_TRUE(sameBytes(d1, d2));
-    EXPECT_TRUE(sameBytes(t1, t2));
-    EXPECT_TRUE(sameBytes(p1, p2));
-    EXPECT_GT(maxAbs(d1), 0.f);
+    EXPECT_GT(test::expectTwoOpenClRunsSameBytes(scene), 0.f);
 }
 
 TEST(OpenClColliders, SkinnedWalkerEmittingSmokeAgreesWithTheCpu)

@@ -4,10 +4,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <initializer_list>
 #include <string>
+#include <utility>
+
+#include "solver/core/array3.h"
+#include "solver/core/mac_grid.h"
 
 #include "solver/cl/cl_runtime.h"
+#include "solver/cl/cl_smoke_solver.h"
+#include "solver/sim/scene.h"
 
 namespace stoke::test {
 
@@ -18,6 +28,60 @@ inline bool openClReady()
         return openClAvailable();
     }();
     return ready;
+}
+
+// The parity checks' measures: the largest |a|, the largest |a - b|, and whether a and b hold the
+// same bytes.
+inline float maxAbs(const Array3f& a)
+{
+    float m = 0.f;
+    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
+    return m;
+}
+
+inline float maxDiff(const Array3f& a, const Array3f& b)
+{
+    float m = 0.f;
+    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
+    return m;
+}
+
+inline bool sameBytes(const Array3f& a, const Array3f& b)
+{
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// Two runs' velocities and scalar fields (pairs, in order), byte for byte.
+inline void expectSameBytes(const MacVelocity& a, const MacVelocity& b,
+                            std::initializer_list<std::pair<const Array3f*, const Array3f*>> scalars)
+{
+    EXPECT_TRUE(sameBytes(a.u, b.u));
+    EXPECT_TRUE(sameBytes(a.v, b.v));
+    EXPECT_TRUE(sameBytes(a.w, b.w));
+    int f = 0;
+    for (const auto& [x, y] : scalars) EXPECT_TRUE(sameBytes(*x, *y)) << "scalar field " << f++;
+}
+
+// Two OpenCL runs of `scene`, six substeps of 1/48 s over frames 1 to 3, give the same bytes in
+// every field; returns the first run's largest density (a test checks the scene did something).
+inline float expectTwoOpenClRunsSameBytes(const Scene& scene)
+{
+    struct State {
+        MacVelocity v;
+        Array3f d, t, p;
+    };
+    auto run = [&]() {
+        ClSmokeSolver s(scene);
+        double time = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            time += 1.0 / 48.0;
+            s.step(1.f / 48.f, time, 1 + i / 2);
+        }
+        return State{s.velocity(), s.density(), s.temperature(), s.pressure()};
+    };
+    const State a = run(), b = run();
+    expectSameBytes(a.v, b.v, {{&a.d, &b.d}, {&a.t, &b.t}, {&a.p, &b.p}});
+    return maxAbs(a.d);
 }
 
 }  // namespace stoke::test

@@ -23,19 +23,9 @@
 namespace stoke {
 namespace {
 
-float maxAbs(const Array3f& a)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
-    return m;
-}
-
-float maxDiff(const Array3f& a, const Array3f& b)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
-    return m;
-}
+using test::maxAbs;
+using test::maxDiff;
+using test::sameBytes;
 
 void expectClose(const Array3f& cpu, const Array3f& cl, double relTol, const char* what)
 {

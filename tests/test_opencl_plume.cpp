@@ -17,6 +17,10 @@
 namespace stoke {
 namespace {
 
+using test::maxAbs;
+using test::maxDiff;
+using test::sameBytes;
+
 // scenes/plume.json on a 32 x 48 x 32 grid (its 2 x 3 x 2 m domain at 6.25 cm).
 Scene plume32()
 {
@@ -26,20 +30,6 @@ Scene plume32()
     s.grid.ny = 48;
     s.grid.nz = 32;
     return s;
-}
-
-float maxAbs(const Array3f& a)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
-    return m;
-}
-
-float maxDiff(const Array3f& a, const Array3f& b)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
-    return m;
 }
 
 TEST(OpenClPlume, TwentyStepsAgreeWithTheCpu)
@@ -99,32 +89,7 @@ TEST(OpenClPlume, TwoRunsGiveTheSameBytes)
 {
     STOKE_REQUIRE_OPENCL();
     const Scene scene = test::smallPlume(16);
-    auto run = [&](MacVelocity* v, Array3f* d, Array3f* t, Array3f* p) {
-        ClSmokeSolver s(scene);
-        double time = 0.0;
-        for (int i = 0; i < 6; ++i) {
-            time += 1.0 / 48.0;
-            s.step(1.f / 48.f, time, 1 + i / 2);
-        }
-        *v = s.velocity();
-        *d = s.density();
-        *t = s.temperature();
-        *p = s.pressure();
-    };
-    MacVelocity v1, v2;
-    Array3f d1, d2, t1, t2, p1, p2;
-    run(&v1, &d1, &t1, &p1);
-    run(&v2, &d2, &t2, &p2);
-    auto same = [](const Array3f& a, const Array3f& b) {
-        return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-    };
-    EXPECT_TRUE(same(v1.u, v2.u));
-    EXPECT_TRUE(same(v1.v, v2.v));
-    EXPECT_TRUE(same(v1.w, v2.w));
-    EXPECT_TRUE(same(d1, d2));
-    EXPECT_TRUE(same(t1, t2));
-    EXPECT_TRUE(same(p1, p2));
-    EXPECT_GT(maxAbs(d1), 0.f);  // the source did inject something
+    EXPECT_GT(test::expectTwoOpenClRunsSameBytes(scene), 0.f);  // the source did inject something
 }
 
 TEST(OpenClPlume, NanNamesFrameStageAndField)

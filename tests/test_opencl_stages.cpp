@@ -23,22 +23,12 @@
 namespace stoke {
 namespace {
 
+using test::maxAbs;
+using test::maxDiff;
+using test::sameBytes;
+
 // An odd-sized grid (every axis different, one odd) so that index mistakes show.
 GridSpec testGrid() { return {20, 17, 12, 0.05f, Vec3(-0.5f, 0.f, -0.3f)}; }
-
-float maxAbs(const Array3f& a)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
-    return m;
-}
-
-float maxDiff(const Array3f& a, const Array3f& b)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
-    return m;
-}
 
 // A smooth swirling velocity of a few cells per step, and smooth scalars with sharp features.
 MacVelocity swirl(const GridSpec& g, float speed)

@@ -21,26 +21,11 @@
 namespace stoke {
 namespace {
 
+using test::maxAbs;
+using test::maxDiff;
+using test::sameBytes;
+
 const double kPi = 3.14159265358979323846;
-
-float maxAbs(const Array3f& a)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n]));
-    return m;
-}
-
-float maxDiff(const Array3f& a, const Array3f& b)
-{
-    float m = 0.f;
-    for (size_t n = 0; n < a.size(); ++n) m = std::max(m, std::fabs(a[n] - b[n]));
-    return m;
-}
-
-bool sameBytes(const Array3f& a, const Array3f& b)
-{
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
 
 class OpenClViscosity : public ::testing::Test {
 protected:
