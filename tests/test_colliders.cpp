@@ -6,14 +6,17 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 
 #include "solver/core/errors.h"
+#include "solver/core/volume_integral.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
+#include "solver/sim/collider.h"
 #include "solver/anim/keyframes.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/simulation.h"
@@ -152,6 +155,86 @@ TEST(KeyframedCollider, VelocityIsTheMaterialPointsMotion)
     const Vec3 w = s.velocityAt(Vec3(0.05f, 0, 0));
     EXPECT_NEAR(0.0, w.x, 1e-4);
     EXPECT_NEAR(0.05, w.y, 1e-4);
+}
+
+// A collider that forwards everything but its cell box, which is the whole grid: what voxelising
+// and emitting give without the box shortcut.
+class WholeGrid : public Collider {
+public:
+    explicit WholeGrid(const Collider& c) : mC(c) {}
+    float signedDistance(const Vec3& p) const override { return mC.signedDistance(p); }
+    Vec3 velocityAt(const Vec3& p) const override { return mC.velocityAt(p); }
+    bool moves() const override { return mC.moves(); }
+
+private:
+    const Collider& mC;
+};
+
+// The cell boxes of static and keyframed shapes (sphere, capsule, a turned and scaled box, one
+// partly outside the grid) change nothing: the flags, the solid velocities and the emitted smoke are
+// the bytes a sweep of the whole grid gives, and the boxes are much smaller than the grid.
+TEST(ColliderBounds, BoxesGiveTheWholeGridsBytes)
+{
+    const GridSpec g{40, 32, 36, 0.025f, Vec3(-0.5f, 0.f, -0.45f)};
+    Shape sphere;
+    sphere.type = ShapeType::Sphere;
+    sphere.center = Vec3(0.1f, 0.3f, 0.f);
+    sphere.radius = 0.12f;
+    Shape capsule;
+    capsule.type = ShapeType::Capsule;
+    capsule.a = Vec3(-0.4f, 0.6f, -0.2f);
+    capsule.b = Vec3(-0.1f, 0.7f, 0.3f);
+    capsule.radius = 0.05f;
+    Shape box;
+    box.type = ShapeType::Box;
+    box.min = Vec3(-0.1f, -0.05f, -0.08f);
+    box.max = Vec3(0.1f, 0.05f, 0.08f);
+    ColliderAnimation turn;
+    turn.keys = {test::transformKey(0.0, Vec3(0.3f, 0.5f, 0.1f), 0.0, Vec3(1.f, 1.f, 1.f)),
+                 test::transformKey(1.0, Vec3(0.45f, 0.55f, 0.2f), 60.0, Vec3(1.5f, 1.f, 1.f))};
+    ColliderAnimation out;  // leaves the grid through x+
+    out.keys = {test::transformKey(0.0, Vec3(0.4f, 0.2f, 0.f)), test::transformKey(1.0, Vec3(0.9f, 0.2f, 0.f))};
+    std::vector<std::unique_ptr<Collider>> boxed;
+    boxed.push_back(std::make_unique<ShapeCollider>(sphere));
+    boxed.push_back(std::make_unique<ShapeCollider>(capsule));
+    boxed.push_back(std::make_unique<KeyframedCollider>(box, turn, 0.0));
+    boxed.push_back(std::make_unique<KeyframedCollider>(box, out, 0.0));
+    for (auto& c : boxed) c->update(0.62, 0.01);
+    std::vector<std::unique_ptr<Collider>> whole;
+    for (const auto& c : boxed) whole.push_back(std::make_unique<WholeGrid>(*c));
+
+    FlagGrid fb, fw;
+    MacVelocity vb, vw;
+    const size_t solidB = voxelizeColliders(g, boxed, &fb, &vb);
+    const size_t solidW = voxelizeColliders(g, whole, &fw, &vw);
+    EXPECT_GT(solidB, 100u);
+    EXPECT_EQ(solidW, solidB);
+    EXPECT_EQ(0, std::memcmp(fb.data(), fw.data(), fb.size()));
+    for (int a = 0; a < 3; ++a)
+        EXPECT_EQ(0, std::memcmp(vb.component(a).data(), vw.component(a).data(), vb.component(a).size() * 4))
+            << "axis " << a;
+
+    Scene scene;
+    scene.grid = g;
+    for (int c = 0; c < 4; ++c) {
+        ColliderSpec spec;
+        spec.name = "c" + std::to_string(c);
+        spec.emit = ColliderEmit{2.f, 0.f, 500.f, 1, 10};
+        scene.colliders.push_back(spec);
+    }
+    Array3f db(g.nx, g.ny, g.nz, 0.f), dw = db, tb(g.nx, g.ny, g.nz, scene.gas.ambientTemperature), tw = tb;
+    applyColliderEmission(scene, boxed, 1, 0.02f, &db, &tb, nullptr);
+    applyColliderEmission(scene, whole, 1, 0.02f, &dw, &tw, nullptr);
+    EXPECT_GT(volumeIntegral(g, db), 0.0);
+    EXPECT_EQ(0, std::memcmp(db.data(), dw.data(), db.size() * 4));
+    EXPECT_EQ(0, std::memcmp(tb.data(), tw.data(), tb.size() * 4));
+
+    // The boxes are small: the sphere's spans about its diameter (9.6 cells) plus the margins.
+    int lo[3], hi[3];
+    boxed[0]->cellBounds(g, lo, hi);
+    for (int a = 0; a < 3; ++a) EXPECT_LE(hi[a] - lo[a] + 1, 14) << "axis " << a;
+    boxed[3]->cellBounds(g, lo, hi);
+    EXPECT_EQ(g.nx - 1, hi[0]) << "a box leaving the grid is clamped to it";
 }
 
 // A tube along x, open at both ends, with a piston filling its cross-section moving at U: the gas

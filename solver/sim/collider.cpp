@@ -49,6 +49,40 @@ Vec3 KeyframedCollider::velocityAt(const Vec3& world) const
                 float((w.z - before.z) / mDtSeconds));
 }
 
+void cellsAroundBox(const GridSpec& grid, const Vec3d& lo, const Vec3d& hi, int cellLo[3], int cellHi[3])
+{
+    const double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+    const double o[3] = {grid.origin.x, grid.origin.y, grid.origin.z};
+    for (int a = 0; a < 3; ++a) {
+        // Cell centres sit at origin + (i + 1/2) dx; one more cell each side covers rounding.
+        const double first = std::floor((l[a] - o[a]) / grid.dx - 0.5) - 1.0;
+        const double last = std::ceil((h[a] - o[a]) / grid.dx - 0.5) + 1.0;
+        const int n = grid.count(a);
+        cellLo[a] = int(std::clamp(first, 0.0, double(n)));
+        cellHi[a] = int(std::clamp(last, -1.0, double(n - 1)));
+    }
+}
+
+void ShapeCollider::cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const
+{
+    Vec3 a, b;
+    mShape.bounds(&a, &b);
+    cellsAroundBox(grid, toD(a), toD(b), lo, hi);
+}
+
+void KeyframedCollider::cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const
+{
+    // A rigid motion with scaling is affine: the posed box's corners bound the posed shape.
+    Vec3d a{1e300, 1e300, 1e300}, b{-1e300, -1e300, -1e300};
+    for (int c = 0; c < 8; ++c) {
+        const Vec3d p = mPose.apply({c & 1 ? mLocalMax.x : mLocalMin.x, c & 2 ? mLocalMax.y : mLocalMin.y,
+                                     c & 4 ? mLocalMax.z : mLocalMin.z});
+        a = {std::min(a.x, p.x), std::min(a.y, p.y), std::min(a.z, p.z)};
+        b = {std::max(b.x, p.x), std::max(b.y, p.y), std::max(b.z, p.z)};
+    }
+    cellsAroundBox(grid, a, b, lo, hi);
+}
+
 float KeyframedCollider::maxSpeed(double t0, double t1) const
 {
     // A rigid motion with scaling moves points by an affine map of their position, so the largest

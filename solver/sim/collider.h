@@ -47,6 +47,7 @@ public:
     explicit ShapeCollider(const Shape& shape) : mShape(shape) {}
     float signedDistance(const Vec3& world) const override { return mShape.signedDistance(world); }
     Vec3 velocityAt(const Vec3&) const override { return {}; }
+    void cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const override;
 
 private:
     Shape mShape;
@@ -65,6 +66,8 @@ public:
     void update(double timeSeconds, double dtSeconds) override;
     bool moves() const override { return true; }
     float maxSpeed(double t0Seconds, double t1Seconds) const override;
+    // The cells around the posed shape's bounding box (its local box's eight corners, posed).
+    void cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const override;
 
 private:
     Shape mShape;
@@ -73,6 +76,10 @@ private:
     RigidPose mPose, mPrevPose;  // at the end and the start of the substep
     double mDtSeconds = 0.0;
 };
+
+// The index box of the cells whose centres lie within one cell of the world box [lo, hi] (m),
+// clamped to the grid; lo > hi on an axis where the box misses the grid.
+void cellsAroundBox(const GridSpec& grid, const Vec3d& lo, const Vec3d& hi, int cellLo[3], int cellHi[3]);
 
 // Colliders posed at the scene's start time, (time.start - 1) / fps.
 std::vector<std::unique_ptr<Collider>> makeColliders(const Scene& scene);
