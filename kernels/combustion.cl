@@ -88,27 +88,12 @@ inline void stoke_cool_cell(__global float* temperature, float ambientK, float s
     }
 }
 
+/* Per cell in either form: most cells are at ambient and skip the cbrt, which an 8-cell block
+ * would compute for all of them (measured 4 times slower on PoCL at 128^3). */
 __kernel void cool_gas(__global float* temperature, float ambientK, float span, float rate, float dt,
                        float newtonKeep, int radiative)
 {
-#if STOKE_ROWS
-    C8_ROW
-    {
-        const float8 t = C8(temperature);
-        const float8 excess = t - ambientK;
-        float8 cooled;
-        if (radiative) {
-            const float8 th = excess / span;
-            cooled = ambientK + span * th / cbrt(1.f + 3.f * rate * th * th * th * dt);
-        } else {
-            cooled = ambientK + excess * newtonKeep;
-        }
-        vstore8(select(t, cooled, excess > 0.f), 0, temperature + row + i);
-    }
-    for (; i < STOKE_NX; ++i) stoke_cool_cell(temperature, ambientK, span, rate, dt, newtonKeep, radiative, row + i);
-#else
     STOKE_EACH(STOKE_NX) stoke_cool_cell(temperature, ambientK, span, rate, dt, newtonKeep, radiative, CIDX);
-#endif
 }
 
 /* field *= scale (the burned fuel into the divergence the projection must produce). */
