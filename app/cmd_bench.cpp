@@ -63,7 +63,10 @@ Command addBenchCommand(CLI::App& parent)
     auto a = std::make_shared<BenchArgs>();
     CLI::App* c = parent.add_subcommand("bench", "Time the standard smoke and fire steps per stage beside a STREAM triad");
     c->add_option("--res", a->resolutions, "Cubic resolutions, comma-separated")->capture_default_str();
-    c->add_option("--backend", a->backends, "Backends, comma-separated, from: " + commaList(availableBackends()))->capture_default_str();
+    c->add_option("--backend", a->backends,
+                  "Backends, comma-separated, from: " + commaList(availableBackends()) +
+                      " (with cpu and another, their ratio also comes from paired steps, one of each in turn)")
+        ->capture_default_str();
     c->add_option("--device", a->options.device, "OpenCL device index, as `stoke devices` lists them")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
