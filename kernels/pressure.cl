@@ -18,13 +18,42 @@ inline float stoke_inverse_diagonal(uchar t)
     return d ? 1.f / (float)d : 0.f;
 }
 
-/* The sum of the six neighbours of cell n = (i, j, k), zero beyond the domain. */
-inline float stoke_neighbours(__global const float* x, int i, int j, int k, size_t n)
+/* The sum of the six neighbours of cell n = (i, j, k), zero beyond the domain, for x of type T. */
+#define STOKE_NEIGHBOURS(name, T)                                                                     \
+    inline T name(__global const T* x, int i, int j, int k, size_t n)                                 \
+    {                                                                                                 \
+        const T xm = i > 0 ? x[n - 1] : (T)0, xp = i + 1 < NX ? x[n + 1] : (T)0;                      \
+        const T ym = j > 0 ? x[n - NX] : (T)0, yp = j + 1 < NY ? x[n + NX] : (T)0;                    \
+        const T zm = k > 0 ? x[n - SXY] : (T)0, zp = k + 1 < NZ ? x[n + SXY] : (T)0;                  \
+        return ((ym + yp) + (zm + zp)) + (xm + xp);                                                   \
+    }
+STOKE_NEIGHBOURS(stoke_neighbours, float)
+STOKE_NEIGHBOURS(stoke_neighbours_x, stoke_xreal)
+
+/* Cell n = (i, j, k) of A x, of b - A x, of b - A x with x in stoke_xreal, and its Gauss-Seidel
+ * value: what the per-sample kernels compute, and the row forms at a row's ends. */
+inline float stoke_apply_at(__global const float* x, __global const uchar* type, int i, int j, int k, size_t n)
 {
-    const float xm = i > 0 ? x[n - 1] : 0.f, xp = i + 1 < NX ? x[n + 1] : 0.f;
-    const float ym = j > 0 ? x[n - NX] : 0.f, yp = j + 1 < NY ? x[n + NX] : 0.f;
-    const float zm = k > 0 ? x[n - SXY] : 0.f, zp = k + 1 < NZ ? x[n + SXY] : 0.f;
-    return ((ym + yp) + (zm + zp)) + (xm + xp);
+    const uchar t = type[n];
+    return stoke_unknown(t) * (stoke_diagonal(t) * x[n] - stoke_neighbours(x, i, j, k, n));
+}
+inline float stoke_residual_at(__global const float* b, __global const float* x, __global const uchar* type, int i,
+                               int j, int k, size_t n)
+{
+    const uchar t = type[n];
+    return stoke_unknown(t) * (b[n] - stoke_diagonal(t) * x[n] + stoke_neighbours(x, i, j, k, n));
+}
+inline float stoke_true_residual_at(__global const float* b, __global const stoke_xreal* x, __global const uchar* type,
+                                    int i, int j, int k, size_t n)
+{
+    const uchar t = type[n];
+    const stoke_xreal s = stoke_neighbours_x(x, i, j, k, n);
+    return (t & STOKE_POISSON_UNKNOWN) ? (float)((stoke_xreal)b[n] - (stoke_xreal)stoke_diagonal(t) * x[n] + s) : 0.f;
+}
+inline float stoke_gauss_seidel_at(__global const float* b, __global const uchar* type, __global const float* x, int i,
+                                   int j, int k, size_t n)
+{
+    return stoke_inverse_diagonal(type[n]) * (b[n] + stoke_neighbours(x, i, j, k, n));
 }
 
 #if STOKE_ROWS
@@ -53,11 +82,6 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
     }                                                                                               \
     for (; i < NX; ++i) CELL;
 
-/* The scalar neighbour sum of cell i of the row (zero beyond the domain). */
-#define STOKE_ROW_NEIGHBOURS(i)                                                                      \
-    ((((ym ? ym[i] : 0) + (yp ? yp[i] : 0)) + ((zm ? zm[i] : 0) + (zp ? zp[i] : 0))) +             \
-     (((i) > 0 ? c[(i) - 1] : 0) + ((i) + 1 < NX ? c[(i) + 1] : 0)))
-
 #define STOKE_UNKNOWN8(ti) convert_float8(((ti) >> 3) & (int8)1)
 #define STOKE_DIAGONAL8(ti) convert_float8((ti) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS))
 
@@ -65,7 +89,7 @@ inline float stoke_neighbours(__global const float* x, int i, int j, int k, size
 __kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out)
 {
     STOKE_STENCIL_ROW(float, float8, 8, x,
-                      out[row + i] = stoke_unknown(t[i]) * (stoke_diagonal(t[i]) * c[i] - STOKE_ROW_NEIGHBOURS(i)),
+                      out[row + i] = stoke_apply_at(x, type, i, j, k, row + i),
                       vstore8(STOKE_UNKNOWN8(ti) * (STOKE_DIAGONAL8(ti) * cc - s), 0, out + row + i))
 }
 
@@ -74,7 +98,7 @@ __kernel void stencil_residual(__global const float* b, __global const float* x,
                                __global float* res)
 {
     STOKE_STENCIL_ROW(float, float8, 8, x,
-                      res[row + i] = stoke_unknown(t[i]) * (b[row + i] - stoke_diagonal(t[i]) * c[i] + STOKE_ROW_NEIGHBOURS(i)),
+                      res[row + i] = stoke_residual_at(b, x, type, i, j, k, row + i),
                       vstore8(STOKE_UNKNOWN8(ti) * (vload8(0, b + row + i) - STOKE_DIAGONAL8(ti) * cc + s), 0, res + row + i))
 }
 
@@ -84,10 +108,7 @@ __kernel void true_residual(__global const float* b, __global const stoke_xreal*
 {
     /* 4 wide: a double8 would be a 512-bit vector, which the CPU device's ABI has only with AVX-512. */
     STOKE_STENCIL_ROW(stoke_xreal, STOKE_XREAL4, 4, x,
-                      r[row + i] = (t[i] & STOKE_POISSON_UNKNOWN)
-                                       ? (float)((stoke_xreal)b[row + i] - (stoke_xreal)stoke_diagonal(t[i]) * c[i] +
-                                                 STOKE_ROW_NEIGHBOURS(i))
-                                       : 0.f,
+                      r[row + i] = stoke_true_residual_at(b, x, type, i, j, k, row + i),
                       {
                           const float4 d = convert_float4(ti & (int4)((int)STOKE_POISSON_DIAGONAL_BITS));
                           const STOKE_XREAL4 v = STOKE_XCONVERT4(vload4(0, b + row + i)) - STOKE_XCONVERT4(d) * cc + s;
@@ -100,8 +121,7 @@ __kernel void stencil_apply(__global const float* x, __global const uchar* type,
 {
     const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
     const size_t n = stoke_linear_index(i, j, k, NX, NY);
-    const uchar t = type[n];
-    out[n] = stoke_unknown(t) * (stoke_diagonal(t) * x[n] - stoke_neighbours(x, i, j, k, n));
+    out[n] = stoke_apply_at(x, type, i, j, k, n);
 }
 
 /* res = b - A x. */
@@ -110,8 +130,7 @@ __kernel void stencil_residual(__global const float* b, __global const float* x,
 {
     const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
     const size_t n = stoke_linear_index(i, j, k, NX, NY);
-    const uchar t = type[n];
-    res[n] = stoke_unknown(t) * (b[n] - stoke_diagonal(t) * x[n] + stoke_neighbours(x, i, j, k, n));
+    res[n] = stoke_residual_at(b, x, type, i, j, k, n);
 }
 #endif
 
@@ -142,14 +161,8 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
     __global const float* bb = b + row;
     __global const uchar* t = type + row;
     const int first = (j + k + colour) & 1;
-    /* The scalar form of cell i (also the row's ends). */
-#define STOKE_GS_CELL(i)                                                                                       \
-    {                                                                                                          \
-        const float xm = (i) > 0 ? c[(i) - 1] : 0.f, xp = (i) + 1 < NX ? c[(i) + 1] : 0.f;                     \
-        const float sum =                                                                                      \
-            (((ym ? ym[i] : 0.f) + (yp ? yp[i] : 0.f)) + ((zm ? zm[i] : 0.f) + (zp ? zp[i] : 0.f))) + (xm + xp); \
-        c[i] = stoke_inverse_diagonal(t[i]) * (bb[i] + sum);                                                   \
-    }
+    /* The row's ends and remainder per cell, as the per-sample form. */
+#define STOKE_GS_CELL(i) c[i] = stoke_gauss_seidel_at(b, type, x, (i), j, k, row + (i))
     int i = first;
     if (i == 0) {
         STOKE_GS_CELL(0);
@@ -188,7 +201,7 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
     const int i = 2 * (int)get_global_id(0) + ((j + k + colour) & 1);
     if (i >= NX) return;
     const size_t n = stoke_linear_index(i, j, k, NX, NY);
-    x[n] = stoke_inverse_diagonal(type[n]) * (b[n] + stoke_neighbours(x, i, j, k, n));
+    x[n] = stoke_gauss_seidel_at(b, type, x, i, j, k, n);
 }
 #endif
 
@@ -208,12 +221,7 @@ __kernel void true_residual(__global const float* b, __global const stoke_xreal*
 {
     const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
     const size_t n = stoke_linear_index(i, j, k, NX, NY);
-    const uchar t = type[n];
-    const stoke_xreal xm = i > 0 ? x[n - 1] : 0, xp = i + 1 < NX ? x[n + 1] : 0;
-    const stoke_xreal ym = j > 0 ? x[n - NX] : 0, yp = j + 1 < NY ? x[n + NX] : 0;
-    const stoke_xreal zm = k > 0 ? x[n - SXY] : 0, zp = k + 1 < NZ ? x[n + SXY] : 0;
-    const stoke_xreal s = ((ym + yp) + (zm + zp)) + (xm + xp);
-    r[n] = (t & STOKE_POISSON_UNKNOWN) ? (float)((stoke_xreal)b[n] - (stoke_xreal)stoke_diagonal(t) * x[n] + s) : 0.f;
+    r[n] = stoke_true_residual_at(b, x, type, i, j, k, n);
 }
 #endif
 
