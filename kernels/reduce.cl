@@ -24,21 +24,23 @@ inline void stoke_tree_max(__local float* s, __global float* out)
     if (l == 0) out[get_group_id(0)] = s[0];
 }
 
-/* The work-item's chunk of [0, n): m runs over it in index order. */
-#define STOKE_REDUCE_LOOP(n)                                                                      \
+/* The work-item's chunk of [0, n): [stoke_b_, stoke_e_). */
+#define STOKE_REDUCE_CHUNK(n)                                                                     \
     const ulong stoke_c_ = stoke_reduce_chunk(n), stoke_b_ = get_global_id(0) * stoke_c_;          \
-    const ulong stoke_e_ = stoke_b_ + stoke_c_ < (n) ? stoke_b_ + stoke_c_ : (n);                  \
+    const ulong stoke_e_ = stoke_b_ + stoke_c_ < (n) ? stoke_b_ + stoke_c_ : (n);
+
+/* m runs over the work-item's chunk in index order. */
+#define STOKE_REDUCE_LOOP(n)                                                                      \
+    STOKE_REDUCE_CHUNK(n)                                                                         \
     for (ulong m = stoke_b_; m < stoke_e_; ++m)
 
-/* The work-item's chunk of [0, n) as 8-wide vectors and a scalar tail: eight independent sums
- * instead of one chain of dependent additions (which, a few cycles each, bounded a CG dot product
- * on PoCL at about 1 ms per 2M samples), added in a fixed order, so the bytes stay the same on a
- * given device and size. */
+/* The chunk as 8-wide vectors [stoke_b_, stoke_v_) and a scalar tail [stoke_v_, stoke_e_): eight
+ * independent sums instead of one chain of dependent additions (which, a few cycles each, bounded
+ * a CG dot product on PoCL at about 1 ms per 2M samples), added in a fixed order, so the bytes stay
+ * the same on a given device and size. */
 #define STOKE_REDUCE_BOUNDS(n)                                                                    \
-    const ulong stoke_c_ = stoke_reduce_chunk(n), stoke_b_ = get_global_id(0) * stoke_c_;          \
-    const ulong stoke_e_ = stoke_b_ + stoke_c_ < (n) ? stoke_b_ + stoke_c_ : (n);                  \
-    ulong stoke_v_ = stoke_b_;                                                                     \
-    if (stoke_e_ > stoke_b_) stoke_v_ = stoke_b_ + (stoke_e_ - stoke_b_) / 8 * 8;
+    STOKE_REDUCE_CHUNK(n)                                                                         \
+    const ulong stoke_v_ = stoke_e_ > stoke_b_ ? stoke_b_ + (stoke_e_ - stoke_b_) / 8 * 8 : stoke_b_;
 
 inline float stoke_lanes_sum(float8 v)
 {
