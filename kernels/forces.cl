@@ -3,21 +3,40 @@
  * face's one inside cell read twice); faces touching a solid get none. Launched over the faces of
  * component `axis` (a define per kernel). Defines: STOKE_NX, STOKE_NY, STOKE_NZ. */
 
+/* The increments of a face between cells lo and hi (a domain face passes its inside cell twice):
+ * buoyancy's, and a cell-centred force's mean (vorticity confinement's last pass); none on faces
+ * touching a solid. Both kernel forms use them per face. */
+inline float stoke_buoyancy_add(__global const float* rho, __global const float* temp, __global const uchar* flag,
+                                size_t lo, size_t hi, float ambientK, float alpha, float beta, float scale)
+{
+    const float aLo = -alpha * rho[lo] + beta * (temp[lo] - ambientK);
+    const float aHi = -alpha * rho[hi] + beta * (temp[hi] - ambientK);
+    const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;
+    return solid ? 0.f : scale * (0.5f * (aLo + aHi));
+}
+inline float stoke_face_force_add(__global const float* force, __global const uchar* flag, size_t lo, size_t hi,
+                                  float dt)
+{
+    const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;
+    return solid ? 0.f : dt * (0.5f * (force[lo] + force[hi]));
+}
+
+/* The face (i, j, k) of component AXIS and its two cells, lo and hi: the per-face kernels' start. */
+#define STOKE_FACE_CELLS(AXIS)                                                                        \
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                       \
+    const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;          \
+    const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;          \
+    const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;          \
+    const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                             \
+    const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                             \
+    const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);
+
 #define STOKE_BUOYANCY(name, AXIS)                                                                    \
     __kernel void name(__global float* vel, __global const float* rho, __global const float* temp,    \
                        __global const uchar* flag, float ambientK, float alpha, float beta, float scale)\
     {                                                                                                 \
-        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
-        const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;      \
-        const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;      \
-        const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;      \
-        const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                         \
-        const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                         \
-        const float aLo = -alpha * rho[lo] + beta * (temp[lo] - ambientK);                            \
-        const float aHi = -alpha * rho[hi] + beta * (temp[hi] - ambientK);                            \
-        const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;                            \
-        const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);                         \
-        vel[f] += solid ? 0.f : scale * (0.5f * (aLo + aHi));                                         \
+        STOKE_FACE_CELLS(AXIS)                                                                        \
+        vel[f] += stoke_buoyancy_add(rho, temp, flag, lo, hi, ambientK, alpha, beta, scale);          \
     }
 
 #if !STOKE_ROWS
@@ -32,15 +51,8 @@ STOKE_BUOYANCY(buoyancy_w, 2)
     __kernel void name(__global float* vel, __global const float* force, __global const uchar* flag,  \
                        float dt)                                                                      \
     {                                                                                                 \
-        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
-        const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;      \
-        const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;      \
-        const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;      \
-        const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                         \
-        const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                         \
-        const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;                            \
-        const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);                         \
-        vel[f] += solid ? 0.f : dt * (0.5f * (force[lo] + force[hi]));                                \
+        STOKE_FACE_CELLS(AXIS)                                                                        \
+        vel[f] += stoke_face_force_add(force, flag, lo, hi, dt);                                      \
     }
 
 #if !STOKE_ROWS
@@ -85,12 +97,7 @@ STOKE_FACE_FORCE(face_force_w, 2)
                        __global const uchar* flag, float ambientK, float alpha, float beta, float scale)  \
     {                                                                                                   \
         STOKE_FACE_ROW(AXIS,                                                                            \
-            {                                                                                           \
-                const float aLo = -alpha * rho[lo] + beta * (temp[lo] - ambientK);                      \
-                const float aHi = -alpha * rho[hi] + beta * (temp[hi] - ambientK);                      \
-                const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;                      \
-                vel[fRow + i] += solid ? 0.f : scale * (0.5f * (aLo + aHi));                            \
-            },                                                                                          \
+            vel[fRow + i] += stoke_buoyancy_add(rho, temp, flag, lo, hi, ambientK, alpha, beta, scale), \
             {                                                                                           \
                 const float8 aLo = -alpha * vload8(0, rho + lo) + beta * (vload8(0, temp + lo) - ambientK); \
                 const float8 aHi = -alpha * vload8(0, rho + hi) + beta * (vload8(0, temp + hi) - ambientK); \
@@ -104,10 +111,7 @@ STOKE_FACE_FORCE(face_force_w, 2)
                        float dt)                                                                        \
     {                                                                                                   \
         STOKE_FACE_ROW(AXIS,                                                                            \
-            {                                                                                           \
-                const int solid = ((flag[lo] | flag[hi]) & STOKE_CELL_SOLID) != 0;                      \
-                vel[fRow + i] += solid ? 0.f : dt * (0.5f * (force[lo] + force[hi]));                   \
-            },                                                                                          \
+            vel[fRow + i] += stoke_face_force_add(force, flag, lo, hi, dt),                              \
             {                                                                                           \
                 const float8 add = select(dt * (0.5f * (vload8(0, force + lo) + vload8(0, force + hi))), \
                                           (float8)0.f, STOKE_SOLID8(lo, hi));                           \
