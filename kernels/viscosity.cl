@@ -47,6 +47,20 @@ inline float2 visc_links(int i, int j, int k, int SX, int SY, int SZ, float8 wei
     return (float2)(w, g);
 }
 
+/* The sum of the six neighbours of face n = (i, j, k) of a component with SX by SY by SZ samples,
+ * in the CPU's order (x low, x high, y low, ..., 0 beyond the domain); with `diag`, only the free
+ * ones (diag != 0). */
+inline float visc_neighbour_sum(__global const float* x, __global const float* diag, int i, int j, int k, int SX,
+                                int SY, int SZ, size_t n)
+{
+    const size_t dy = (size_t)SX, dz = (size_t)SX * (size_t)SY;
+#define VISC_N(inside, m) ((inside) && (!diag || diag[m] != 0.f) ? x[m] : 0.f)
+    const float s = VISC_N(i > 0, n - 1) + VISC_N(i < SX - 1, n + 1) + VISC_N(j > 0, n - dy) +
+                    VISC_N(j < SY - 1, n + dy) + VISC_N(k > 0, n - dz) + VISC_N(k < SZ - 1, n + dz);
+#undef VISC_N
+    return s;
+}
+
 /* The operator's diagonal 1 + c w on free faces, 0 on fixed ones: the free-face mask every later
  * kernel reads (a free diagonal is at least 1). */
 #define STOKE_VISC_DIAGONAL(name, AXIS)                                                               \
@@ -71,24 +85,14 @@ inline float2 visc_links(int i, int j, int k, int SX, int SY, int SZ, float8 wei
                        float8 ghostTab, __global float* r, __global float* p, __global float* b)      \
     {                                                                                                 \
         const int SX = VNX + (AXIS == 0), SY = VNY + (AXIS == 1), SZ = VNZ + (AXIS == 2);             \
-        const size_t dy = (size_t)SX, dz = (size_t)SX * (size_t)SY;                                   \
         STOKE_EACH(SX)                                                                                \
         {                                                                                             \
             const size_t n = stoke_face_index(AXIS, i, j, k, VNX, VNY);                               \
             const float d = diag[n];                                                                  \
             const float g = visc_links(i, j, k, SX, SY, SZ, weight, ghostTab).y;                      \
-            /* The neighbours in the CPU's order (a missing one adds 0): all, and the free ones. */ \
-            const float xm = i > 0 ? x[n - 1] : 0.f, xp = i < SX - 1 ? x[n + 1] : 0.f;                \
-            const float ym = j > 0 ? x[n - dy] : 0.f, yp = j < SY - 1 ? x[n + dy] : 0.f;              \
-            const float zm = k > 0 ? x[n - dz] : 0.f, zp = k < SZ - 1 ? x[n + dz] : 0.f;              \
-            const float all = xm + xp + ym + yp + zm + zp;                                            \
-            const float fxm = i > 0 && diag[n - 1] != 0.f ? xm : 0.f;                                 \
-            const float fxp = i < SX - 1 && diag[n + 1] != 0.f ? xp : 0.f;                            \
-            const float fym = j > 0 && diag[n - dy] != 0.f ? ym : 0.f;                                \
-            const float fyp = j < SY - 1 && diag[n + dy] != 0.f ? yp : 0.f;                           \
-            const float fzm = k > 0 && diag[n - dz] != 0.f ? zm : 0.f;                                \
-            const float fzp = k < SZ - 1 && diag[n + dz] != 0.f ? zp : 0.f;                           \
-            const float freeSum = fxm + fxp + fym + fyp + fzm + fzp;                                  \
+            /* The neighbours (a missing one adds 0): all, and the free ones. */                      \
+            const float all = visc_neighbour_sum(x, 0, i, j, k, SX, SY, SZ, n);                       \
+            const float freeSum = visc_neighbour_sum(x, diag, i, j, k, SX, SY, SZ, n);                \
             const float res = x[n] + g - (d * x[n] - c * all);                                        \
             const int isFree = d != 0.f;                                                              \
             r[n] = isFree ? res : 0.f;                                                                \
@@ -103,14 +107,10 @@ inline float2 visc_links(int i, int j, int k, int SX, int SY, int SZ, float8 wei
     __kernel void name(__global const float* diag, __global const float* p, float c, __global float* out) \
     {                                                                                                 \
         const int SX = VNX + (AXIS == 0), SY = VNY + (AXIS == 1), SZ = VNZ + (AXIS == 2);             \
-        const size_t dy = (size_t)SX, dz = (size_t)SX * (size_t)SY;                                   \
         STOKE_EACH(SX)                                                                                \
         {                                                                                             \
             const size_t n = stoke_face_index(AXIS, i, j, k, VNX, VNY);                               \
-            const float xm = i > 0 ? p[n - 1] : 0.f, xp = i < SX - 1 ? p[n + 1] : 0.f;                \
-            const float ym = j > 0 ? p[n - dy] : 0.f, yp = j < SY - 1 ? p[n + dy] : 0.f;              \
-            const float zm = k > 0 ? p[n - dz] : 0.f, zp = k < SZ - 1 ? p[n + dz] : 0.f;              \
-            const float sum = xm + xp + ym + yp + zm + zp;                                            \
+            const float sum = visc_neighbour_sum(p, 0, i, j, k, SX, SY, SZ, n);                       \
             const float d = diag[n];                                                                  \
             out[n] = d != 0.f ? d * p[n] - c * sum : 0.f;                                             \
         }                                                                                             \
