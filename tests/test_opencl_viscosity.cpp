@@ -15,6 +15,7 @@
 #include "solver/sim/collider.h"
 #include "solver/sim/smoke_solver.h"
 #include "solver/step/viscosity.h"
+#include "tests/shear_mode.h"
 #include "tests/sim_test_scenes.h"
 #include "tests/test_opencl_common.h"
 
@@ -138,41 +139,21 @@ TEST_F(OpenClViscosity, OneDiffuseMatchesTheCpu)
     EXPECT_GT(solidFaces, 100);  // the sphere is in the grid
 }
 
-// Decays u_x = mode(y) as tests/test_viscosity.cpp does on the CPU: 4 x 32 x 4 cells, L = 1 m
-// across y, open x faces, free-slip z walls; y walls no-slip for the sine mode, free-slip for the
-// cosine. Returns A(t) / A(0) by projection on the mode.
+// Decays the shear mode (tests/shear_mode.h) on the device, as tests/test_viscosity.cpp does on
+// the CPU. Returns A(t) / A(0) by projection on the mode.
 double deviceDecayRatio(ClRuntime& rt, ClReducer& reducer, bool noSlip, double nu, float dt, int steps,
                         SolveStats* worst)
 {
-    const GridSpec g{4, 32, 4, 1.f / 32.f, Vec3(0.f, 0.f, 0.f)};
-    const double k = kPi;
-    auto mode = [&](int j) {
-        const double y = (j + 0.5) * g.dx;
-        return noSlip ? std::sin(k * y) : std::cos(k * y);
-    };
-    MacVelocity vel(g);
-    for (int kk = 0; kk < g.nz; ++kk)
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i <= g.nx; ++i) vel.u(i, j, kk) = float(mode(j));
-    DomainBoundary b;
-    b.faces[kXMinus].type = b.faces[kXPlus].type = BoundaryType::Open;
-    b.faces[kYMinus].noSlip = b.faces[kYPlus].noSlip = noSlip;
+    const test::ShearMode shear(noSlip);
+    const GridSpec& g = shear.grid;
+    MacVelocity vel = shear.initial();
     const FlagGrid flags(g.nx, g.ny, g.nz, kCellFluid);
     ClBytes dFlags(rt, g.cellCount());
     dFlags.upload(rt, flags.data());
     ClMac dVel(rt, g);
     dVel.upload(rt, vel);
-    ClViscosity solver(rt, reducer, g, b);
-    auto amplitude = [&](const MacVelocity& v) {
-        double num = 0.0, den = 0.0;
-        for (int kk = 0; kk < g.nz; ++kk)
-            for (int j = 0; j < g.ny; ++j)
-                for (int i = 0; i <= g.nx; ++i) {
-                    num += v.u(i, j, kk) * mode(j);
-                    den += mode(j) * mode(j);
-                }
-        return num / den;
-    };
+    ClViscosity solver(rt, reducer, g, shear.boundary());
+    auto amplitude = [&](const MacVelocity& v) { return shear.amplitude(v); };
     const double a0 = amplitude(vel);
     for (int s = 0; s < steps; ++s) {
         const SolveStats st = solver.diffuse(dFlags, float(nu), dt, 1e-7, 500, &dVel);

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "solver/step/viscosity.h"
+#include "tests/shear_mode.h"
 
 using namespace stoke;
 
@@ -28,41 +29,18 @@ GridSpec makeGrid(int nx, int ny, int nz, float dx)
     return g;
 }
 
-DomainBoundary shearBoundary(bool noSlipY)
-{
-    DomainBoundary b;
-    b.faces[kXMinus].type = b.faces[kXPlus].type = BoundaryType::Open;
-    b.faces[kYMinus].noSlip = b.faces[kYPlus].noSlip = noSlipY;
-    return b;  // z faces: free-slip walls
-}
+using test::shearBoundary;
 
 // Decays u_x = mode(y) over `steps` steps of dt; returns A(t) / A(0) by projection on the mode.
 double decayRatio(bool noSlip, double nu, float dt, int steps, SolveStats* worst)
 {
-    const int ny = 32;
-    const GridSpec g = makeGrid(4, ny, 4, 1.f / ny);  // L = 1 m across y
-    const double k = kPi;  // one half wave across the channel
-    auto mode = [&](int j) {
-        const double y = (j + 0.5) * g.dx;
-        return noSlip ? std::sin(k * y) : std::cos(k * y);
-    };
-    MacVelocity vel(g);
-    for (int kk = 0; kk < g.nz; ++kk)
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i <= g.nx; ++i) vel.u(i, j, kk) = float(mode(j));
+    const test::ShearMode shear(noSlip);
+    const GridSpec& g = shear.grid;
+    MacVelocity vel = shear.initial();
     const FlagGrid flags(g.nx, g.ny, g.nz, kCellFluid);
-    const DomainBoundary b = shearBoundary(noSlip);
+    const DomainBoundary b = shear.boundary();
     ViscositySolver solver(g);
-    auto amplitude = [&]() {
-        double num = 0.0, den = 0.0;
-        for (int kk = 0; kk < g.nz; ++kk)
-            for (int j = 0; j < g.ny; ++j)
-                for (int i = 0; i <= g.nx; ++i) {
-                    num += vel.u(i, j, kk) * mode(j);
-                    den += mode(j) * mode(j);
-                }
-        return num / den;
-    };
+    auto amplitude = [&]() { return shear.amplitude(vel); };
     const double a0 = amplitude();
     for (int s = 0; s < steps; ++s) {
         const SolveStats st = solver.diffuse(flags, b, float(nu), dt, 1e-7, 500, &vel);
