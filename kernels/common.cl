@@ -38,3 +38,14 @@ STOKE_INLINE int stoke_clampi(int v, int lo, int hi) { return v < lo ? lo : (v >
     const int j = get_global_id(1), k = get_global_id(2);                                             \
     for (int i = get_global_id(0); i < (SX); i += (SX))
 #endif
+
+/* A per-face kernel's start: the face (i, j, k) of component AXIS (a literal), its index f, and the
+ * two cells beside it, lo and hi (a domain face's one inside cell twice). */
+#define STOKE_FACE_CELLS(AXIS)                                                                        \
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                       \
+    const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;          \
+    const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;          \
+    const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;          \
+    const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                             \
+    const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                             \
+    const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);

@@ -21,16 +21,6 @@ inline float stoke_face_force_add(__global const float* force, __global const uc
     return solid ? 0.f : dt * (0.5f * (force[lo] + force[hi]));
 }
 
-/* The face (i, j, k) of component AXIS and its two cells, lo and hi: the per-face kernels' start. */
-#define STOKE_FACE_CELLS(AXIS)                                                                        \
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                       \
-    const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;          \
-    const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;          \
-    const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;          \
-    const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                             \
-    const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                             \
-    const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);
-
 #define STOKE_BUOYANCY(name, AXIS)                                                                    \
     __kernel void name(__global float* vel, __global const float* rho, __global const float* temp,    \
                        __global const uchar* flag, float ambientK, float alpha, float beta, float scale)\

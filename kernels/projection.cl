@@ -5,15 +5,9 @@
  * tests here are per face and cheap next to the stencils. Defines: STOKE_NX, STOKE_NY, STOKE_NZ. */
 
 #define STOKE_FACE_SETUP(AXIS)                                                                        \
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                       \
+    STOKE_FACE_CELLS(AXIS)                                                                            \
     const int a = AXIS == 0 ? i : (AXIS == 1 ? j : k);                                                \
-    const int na = AXIS == 0 ? STOKE_NX : (AXIS == 1 ? STOKE_NY : STOKE_NZ);                          \
-    const int iL = AXIS == 0 ? max(i - 1, 0) : i, iH = AXIS == 0 ? min(i, STOKE_NX - 1) : i;          \
-    const int jL = AXIS == 1 ? max(j - 1, 0) : j, jH = AXIS == 1 ? min(j, STOKE_NY - 1) : j;          \
-    const int kL = AXIS == 2 ? max(k - 1, 0) : k, kH = AXIS == 2 ? min(k, STOKE_NZ - 1) : k;          \
-    const size_t lo = stoke_linear_index(iL, jL, kL, STOKE_NX, STOKE_NY);                             \
-    const size_t hi = stoke_linear_index(iH, jH, kH, STOKE_NX, STOKE_NY);                             \
-    const size_t f = stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY);
+    const int na = AXIS == 0 ? STOKE_NX : (AXIS == 1 ? STOKE_NY : STOKE_NZ);
 
 #define STOKE_ENFORCE(name, AXIS)                                                                     \
     __kernel void name(__global float* vel, __global const float* solid, __global const uchar* flags, \
