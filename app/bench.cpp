@@ -145,6 +145,13 @@ Json particleRun(size_t count)
             {"particles_per_second", double(count) / (med * 1e-3)}};
 }
 
+// What case `what` of a run times at `res`: the --scene file resampled, or a standard step.
+Scene benchScene(const BenchOptions& o, const std::string& what, int res)
+{
+    if (!o.scenePath.empty()) return resampledScene(what, res);
+    return what == "fire" ? standardFireScene(res) : standardSmokeScene(res);
+}
+
 // The median over `steps` pairs of (a step on `backend`) / (a step on the CPU), the two solvers
 // stepping in turn through the same scene after their warm-up: both see the machine in the same
 // state, where separate runs a minute apart on a shared VM drift by tens of percent. Null where the
@@ -201,9 +208,7 @@ int runBench(const BenchOptions& o)
         const std::string deviceName = backendDeviceName(backend, o.device);
         for (int res : o.resolutions) {
             for (const auto& [what, label] : cases) {
-                const Scene scene = !o.scenePath.empty() ? resampledScene(what, res)
-                                    : what == "fire"     ? standardFireScene(res)
-                                                         : standardSmokeScene(res);
+                const Scene scene = benchScene(o, what, res);
                 resetPeakRss();
                 std::unique_ptr<GasSolver> solver;
                 try {
@@ -327,9 +332,7 @@ int runBench(const BenchOptions& o)
                 const double separate =
                     (*other)["step_ms_median"].get<double>() / (*cpu)["step_ms_median"].get<double>();
                 const std::string key = backend + "_over_cpu_" + what + "_" + std::to_string(res);
-                const Scene scene = !o.scenePath.empty() ? resampledScene(what, res)
-                                    : what == "fire"     ? standardFireScene(res)
-                                                         : standardSmokeScene(res);
+                const Scene scene = benchScene(o, what, res);
                 const Json paired = pairedRatio(backend, o.device, scene, o);
                 ratios[key] = paired.is_null() ? Json(separate) : paired;
                 ratios[key + "_separate_runs"] = separate;
