@@ -16,7 +16,11 @@ set(STOKE_KERNEL_FILES
   kernels/common.cl
   kernels/layout_check.cl
   kernels/reduce.cl
+  kernels/shape.cl
   kernels/sources.cl
+  kernels/particle_bins.cl
+  kernels/flip.cl
+  kernels/liquid_surface.cl
   kernels/colliders.cl
   kernels/advection.cl
   kernels/forces.cl
@@ -54,6 +58,8 @@ add_library(stoke_cl STATIC
   solver/cl/cl_combustion.cpp
   solver/cl/cl_embers.cpp
   solver/cl/cl_pressure.cpp
+  solver/cl/cl_liquid_particles.cpp
+  solver/cl/cl_liquid_solver.cpp
   solver/cl/cl_smoke_solver.cpp
   solver/cl/cl_bench.cpp
   "${STOKE_KERNELS_CPP}")

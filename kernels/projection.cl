@@ -30,9 +30,37 @@
         vel[f] = (float)((stoke_xreal)vel[f] - (xp - xm));                                            \
     }
 
+/* The liquid's ghost-fluid form (free_surface_pressure.cpp): a face between a liquid and an air cell
+ * sees the air side's ghost pressure, which scales the difference by 1 / theta (scale, per face). */
+#define STOKE_SUBTRACT_GRADIENT_GHOST(name, AXIS)                                                     \
+    __kernel void name(__global float* vel, __global const stoke_xreal* x, __global const uchar* type,\
+                       int lowSet, int highSet, __global const float* scale)                          \
+    {                                                                                                 \
+        STOKE_FACE_SETUP(AXIS)                                                                        \
+        if ((a == 0 && lowSet) || (a == na && highSet)) return;                                       \
+        if ((type[lo] | type[hi]) & STOKE_POISSON_SOLID) return;                                      \
+        const stoke_xreal xm = a > 0 ? x[lo] : 0, xp = a < na ? x[hi] : 0;                            \
+        vel[f] = (float)((stoke_xreal)vel[f] - (stoke_xreal)scale[f] * (xp - xm));                    \
+    }
+
+/* The ghost-fluid diagonal beyond the stair-step one (extra, per cell) in A d and in b - A x. */
+__kernel void add_extra_diagonal(__global float* q, __global const float* d, __global const float* extra)
+{
+    const size_t n = get_global_id(0);
+    q[n] += extra[n] * d[n];
+}
+__kernel void subtract_extra_diagonal_x(__global float* r, __global const stoke_xreal* x, __global const float* extra)
+{
+    const size_t n = get_global_id(0);
+    r[n] = (float)((stoke_xreal)r[n] - (stoke_xreal)extra[n] * x[n]);
+}
+
 STOKE_ENFORCE(enforce_u, 0)
 STOKE_ENFORCE(enforce_v, 1)
 STOKE_ENFORCE(enforce_w, 2)
 STOKE_SUBTRACT_GRADIENT(subtract_gradient_u, 0)
 STOKE_SUBTRACT_GRADIENT(subtract_gradient_v, 1)
 STOKE_SUBTRACT_GRADIENT(subtract_gradient_w, 2)
+STOKE_SUBTRACT_GRADIENT_GHOST(subtract_gradient_ghost_u, 0)
+STOKE_SUBTRACT_GRADIENT_GHOST(subtract_gradient_ghost_v, 1)
+STOKE_SUBTRACT_GRADIENT_GHOST(subtract_gradient_ghost_w, 2)

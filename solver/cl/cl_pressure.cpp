@@ -185,10 +185,15 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
     mToP = fine.kernel("x_to_pressure");
     const char* enforce[3] = {"enforce_u", "enforce_v", "enforce_w"};
     const char* gradient[3] = {"subtract_gradient_u", "subtract_gradient_v", "subtract_gradient_w"};
+    const char* ghostGradient[3] = {"subtract_gradient_ghost_u", "subtract_gradient_ghost_v",
+                                    "subtract_gradient_ghost_w"};
     for (int a = 0; a < 3; ++a) {
         mEnforce[a] = fine.kernel(enforce[a]);
         mGradient[a] = fine.kernel(gradient[a]);
+        mGhostGradient[a] = fine.kernel(ghostGradient[a]);
     }
+    mAddExtra = fine.kernel("add_extra_diagonal");
+    mSubtractExtraX = fine.kernel("subtract_extra_diagonal_x");
 
     // The flood fill's storage, sized once so that setFlags allocates nothing.
     mLabel = ClBytes(rt, n);
@@ -395,15 +400,16 @@ double ClPressure::precondition()
     return mReducer.dot(mR, mZ, n);
 }
 
-double ClPressure::trueResidual()
+double ClPressure::trueResidual(const ClGhostFluid* ghost)
 {
     const size_t n = mGrid.cellCount();
     launch(mRt, mTrueResidual, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mB.get(), mX.get(), mLevels[0]->type.get(), mR.get());
+    if (ghost) launch(mRt, mSubtractExtraX, cl::NDRange(n), mR.get(), mX.get(), ghost->extraDiagonal->get());
     return mReducer.dot(mR, mR, n);
 }
 
 SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& flags, const ClMac& solid, float dt,
-                               ClMac* vel, ClFloats* pressure, const ClFloats* target)
+                               ClMac* vel, ClFloats* pressure, const ClFloats* target, const ClGhostFluid* ghost)
 {
     if (!(dt > 0.f) || !std::isfinite(dt))
         throw SimulationError("pressure projection: dt must be a positive number of seconds, got " + std::to_string(dt));
@@ -421,10 +427,10 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
     removeMeansX();
     const double bb = mReducer.dot(mB, mB, n);
     if (!std::isfinite(bb)) throw SimulationError("pressure projection: the velocity field holds a NaN or an Inf");
-    double rr = trueResidual();
+    double rr = trueResidual(ghost);
     if (!std::isfinite(rr)) {
         mX.fill(mRt, 0.0);
-        rr = trueResidual();
+        rr = trueResidual(ghost);
     }
     SolveStats stats;
     const double bNorm = std::sqrt(bb);
@@ -446,10 +452,11 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
                 restart = false;
             }
             launch(mRt, mApply, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mD.get(), type.get(), mQ.get());
+            if (ghost) launch(mRt, mAddExtra, cl::NDRange(n), mQ.get(), mD.get(), ghost->extraDiagonal->get());
             const double dq = mReducer.dot(mD, mQ, n);
             if (!(dq > 0.0) || !(rz > 0.0)) {
                 if (resIsTrue) break;
-                resNorm = std::sqrt(trueResidual());
+                resNorm = std::sqrt(trueResidual(ghost));
                 resIsTrue = true;
                 restart = true;
                 continue;
@@ -460,7 +467,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
             ++it;
             resIsTrue = false;
             if (std::sqrt(rrRec) <= goal) {
-                resNorm = std::sqrt(trueResidual());
+                resNorm = std::sqrt(trueResidual(ghost));
                 resIsTrue = true;
                 restart = true;
                 continue;
@@ -470,15 +477,21 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
             rz = rzNew;
             launch(mRt, mDirection, cl::NDRange(n), mD.get(), mZ.get(), beta);
         }
-        if (!resIsTrue) resNorm = std::sqrt(trueResidual());
+        if (!resIsTrue) resNorm = std::sqrt(trueResidual(ghost));
         removeMeansX();
         stats.iterations = it;
         stats.relativeResidual = resNorm / bNorm;
         stats.converged = resNorm <= goal;
     }
-    for (int a = 0; a < 3; ++a)
-        launch(mRt, mGradient[a], faceRange(mGrid, a), vel->component(a).get(), mX.get(), type.get(),
-               cl_int(mBoundary.isPrescribed(a, false)), cl_int(mBoundary.isPrescribed(a, true)));
+    for (int a = 0; a < 3; ++a) {
+        const cl_int lowSet = mBoundary.isPrescribed(a, false), highSet = mBoundary.isPrescribed(a, true);
+        if (ghost)
+            launch(mRt, mGhostGradient[a], faceRange(mGrid, a), vel->component(a).get(), mX.get(), type.get(), lowSet,
+                   highSet, ghost->faceScale->component(a).get());
+        else
+            launch(mRt, mGradient[a], faceRange(mGrid, a), vel->component(a).get(), mX.get(), type.get(), lowSet,
+                   highSet);
+    }
     launch(mRt, mToP, cl::NDRange(n), mX.get(), float(1.0 / toX), pressure->get());
     return stats;
 }

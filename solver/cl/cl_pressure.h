@@ -24,6 +24,16 @@
 
 namespace stoke {
 
+// The liquid's ghost-fluid free surface (solver/liquid/free_surface_pressure.h) on top of the
+// stair-step system the cell kinds give (air cells are Dirichlet): each liquid cell's diagonal
+// grows by extraDiagonal (the sum of 1 / theta - 1 over its air faces) and each liquid-air face's
+// pressure difference is scaled by faceScale (1 / theta; 1 elsewhere). The multigrid
+// preconditioner keeps the stair-step operator, which CG corrects.
+struct ClGhostFluid {
+    const ClFloats* extraDiagonal = nullptr;
+    const ClMac* faceScale = nullptr;
+};
+
 class ClPressure {
 public:
     static constexpr int kMaxSealedRegions = 32;
@@ -44,7 +54,8 @@ public:
     // Projects vel over dt (s); `pressure` (kinematic, m^2/s^2) is the warm start and the result.
     // targetDivergence (1/s), where given, is the divergence the result must have.
     SolveStats project(const PressureSettings& settings, const ClBytes& flags, const ClMac& solidVelocity, float dt,
-                       ClMac* vel, ClFloats* pressure, const ClFloats* targetDivergence = nullptr);
+                       ClMac* vel, ClFloats* pressure, const ClFloats* targetDivergence = nullptr,
+                       const ClGhostFluid* ghost = nullptr);
 
     int levelCount() const { return int(mLevels.size()); }
 
@@ -56,7 +67,7 @@ private:
     void vcycle();
     void removeMeans(ClFloats* a);
     void removeMeansX();
-    double trueResidual();
+    double trueResidual(const ClGhostFluid* ghost);
 
     ClRuntime& mRt;
     ClReducer& mReducer;
@@ -73,7 +84,7 @@ private:
     ClFloats mB, mR, mZ, mD, mQ;
     ClBuffer<double> mX;  // the solution p dt / dx, stoke_xreal (double with fp64, else float) on the device
     cl::Kernel mRhs, mApply, mTrueResidual, mUpdate, mDirection, mSubMeans, mSubMeansX, mToX, mToP;
-    cl::Kernel mEnforce[3], mGradient[3];
+    cl::Kernel mEnforce[3], mGradient[3], mGhostGradient[3], mAddExtra, mSubtractExtraX;
 };
 
 }  // namespace stoke

@@ -3,6 +3,7 @@
 // each followed by a NaN/Inf scan of the fields it wrote.
 #include "solver/cl/cl_smoke_solver.h"
 #include "solver/cl/cl_backend.h"
+#include "solver/cl/cl_liquid_solver.h"
 
 #include <array>
 #include <chrono>
@@ -29,7 +30,7 @@ const char* kFieldNames[] = {"vel.x", "vel.y", "vel.z", "density", "temperature"
 ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene)
 {
     if (scene.liquid.enabled)
-        throw SimulationError("the OpenCL backend has no liquid solver yet; run \"" + scene.path + "\" with --backend cpu");
+        throw SimulationError("ClSmokeSolver runs gas scenes; \"" + scene.path + "\" is a liquid (ClLiquidSolver)");
     const GridSpec& g = scene.grid;
     mRt = std::make_unique<ClRuntime>(deviceIndex);
     try {
@@ -320,6 +321,7 @@ namespace stoke {
 
 std::unique_ptr<GasSolver> makeClGasSolver(const Scene& scene, int deviceIndex)
 {
+    if (scene.liquid.enabled) return std::make_unique<ClLiquidSolver>(scene, deviceIndex);
     return std::make_unique<ClSmokeSolver>(scene, deviceIndex);
 }
 

@@ -1,5 +1,6 @@
 // Device sources; see cl_sources.h. The parameter block mirrors StokeSource in kernels/sources.cl.
 #include "solver/cl/cl_sources.h"
+#include "solver/cl/cl_shape.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,7 +37,7 @@ void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 
 ClSources::ClSources(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
 {
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"sources.cl"}, gridDefines(grid));
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"shape.cl", "sources.cl"}, gridDefines(grid));
     mCells = mProgram->kernel("source_cells");
     mFaces = mProgram->kernel("source_faces");
     mParams = ClBuffer<uint8_t>(rt, sizeof(SourceParams));
@@ -52,21 +53,10 @@ void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float d
         cellBounds(src.shape, g, lo, hi);
         if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
         SourceParams p{};
-        const Shape& sh = src.shape;
-        p.type = sh.type == ShapeType::Sphere ? 0 : (sh.type == ShapeType::Box ? 1 : 2);
-        p.cx = src.shape.center.x;
-        p.cy = src.shape.center.y;
-        p.cz = src.shape.center.z;
-        p.radius = src.shape.radius;
-        // A capsule's end points travel in the box's slots.
-        const Vec3& pa = sh.type == ShapeType::Capsule ? sh.a : sh.min;
-        const Vec3& pb = sh.type == ShapeType::Capsule ? sh.b : sh.max;
-        p.minx = pa.x;
-        p.miny = pa.y;
-        p.minz = pa.z;
-        p.maxx = pb.x;
-        p.maxy = pb.y;
-        p.maxz = pb.z;
+        // The shape's twelve floats lead both blocks (StokeSource and StokeShape).
+        const ShapeParams shape = shapeParams(src.shape);
+        std::memcpy(&p, &shape, 12 * sizeof(float));
+        p.type = shape.type;
         p.ox = g.origin.x;
         p.oy = g.origin.y;
         p.oz = g.origin.z;

@@ -11,6 +11,7 @@
 #include "solver/core/parallel.h"
 #include "solver/liquid/flip_transfer.h"
 #include "solver/liquid/free_surface_pressure.h"
+#include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_surface.h"
 #include "solver/liquid/velocity_extrapolation.h"
 
@@ -19,28 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-// A counter-based uniform number in [0, 1) (Wellons' lowbias32 mix): the same jitter on every run.
-float uniform(uint32_t a, uint32_t b, uint32_t seed)
-{
-    uint32_t h = a * 0x9E3779B9u ^ (b + 0x7F4A7C15u + (seed << 6) + (seed >> 2));
-    h ^= h >> 16;
-    h *= 0x7FEB352Du;
-    h ^= h >> 15;
-    h *= 0x846CA68Bu;
-    h ^= h >> 16;
-    return float(h >> 8) * (1.f / 16777216.f);
-}
-
-constexpr int kExtrapolationLayers = 4;  // a substep moves the liquid at most cfl cells
-constexpr double kVolumeResponseSeconds = 0.025;  // how fast a volume drift is corrected
-
-bool inside(const std::vector<Shape>& shapes, const Vec3& p)
-{
-    for (const Shape& s : shapes)
-        if (s.signedDistance(p) < 0.f) return true;
-    return false;
-}
 
 }  // namespace
 
@@ -52,33 +31,7 @@ LiquidSolver::LiquidSolver(const Scene& scene)
     mPressure.resize(g.nx, g.ny, g.nz, 0.f);
     voxelizeColliders(g, mColliders, &mFlags, &mSolidVelocity);
     for (const auto& c : mColliders) mCollidersMove |= c->moves();
-    // Stratified seeding: n^3 sub-cells of each liquid cell (n^3 the nearest cube to
-    // particles_per_cell, the rest at random), jittered within their sub-cell; only points inside
-    // a region and outside solids are kept, so the liquid's edge follows the shapes.
-    const int ppc = scene.liquid.particlesPerCell;
-    const int side = std::max(1, int(std::floor(std::cbrt(double(ppc)) + 1e-9)));
-    const uint32_t seed = scene.liquid.seed;
-    for (int k = 0; k < g.nz; ++k)
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                if (isSolid(mFlags(i, j, k))) continue;
-                const uint32_t cell = uint32_t(mFlags.index(i, j, k));
-                for (int m = 0; m < ppc; ++m) {
-                    float f[3];
-                    for (int a = 0; a < 3; ++a) {
-                        const float r = uniform(cell, uint32_t(m * 3 + a), seed);
-                        if (m < side * side * side) {
-                            const int sub = a == 0 ? m % side : (a == 1 ? (m / side) % side : m / (side * side));
-                            f[a] = (float(sub) + r) / float(side);
-                        } else {
-                            f[a] = r;
-                        }
-                    }
-                    const Vec3 p = g.origin + Vec3(float(i) + f[0], float(j) + f[1], float(k) + f[2]) * g.dx;
-                    if (!inside(scene.liquid.regions, p)) continue;
-                    mParticles.push(p.x, p.y, p.z, 0.f, 0.f, 0.f, mNextId++);
-                }
-            }
+    mNextId = seedLiquidRegions(scene, mFlags, &mParticles);
     mVolumeParticles = mParticles.size();
 }
 
@@ -94,15 +47,23 @@ float LiquidSolver::speedBound(int frame) const
                                 double(mParticles.vz[p]) * mParticles.vz[p]);
         return m;
     });
-    best = std::sqrt(best);
-    for (const LiquidSource& s : mScene.liquid.sources)
+    return liquidSpeedBound(mScene, mColliders, std::sqrt(best), frame);
+}
+
+float liquidSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders,
+                       double fastestParticle, int frame)
+{
+    double best = fastestParticle;
+    for (const LiquidSource& s : scene.liquid.sources)
         if (frame >= s.startFrame && frame <= s.endFrame) best = std::max(best, double(length(s.velocity)));
-    if (mCollidersMove) {
-        const double fps = mScene.time.fps, cfl = std::max(1.0, double(mScene.time.cfl));
-        for (const auto& c : mColliders) best = std::max(best, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
+    bool move = false;
+    for (const auto& c : colliders) move = move || c->moves();
+    if (move) {
+        const double fps = scene.time.fps, cfl = std::max(1.0, double(scene.time.cfl));
+        for (const auto& c : colliders) best = std::max(best, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
     }
     // Gravity accelerates the liquid during the substep: a falling column gains g dt.
-    return float(best + double(length(mScene.gravity)) * mScene.frameSeconds() / std::max(1, mScene.time.maxSubsteps));
+    return float(best + double(length(scene.gravity)) * scene.frameSeconds() / std::max(1, scene.time.maxSubsteps));
 }
 
 void LiquidSolver::emitSources(int frame)
@@ -137,9 +98,9 @@ void LiquidSolver::emitSources(int frame)
                     if (src.shape.signedDistance(g.cellCentreWorld(i, j, k)) >= 0.f) continue;
                     for (int m = 0; m < ppc; ++m) {
                         const uint32_t salt = uint32_t(mStep * 131 + s * 7919 + uint64_t(m));
-                        const Vec3 p = g.origin + Vec3(float(i) + uniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
-                                                       float(j) + uniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
-                                                       float(k) + uniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
+                        const Vec3 p = g.origin + Vec3(float(i) + liquidUniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
+                                                       float(j) + liquidUniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
+                                                       float(k) + liquidUniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
                                                       g.dx;
                         mParticles.push(p.x, p.y, p.z, src.velocity.x, src.velocity.y, src.velocity.z, mNextId++);
                         ++mVolumeParticles;
@@ -233,9 +194,9 @@ void LiquidSolver::reseed()
                 if (!deep) continue;
                 for (uint32_t m = count[c]; m < uint32_t(ppc); ++m) {
                     const uint32_t salt = uint32_t(mStep * 977 + m * 3);
-                    const Vec3 x = g.origin + Vec3(float(i) + uniform(uint32_t(c), salt, mScene.liquid.seed + 1),
-                                                   float(j) + uniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
-                                                   float(k) + uniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
+                    const Vec3 x = g.origin + Vec3(float(i) + liquidUniform(uint32_t(c), salt, mScene.liquid.seed + 1),
+                                                   float(j) + liquidUniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
+                                                   float(k) + liquidUniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
                                                   g.dx;
                     const Vec3 u = sampleMac(g, mVel, x);
                     mParticles.push(x.x, x.y, x.z, u.x, u.y, u.z, mNextId++);
@@ -270,7 +231,7 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
         if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);
-    extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
+    extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel);
     mVelBefore = mVel;
     report.ms[kStageAdvection] = msSince(t0);
 
@@ -294,13 +255,13 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
         const double now = stoke::liquidVolume(g, mPhi);
         if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mVolumeParticles);
         const double want = mVolumePerParticle * double(mVolumeParticles);
-        mVolumeDivergence = want > 0.0 ? float(-(now - want) / want / kVolumeResponseSeconds) : 0.f;
+        mVolumeDivergence = volumeControlDivergence(now, want);
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
         mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
     report.pressure = projectFreeSurface(g, mFlags, mPhi, mScene.boundary, mSolidVelocity, mScene.pressure, dt,
                                          /*ghostFluid=*/true, &mVel, &mPressure, &mTargetDivergence);
-    extrapolateVelocity(mFlags, kExtrapolationLayers, &mVel);
+    extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel);
     enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
     report.ms[kStagePressure] = msSince(t0);
 

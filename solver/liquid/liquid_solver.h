@@ -22,6 +22,21 @@
 
 namespace stoke {
 
+// What both backends' liquid steps share.
+constexpr int kLiquidExtrapolationLayers = 4;  // a substep moves the liquid at most cfl cells
+// Volume control (Kim, Liu, Llamas, Jiao, Rossignac 2007): a drift of the measured volume `now`
+// from `want` (m^3) is taken back over this many seconds by a divergence prescribed in every
+// liquid cell.
+constexpr double kLiquidVolumeResponseSeconds = 0.025;
+inline float volumeControlDivergence(double now, double want)
+{
+    return want > 0.0 ? float(-(now - want) / want / kLiquidVolumeResponseSeconds) : 0.f;
+}
+// The liquid's speed bound (m/s) for `frame` from its fastest particle (m/s): also the active
+// sources' speed, the moving colliders' term, and the speed gravity adds over a substep.
+float liquidSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders,
+                       double fastestParticle, int frame);
+
 class LiquidSolver : public GasSolver {
 public:
     // Seeds the scene's liquid regions (about particles_per_cell a cell, jittered, seeded).
@@ -73,7 +88,7 @@ private:
     mutable bool mSurfaceValid = false;
     // Volume control (Kim, Liu, Llamas, Jiao, Rossignac 2007): the level set's volume per particle
     // at the start is kept; each substep measures the drift and the projection makes the liquid
-    // cells converge or diverge by it over kVolumeResponseSeconds.
+    // cells converge or diverge by it over kLiquidVolumeResponseSeconds.
     double mVolumePerParticle = 0.0;  // m^3, from the seeded state
     uint64_t mVolumeParticles = 0;    // particles the target volume counts: seeded and emitted, less those gone out
     float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this substep

@@ -48,6 +48,7 @@ public:
     float signedDistance(const Vec3& world) const override { return mShape.signedDistance(world); }
     Vec3 velocityAt(const Vec3&) const override { return {}; }
     void cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const override;
+    const Shape& shape() const { return mShape; }
 
 private:
     Shape mShape;

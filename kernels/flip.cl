@@ -1,0 +1,398 @@
+/* The FLIP liquid's particle stages on the device (solver/liquid/flip_transfer.cpp and
+ * solver/liquid/liquid_solver.cpp): particle-to-grid as a gather (each face sums the particles of
+ * the cells around it, which the sort of particle_bins.cl keeps contiguous and in id order, so no
+ * two work-items write one face), the liquid cells, the velocity extrapolation into the air,
+ * grid-to-particle (FLIP or APIC), the RK2 advance with the walls and the static colliders, and
+ * the emission and reseeding of particles with the CPU's hashes and ids. Particles are one float
+ * buffer of STOKE_PF arrays of `cap` floats: px py pz vx vy vz, then APIC's c[9].
+ * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; shape.cl comes first. */
+
+#define STOKE_GONE 0xFFFFFFFFu
+#define STOKE_NCELLS (STOKE_NX * STOKE_NY * STOKE_NZ)
+
+/* The grid: origin (m) and voxel size (m), and each component's sample counts. */
+typedef struct {
+    float ox, oy, oz, h;
+} StokeLiquidGrid;
+
+STOKE_INLINE int stoke_comp_n(int axis, int a)
+{
+    const int n = a == 0 ? STOKE_NX : (a == 1 ? STOKE_NY : STOKE_NZ);
+    return n + (a == axis ? 1 : 0);
+}
+
+/* flip_transfer.cpp's stencil: the base sample and fraction along axis a of component `axis`. */
+STOKE_INLINE void stoke_stencil_axis(float world, float origin, float h, int a, int axis, int* base, float* frac)
+{
+    const int n = stoke_comp_n(axis, a);
+    float q = (world - origin) / h - (a == axis ? 0.f : 0.5f);
+    q = stoke_clamp(q, 0.f, (float)(n - 1));
+    int b = min((int)floor(q), n - 2);
+    b = max(b, 0);
+    *base = b;
+    *frac = n > 1 ? q - (float)b : 0.f;
+}
+
+/* sampleComponent: the trilinear sample of component `axis` at a world point. */
+STOKE_INLINE float stoke_sample_comp(__global const float* c, int axis, StokeLiquidGrid g, float px, float py, float pz)
+{
+    int b0, b1, b2;
+    float f0, f1, f2;
+    stoke_stencil_axis(px, g.ox, g.h, 0, axis, &b0, &f0);
+    stoke_stencil_axis(py, g.oy, g.h, 1, axis, &b1, &f1);
+    stoke_stencil_axis(pz, g.oz, g.h, 2, axis, &b2, &f2);
+    const int nx = stoke_comp_n(axis, 0), ny = stoke_comp_n(axis, 1), nz = stoke_comp_n(axis, 2);
+    const int i1 = min(b0 + 1, nx - 1), j1 = min(b1 + 1, ny - 1), k1 = min(b2 + 1, nz - 1);
+#define STOKE_AT(i, j, k) c[stoke_linear_index(i, j, k, nx, ny)]
+    const float c00 = stoke_lerp(STOKE_AT(b0, b1, b2), STOKE_AT(i1, b1, b2), f0);
+    const float c10 = stoke_lerp(STOKE_AT(b0, j1, b2), STOKE_AT(i1, j1, b2), f0);
+    const float c01 = stoke_lerp(STOKE_AT(b0, b1, k1), STOKE_AT(i1, b1, k1), f0);
+    const float c11 = stoke_lerp(STOKE_AT(b0, j1, k1), STOKE_AT(i1, j1, k1), f0);
+#undef STOKE_AT
+    return stoke_lerp(stoke_lerp(c00, c10, f1), stoke_lerp(c01, c11, f1), f2);
+}
+
+STOKE_INLINE float3 stoke_sample_mac(__global const float* u, __global const float* v, __global const float* w,
+                                     StokeLiquidGrid g, float3 x)
+{
+    return (float3)(stoke_sample_comp(u, 0, g, x.x, x.y, x.z), stoke_sample_comp(v, 1, g, x.x, x.y, x.z),
+                    stoke_sample_comp(w, 2, g, x.x, x.y, x.z));
+}
+
+/* particlesToGrid for one face of component AXIS: the particles of the 2 x 3 x 3 cells whose
+ * stencils can reach it, weighted as there, normalised by the weights. */
+#define STOKE_P2G(name, AXIS)                                                                         \
+    __kernel void name(__global const float* f, uint cap, __global const uint* start,                 \
+                       __global const uint* count, StokeLiquidGrid g, __global float* out)            \
+    {                                                                                                 \
+        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
+        const int fi[3] = {i, j, k};                                                                  \
+        int lo[3], hi[3];                                                                             \
+        for (int a = 0; a < 3; ++a) {                                                                 \
+            const int n = a == 0 ? STOKE_NX : (a == 1 ? STOKE_NY : STOKE_NZ);                         \
+            lo[a] = max(fi[a] - 1, 0);                                                                \
+            hi[a] = min(fi[a] + (a == AXIS ? 0 : 1), n - 1);                                          \
+        }                                                                                             \
+        const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;                          \
+        const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;                          \
+        const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;                          \
+        float sum = 0.f, wsum = 0.f;                                                                  \
+        for (int ck = lo[2]; ck <= hi[2]; ++ck)                                                       \
+            for (int cj = lo[1]; cj <= hi[1]; ++cj)                                                   \
+                for (int ci = lo[0]; ci <= hi[0]; ++ci) {                                             \
+                    const size_t c = stoke_linear_index(ci, cj, ck, STOKE_NX, STOKE_NY);              \
+                    const uint s = start[c], e = s + count[c];                                        \
+                    for (uint p = s; p < e; ++p) {                                                    \
+                        const float px = f[p], py = f[cap + p], pz = f[2 * cap + p];                  \
+                        int b0, b1, b2;                                                               \
+                        float f0, f1, f2;                                                             \
+                        stoke_stencil_axis(px, g.ox, g.h, 0, AXIS, &b0, &f0);                         \
+                        stoke_stencil_axis(py, g.oy, g.h, 1, AXIS, &b1, &f1);                         \
+                        stoke_stencil_axis(pz, g.oz, g.h, 2, AXIS, &b2, &f2);                         \
+                        const int di = i - b0, dj = j - b1, dk = k - b2;                              \
+                        if (di < 0 || di > 1 || dj < 0 || dj > 1 || dk < 0 || dk > 1) continue;       \
+                        const float wt = (di ? f0 : 1.f - f0) * (dj ? f1 : 1.f - f1) * (dk ? f2 : 1.f - f2); \
+                        float v = f[(3 + AXIS) * cap + p];                                            \
+                        if (STOKE_APIC)                                                               \
+                            v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) +                            \
+                                 f[(7 + 3 * AXIS) * cap + p] * (fy - py) +                            \
+                                 f[(8 + 3 * AXIS) * cap + p] * (fz - pz);                             \
+                        sum += wt * v;                                                                \
+                        wsum += wt;                                                                   \
+                    }                                                                                 \
+                }                                                                                     \
+        out[stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY)] = wsum > 0.f ? sum / wsum : 0.f;     \
+    }
+
+STOKE_P2G(p2g_u, 0)
+STOKE_P2G(p2g_v, 1)
+STOKE_P2G(p2g_w, 2)
+
+/* The liquid cells: those holding a particle, unless solid; the rest air (flags 0). */
+__kernel void mark_liquid(__global const uint* count, __global uchar* flags)
+{
+    const size_t c = get_global_id(0);
+    if (flags[c] & STOKE_CELL_SOLID) return;
+    flags[c] = count[c] > 0 ? (uchar)STOKE_CELL_FLUID : (uchar)0;
+}
+
+STOKE_INLINE int stoke_is_liquid_cell(__global const uchar* flags, int i, int j, int k)
+{
+    if (i < 0 || j < 0 || k < 0 || i >= STOKE_NX || j >= STOKE_NY || k >= STOKE_NZ) return 0;
+    const uchar t = flags[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)];
+    return (t & STOKE_CELL_FLUID) && !(t & STOKE_CELL_SOLID);
+}
+
+/* extrapolateVelocity: a face is known when a liquid cell is on either side; each layer gives an
+ * unknown face the mean of its known neighbours (within the component) of the layer before. */
+#define STOKE_EXTRAPOLATE(initName, layerName, AXIS)                                                  \
+    __kernel void initName(__global const uchar* flags, __global uchar* known)                        \
+    {                                                                                                 \
+        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
+        known[stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY)] = (uchar)(                         \
+            stoke_is_liquid_cell(flags, i, j, k) ||                                                   \
+            stoke_is_liquid_cell(flags, i - (AXIS == 0), j - (AXIS == 1), k - (AXIS == 2)));          \
+    }                                                                                                 \
+    __kernel void layerName(__global const float* before, __global const uchar* known, __global float* out, \
+                            __global uchar* next)                                                     \
+    {                                                                                                 \
+        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
+        const int cx = stoke_comp_n(AXIS, 0), cy = stoke_comp_n(AXIS, 1), cz = stoke_comp_n(AXIS, 2); \
+        const size_t at = stoke_linear_index(i, j, k, cx, cy);                                       \
+        out[at] = before[at];                                                                         \
+        next[at] = known[at];                                                                         \
+        if (known[at]) return;                                                                        \
+        float sum = 0.f;                                                                              \
+        int n = 0;                                                                                    \
+        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},                            \
+                              {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};                           \
+        for (int q = 0; q < 6; ++q) {                                                                 \
+            if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= cx || nb[q][1] >= cy ||   \
+                nb[q][2] >= cz)                                                                       \
+                continue;                                                                             \
+            const size_t m = stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], cx, cy);                \
+            if (!known[m]) continue;                                                                  \
+            sum += before[m];                                                                         \
+            ++n;                                                                                      \
+        }                                                                                             \
+        if (n == 0) return;                                                                           \
+        out[at] = sum / (float)n;                                                                     \
+        next[at] = 1;                                                                                 \
+    }
+
+STOKE_EXTRAPOLATE(extrapolate_init_u, extrapolate_layer_u, 0)
+STOKE_EXTRAPOLATE(extrapolate_init_v, extrapolate_layer_v, 1)
+STOKE_EXTRAPOLATE(extrapolate_init_w, extrapolate_layer_w, 2)
+
+/* Gravity on every face of a component. */
+__kernel void add_constant(__global float* a, float dv) { a[get_global_id(0)] += dv; }
+
+/* gridToParticles (FLIP blended with PIC) or gridToParticlesApic. */
+__kernel void grid_to_particles(__global float* f, uint cap, uint n, __global const float* u, __global const float* v,
+                                __global const float* w, __global const float* u0, __global const float* v0,
+                                __global const float* w0, StokeLiquidGrid g, float flipRatio)
+{
+    const uint p = get_global_id(0);
+    if (p >= n) return;
+    const float3 x = (float3)(f[p], f[cap + p], f[2 * cap + p]);
+#if STOKE_APIC
+    const float invH = 1.f / g.h;
+    for (int axis = 0; axis < 3; ++axis) {
+        __global const float* comp = axis == 0 ? u : (axis == 1 ? v : w);
+        const int nx = stoke_comp_n(axis, 0), ny = stoke_comp_n(axis, 1), nz = stoke_comp_n(axis, 2);
+        int b[3];
+        float fr[3];
+        stoke_stencil_axis(x.x, g.ox, g.h, 0, axis, &b[0], &fr[0]);
+        stoke_stencil_axis(x.y, g.oy, g.h, 1, axis, &b[1], &fr[1]);
+        stoke_stencil_axis(x.z, g.oz, g.h, 2, axis, &b[2], &fr[2]);
+        float value = 0.f, g0 = 0.f, g1 = 0.f, g2 = 0.f;
+        for (int c = 0; c < 8; ++c) {
+            const int i = min(b[0] + (c & 1), nx - 1), j = min(b[1] + ((c >> 1) & 1), ny - 1),
+                      k = min(b[2] + ((c >> 2) & 1), nz - 1);
+            const float wx = c & 1 ? fr[0] : 1.f - fr[0], wy = c & 2 ? fr[1] : 1.f - fr[1],
+                        wz = c & 4 ? fr[2] : 1.f - fr[2];
+            const float s = comp[stoke_linear_index(i, j, k, nx, ny)];
+            value += wx * wy * wz * s;
+            g0 += (c & 1 ? 1.f : -1.f) * invH * wy * wz * s;
+            g1 += (c & 2 ? 1.f : -1.f) * invH * wx * wz * s;
+            g2 += (c & 4 ? 1.f : -1.f) * invH * wx * wy * s;
+        }
+        f[(3 + axis) * cap + p] = value;
+        f[(6 + 3 * axis) * cap + p] = g0;
+        f[(7 + 3 * axis) * cap + p] = g1;
+        f[(8 + 3 * axis) * cap + p] = g2;
+    }
+#else
+    const float3 pic = stoke_sample_mac(u, v, w, g, x);
+    const float3 change = pic - stoke_sample_mac(u0, v0, w0, g, x);
+    const float3 own = (float3)(f[3 * cap + p], f[4 * cap + p], f[5 * cap + p]);
+    const float3 vel = (own + change) * flipRatio + pic * (1.f - flipRatio);
+    f[3 * cap + p] = vel.x;
+    f[4 * cap + p] = vel.y;
+    f[5 * cap + p] = vel.z;
+#endif
+}
+
+STOKE_INLINE float stoke_colliders_distance(__constant const StokeShape* shapes, int s, float3 x)
+{
+    const StokeShape sh = shapes[s];
+    return stoke_shape_distance(&sh, x.x, x.y, x.z);
+}
+
+STOKE_INLINE float stoke_length3(float3 a) { return sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
+
+/* LiquidSolver::advectParticles: RK2 through the grid velocity, out of the static colliders along
+ * their distance gradient, held by walls; a particle past an open face is marked gone. `open`:
+ * bit f for domain face f (x-, x+, y-, y+, z-, z+). */
+__kernel void advect_particles(__global float* f, uint cap, uint n, __global const float* u, __global const float* v,
+                               __global const float* w, StokeLiquidGrid g, float dt, __constant const StokeShape* shapes,
+                               int shapeCount, int open, __global uint* key)
+{
+    const uint p = get_global_id(0);
+    if (p >= n) return;
+    const float eps = 1e-3f * g.h;
+    float3 x = (float3)(f[p], f[cap + p], f[2 * cap + p]);
+    const float3 mid = x + stoke_sample_mac(u, v, w, g, x) * (0.5f * dt);
+    x = x + stoke_sample_mac(u, v, w, g, mid) * dt;
+    for (int s = 0; s < shapeCount; ++s) {
+        const float d = stoke_colliders_distance(shapes, s, x);
+        if (d >= 0.f) continue;
+        const float hh = 0.5f * g.h;
+        const float3 grad = (float3)(stoke_colliders_distance(shapes, s, x + (float3)(hh, 0.f, 0.f)) -
+                                         stoke_colliders_distance(shapes, s, x - (float3)(hh, 0.f, 0.f)),
+                                     stoke_colliders_distance(shapes, s, x + (float3)(0.f, hh, 0.f)) -
+                                         stoke_colliders_distance(shapes, s, x - (float3)(0.f, hh, 0.f)),
+                                     stoke_colliders_distance(shapes, s, x + (float3)(0.f, 0.f, hh)) -
+                                         stoke_colliders_distance(shapes, s, x - (float3)(0.f, 0.f, hh)));
+        const float len = stoke_length3(grad);
+        if (len > 0.f) x = x + grad * ((-d + eps) / len);
+    }
+    const float lo[3] = {g.ox, g.oy, g.oz};
+    const float hi[3] = {g.ox + (float)STOKE_NX * g.h, g.oy + (float)STOKE_NY * g.h, g.oz + (float)STOKE_NZ * g.h};
+    float q[3] = {x.x, x.y, x.z};
+    for (int a = 0; a < 3; ++a) {
+        if (q[a] < lo[a] + eps) {
+            if (open & (1 << (2 * a))) key[p] = STOKE_GONE;
+            q[a] = lo[a] + eps;
+        }
+        if (q[a] > hi[a] - eps) {
+            if (open & (1 << (2 * a + 1))) key[p] = STOKE_GONE;
+            q[a] = hi[a] - eps;
+        }
+    }
+    f[p] = q[0];
+    f[cap + p] = q[1];
+    f[2 * cap + p] = q[2];
+}
+
+/* liquid_solver.cpp's counter-based uniform number in [0, 1) (Wellons' lowbias32 mix). */
+STOKE_INLINE float stoke_uniform(uint a, uint b, uint seed)
+{
+    uint h = a * 0x9E3779B9u ^ (b + 0x7F4A7C15u + (seed << 6) + (seed >> 2));
+    h ^= h >> 16;
+    h *= 0x7FEB352Du;
+    h ^= h >> 15;
+    h *= 0x846CA68Bu;
+    h ^= h >> 16;
+    return (float)(h >> 8) * (1.f / 16777216.f);
+}
+
+/* A new particle at index q: position, velocity, zero affine terms, id. */
+STOKE_INLINE void stoke_put_particle(__global float* f, uint cap, uint q, float3 x, float3 vel, __global uint* id,
+                                     uint ident)
+{
+    f[q] = x.x;
+    f[cap + q] = x.y;
+    f[2 * cap + q] = x.z;
+    f[3 * cap + q] = vel.x;
+    f[4 * cap + q] = vel.y;
+    f[5 * cap + q] = vel.z;
+    for (int a = 6; a < STOKE_PF; ++a) f[a * cap + q] = 0.f;
+    id[q] = ident;
+}
+
+/* LiquidSolver::emitSources, first part: particles inside the source take its velocity. */
+__kernel void emit_velocity(__global float* f, uint cap, uint n, __constant const StokeShape* shape, float vx,
+                            float vy, float vz)
+{
+    const uint p = get_global_id(0);
+    if (p >= n) return;
+    const StokeShape sh = shape[0];
+    if (stoke_shape_distance(&sh, f[p], f[cap + p], f[2 * cap + p]) < 0.f) {
+        f[3 * cap + p] = vx;
+        f[4 * cap + p] = vy;
+        f[5 * cap + p] = vz;
+    }
+}
+
+/* The cells of the source's index box (lo, size bx by by by bz, in k, j, i order as the CPU loops)
+ * that get new particles: not solid, under ppc / 2 particles, centre inside the shape. */
+__kernel void emit_cells(__constant const StokeShape* shape, int i0, int j0, int k0, int bx, int by, uint boxCells,
+                         __global const uint* count, __global const uchar* flags, uint halfPpc, StokeLiquidGrid g,
+                         __global uint* want)
+{
+    const uint b = get_global_id(0);
+    if (b >= boxCells) return;
+    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by), k = k0 + (int)(b / (uint)(bx * by));
+    const size_t c = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
+    const StokeShape sh = shape[0];
+    const float px = g.ox + ((float)i + 0.5f) * g.h, py = g.oy + ((float)j + 0.5f) * g.h,
+                pz = g.oz + ((float)k + 0.5f) * g.h;
+    want[b] = !(flags[c] & STOKE_CELL_SOLID) && count[c] < halfPpc && stoke_shape_distance(&sh, px, py, pz) < 0.f;
+}
+
+/* ppc new particles in each wanted cell: index n0 + (rank) ppc + m, id id0 + the same. */
+__kernel void emit_particles(__global float* f, __global uint* id, uint cap, uint n0, uint id0, int i0, int j0, int k0,
+                             int bx, int by, uint boxCells, __global const uint* want, __global const uint* rank,
+                             uint ppc, uint saltBase, uint seed, StokeLiquidGrid g, float vx, float vy, float vz)
+{
+    const uint b = get_global_id(0);
+    if (b >= boxCells || !want[b]) return;
+    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by), k = k0 + (int)(b / (uint)(bx * by));
+    const uint cell = (uint)stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
+    for (uint m = 0; m < ppc; ++m) {
+        const uint salt = saltBase + m;
+        const float3 x = (float3)(g.ox, g.oy, g.oz) +
+                         (float3)((float)i + stoke_uniform(cell, salt * 3u, seed),
+                                  (float)j + stoke_uniform(cell, salt * 3u + 1u, seed),
+                                  (float)k + stoke_uniform(cell, salt * 3u + 2u, seed)) * g.h;
+        const uint q = rank[b] * ppc + m;
+        stoke_put_particle(f, cap, n0 + q, x, (float3)(vx, vy, vz), id, id0 + q);
+    }
+}
+
+/* LiquidSolver::reseed's top-up: an interior liquid cell under ppc / 2 particles whose six
+ * neighbours are liquid and hold particles needs ppc - count more. */
+__kernel void reseed_cells(__global const uint* count, __global const uchar* flags, uint ppc, __global uint* need)
+{
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    const size_t c = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
+    need[c] = 0;
+    if (i < 1 || j < 1 || k < 1 || i + 1 >= STOKE_NX || j + 1 >= STOKE_NY || k + 1 >= STOKE_NZ) return;
+    if (count[c] * 2u >= ppc || !stoke_is_liquid_cell(flags, i, j, k)) return;
+    const size_t sx = 1, sy = STOKE_NX, sz = (size_t)STOKE_NX * STOKE_NY;
+    const size_t nb[6] = {c - sx, c + sx, c - sy, c + sy, c - sz, c + sz};
+    for (int q = 0; q < 6; ++q) {
+        const uchar t = flags[nb[q]];
+        if (!(t & STOKE_CELL_FLUID) || (t & STOKE_CELL_SOLID) || count[nb[q]] == 0) return;
+    }
+    need[c] = ppc - count[c];
+}
+
+/* The top-up particles, at the grid's velocity: cell c's go to n0 + rank[c] on, with ids id0 + the same. */
+__kernel void reseed_particles(__global float* f, __global uint* id, uint cap, uint n0, uint id0,
+                               __global const uint* count, __global const uint* need, __global const uint* rank,
+                               uint saltBase, uint seed, __global const float* u, __global const float* v,
+                               __global const float* w, StokeLiquidGrid g)
+{
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    const uint c = (uint)stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
+    const uint m0 = count[c], e = m0 + need[c];
+    for (uint m = m0; m < e; ++m) {
+        const uint salt = saltBase + m * 3u;
+        const float3 x = (float3)(g.ox, g.oy, g.oz) + (float3)((float)i + stoke_uniform(c, salt, seed),
+                                                              (float)j + stoke_uniform(c, salt + 1u, seed),
+                                                              (float)k + stoke_uniform(c, salt + 2u, seed)) * g.h;
+        const uint q = rank[c] + (m - m0);
+        stoke_put_particle(f, cap, n0 + q, x, stoke_sample_mac(u, v, w, g, x), id, id0 + q);
+    }
+}
+
+/* The first particle (lowest index) whose position or velocity is not finite, via atomic_min. */
+__kernel void particles_invalid(__global const float* f, uint cap, uint n, __global uint* first)
+{
+    const uint p = get_global_id(0);
+    if (p >= n) return;
+    int bad = 0;
+    for (int a = 0; a < 6; ++a) bad |= !isfinite(f[a * cap + p]);
+    if (bad) atomic_min(first, p);
+}
+
+/* |v| per particle (double where the device has it, as the CPU's speed bound). */
+__kernel void particle_speed(__global const float* f, uint cap, uint n, __global float* speed)
+{
+    const uint p = get_global_id(0);
+    if (p >= n) return;
+    const stoke_real x = f[3 * cap + p], y = f[4 * cap + p], z = f[5 * cap + p];
+    speed[p] = (float)sqrt(x * x + y * y + z * z);
+}

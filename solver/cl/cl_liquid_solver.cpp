@@ -1,0 +1,460 @@
+// The device liquid step: LiquidSolver::step (solver/liquid/liquid_solver.cpp) stage for stage, each
+// timed with the queue drained at its end.
+#include "solver/cl/cl_liquid_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <istream>
+#include <limits>
+#include <ostream>
+
+#include "solver/cl/cl_shape.h"
+#include "solver/core/errors.h"
+#include "solver/liquid/liquid_seeding.h"
+#include "solver/liquid/liquid_solver.h"
+#include "solver/liquid/liquid_surface.h"
+#include "solver/step/pressure.h"
+
+namespace stoke {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// StokeLiquidGrid in kernels/flip.cl.
+struct LiquidGridArg {
+    float ox, oy, oz, h;
+};
+
+ClBytes shapeBuffer(ClRuntime& rt, const std::vector<ShapeParams>& shapes)
+{
+    ClBytes b(rt, std::max<size_t>(1, shapes.size()) * sizeof(ShapeParams));
+    if (!shapes.empty()) rt.queue().enqueueWriteBuffer(b.get(), CL_TRUE, 0, shapes.size() * sizeof(ShapeParams), shapes.data());
+    return b;
+}
+
+}  // namespace
+
+ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(scene)
+{
+    if (!scene.liquid.enabled) throw SimulationError("ClLiquidSolver runs liquid scenes only (\"" + scene.path + "\")");
+    const GridSpec& g = scene.grid;
+    mColliders = makeColliders(scene);
+    std::vector<ShapeParams> colliderShapes;
+    for (size_t c = 0; c < mColliders.size(); ++c) {
+        const auto* shape = dynamic_cast<const ShapeCollider*>(mColliders[c].get());
+        if (!shape || mColliders[c]->moves())
+            throw SimulationError("\"" + scene.path + "\": collider \"" + scene.colliders[c].name +
+                                  "\": the OpenCL liquid solver takes static sphere, box and capsule colliders only; "
+                                  "run this scene with --backend cpu");
+        colliderShapes.push_back(shapeParams(shape->shape()));
+    }
+    mRt = std::make_unique<ClRuntime>(deviceIndex);
+    try {
+        mReducer = std::make_unique<ClReducer>(*mRt);
+        voxelizeColliders(g, mColliders, &mFlags, &mHostSolid);
+        LiquidParticles seeded;
+        mNextId = seedLiquidRegions(scene, mFlags, &seeded);
+        mVolumeParticles = seeded.size();
+        const bool apic = scene.liquid.method == LiquidMethod::Apic;
+        mParticles = std::make_unique<ClLiquidParticles>(*mRt, g, apic);
+        mParticles->upload(seeded);
+
+        const size_t n = g.cellCount();
+        mFlagsDev = ClBytes(*mRt, n);
+        mFlagsDev.upload(*mRt, mFlags.data());
+        size_t faces = 0;
+        for (int a = 0; a < 3; ++a) faces = std::max(faces, faceCount(g, a));
+        mKnown = ClBytes(*mRt, faces);
+        mKnownNext = ClBytes(*mRt, faces);
+        mSolid = ClMac(*mRt, g);
+        mSolid.upload(*mRt, mHostSolid);
+        for (ClMac* m : {&mVel, &mVelBefore, &mScratch, &mFaceScale}) {
+            *m = ClMac(*mRt, g);
+            for (int a = 0; a < 3; ++a) m->component(a).fill(*mRt, 0.f);
+        }
+        for (ClFloats* f : {&mPressure, &mPhi, &mPhi2, &mHeaviside, &mExtraDiagonal, &mTarget}) {
+            *f = ClFloats(*mRt, n);
+            f->fill(*mRt, 0.f);
+        }
+        mWant = ClBuffer<uint32_t>(*mRt, n);
+        mRank = ClBuffer<uint32_t>(*mRt, n);
+        mFirst = ClBuffer<uint32_t>(*mRt, 1);
+        mColliderCount = int(colliderShapes.size());
+        mColliderShapes = shapeBuffer(*mRt, colliderShapes);
+        for (const LiquidSource& s : scene.liquid.sources) mSourceShapes.push_back(shapeBuffer(*mRt, {shapeParams(s.shape)}));
+        for (int f = 0; f < 6; ++f)
+            if (scene.boundary.faces[size_t(f)].type == BoundaryType::Open) mOpenFaces |= 1 << f;
+
+        ClDefines d = gridDefines(g);
+        d.set("STOKE_PF", mParticles->floats()).set("STOKE_APIC", apic ? 1 : 0);
+        mProgram = std::make_unique<ClProgram>(
+            *mRt, std::vector<std::string>{"shape.cl", "flip.cl", "liquid_surface.cl"}, d);
+        const char* axes = "uvw";
+        for (int a = 0; a < 3; ++a) {
+            const std::string s(1, axes[a]);
+            mP2g[a] = mProgram->kernel(("p2g_" + s).c_str());
+            mExtrapolateInit[a] = mProgram->kernel(("extrapolate_init_" + s).c_str());
+            mExtrapolateLayer[a] = mProgram->kernel(("extrapolate_layer_" + s).c_str());
+            mGhostFaces[a] = mProgram->kernel(("ghost_faces_" + s).c_str());
+        }
+        mMarkLiquid = mProgram->kernel("mark_liquid");
+        mAddConstant = mProgram->kernel("add_constant");
+        mGridToParticles = mProgram->kernel("grid_to_particles");
+        mAdvect = mProgram->kernel("advect_particles");
+        mEmitVelocity = mProgram->kernel("emit_velocity");
+        mEmitCells = mProgram->kernel("emit_cells");
+        mEmitParticles = mProgram->kernel("emit_particles");
+        mReseedCells = mProgram->kernel("reseed_cells");
+        mReseedParticles = mProgram->kernel("reseed_particles");
+        mInvalid = mProgram->kernel("particles_invalid");
+        mParticleSpeed = mProgram->kernel("particle_speed");
+        mSurfaceGather = mProgram->kernel("surface_gather");
+        mSurfaceDeep = mProgram->kernel("surface_deep");
+        mSurfaceSmooth = mProgram->kernel("surface_smooth");
+        mSurfaceFinish = mProgram->kernel("surface_finish");
+        mGhostCells = mProgram->kernel("ghost_cells");
+        mPressureSolver = std::make_unique<ClPressure>(*mRt, *mReducer, g, mFlags, scene.boundary);
+        mRt->finish();
+    } catch (const cl::Error& e) {
+        rethrowClError(e, "setting up the liquid solver for \"" + scene.path + "\"");
+    }
+    mHostVel.resize(g);
+}
+
+ClLiquidSolver::~ClLiquidSolver() = default;
+
+void ClLiquidSolver::invalidateHost()
+{
+    mHostParticlesValid = mHostVelValid = mHostPressureValid = mSurfaceValid = false;
+}
+
+float ClLiquidSolver::speedBound(int frame) const
+{
+    const size_t n = mParticles->size();
+    double fastest = 0.0;
+    if (n) {
+        if (mSpeed.count() < mParticles->capacity()) mSpeed = ClFloats(*mRt, mParticles->capacity());
+        mParticles->launchItems(mParticleSpeed, n, mParticles->data().get(), cl_uint(mParticles->capacity()),
+                                cl_uint(n), mSpeed.get());
+        fastest = mReducer->maxAbs(mSpeed, n);
+    }
+    return liquidSpeedBound(mScene, mColliders, fastest, frame);
+}
+
+void ClLiquidSolver::emitSources(int frame)
+{
+    const GridSpec& g = mScene.grid;
+    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
+    ClLiquidParticles& P = *mParticles;
+    for (size_t s = 0; s < mScene.liquid.sources.size(); ++s) {
+        const LiquidSource& src = mScene.liquid.sources[s];
+        if (frame < src.startFrame || frame > src.endFrame) continue;
+        // Every particle's cell counted, as the CPU does before each source.
+        P.sort(std::numeric_limits<uint32_t>::max());
+        mBinsValid = true;
+        P.launchItems(mEmitVelocity, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()),
+                      mSourceShapes[s].get(), src.velocity.x, src.velocity.y, src.velocity.z);
+        Vec3 lo, hi;
+        src.shape.bounds(&lo, &hi);
+        const Vec3 a = g.worldToCellIndex(lo), b = g.worldToCellIndex(hi);
+        const int i0 = std::max(0, int(std::floor(a.x))), j0 = std::max(0, int(std::floor(a.y))),
+                  k0 = std::max(0, int(std::floor(a.z)));
+        const int i1 = std::min(g.nx - 1, int(std::ceil(b.x))), j1 = std::min(g.ny - 1, int(std::ceil(b.y))),
+                  k1 = std::min(g.nz - 1, int(std::ceil(b.z)));
+        if (i1 < i0 || j1 < j0 || k1 < k0) continue;
+        const int bx = i1 - i0 + 1, by = j1 - j0 + 1, bz = k1 - k0 + 1;
+        const cl_uint boxCells = cl_uint(bx * by * bz);
+        P.launchItems(mEmitCells, boxCells, mSourceShapes[s].get(), i0, j0, k0, bx, by, boxCells, P.cellCount().get(),
+                      mFlagsDev.get(), cl_uint(ppc / 2), ga, mWant.get());
+        const uint32_t cells = P.scan(mWant, boxCells, &mRank);
+        if (cells == 0) continue;
+        const size_t added = size_t(cells) * ppc, n0 = P.size();
+        P.reserve(n0 + added);
+        const uint32_t saltBase = uint32_t(mStep * 131 + s * 7919);
+        P.launchItems(mEmitParticles, boxCells, P.data().get(), P.ids().get(), cl_uint(P.capacity()), cl_uint(n0),
+                      cl_uint(mNextId), i0, j0, k0, bx, by, boxCells, mWant.get(), mRank.get(), cl_uint(ppc), saltBase,
+                      cl_uint(mScene.liquid.seed), ga, src.velocity.x, src.velocity.y, src.velocity.z);
+        P.grow(n0 + added);
+        mNextId += uint32_t(added);
+        mVolumeParticles += added;
+        mBinsValid = false;
+    }
+}
+
+void ClLiquidSolver::extrapolate(ClMac* vel)
+{
+    const GridSpec& g = mScene.grid;
+    for (int a = 0; a < 3; ++a) {
+        launch(*mRt, mExtrapolateInit[a], faceRange(g, a), mFlagsDev.get(), mKnown.get());
+        for (int layer = 0; layer < kLiquidExtrapolationLayers; ++layer) {
+            launch(*mRt, mExtrapolateLayer[a], faceRange(g, a), vel->component(a).get(), mKnown.get(),
+                   mScratch.component(a).get(), mKnownNext.get());
+            vel->component(a).swap(mScratch.component(a));
+            mKnown.swap(mKnownNext);
+        }
+    }
+}
+
+void ClLiquidSolver::splat()
+{
+    const GridSpec& g = mScene.grid;
+    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    ClLiquidParticles& P = *mParticles;
+    if (!mBinsValid) P.sort(std::numeric_limits<uint32_t>::max());
+    mBinsValid = true;
+    for (int a = 0; a < 3; ++a)
+        launch(*mRt, mP2g[a], faceRange(g, a), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
+               P.cellCount().get(), ga, mVel.component(a).get());
+    launch(*mRt, mMarkLiquid, cl::NDRange(g.cellCount()), P.cellCount().get(), mFlagsDev.get());
+}
+
+double ClLiquidSolver::buildSurface()
+{
+    // buildLiquidSurface with a band of one cell (what the free surface and the volume read).
+    const GridSpec& g = mScene.grid;
+    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const float band = g.dx, r = mScene.liquid.surfaceRadius * g.dx;
+    const int reach = int(std::ceil(mScene.liquid.surfaceRadius + band / g.dx));
+    const float kernelR = std::max(2.f * g.dx, 2.f * r);
+    const int reachK = std::max(reach, int(std::ceil(kernelR / g.dx)));
+    ClLiquidParticles& P = *mParticles;
+    launch(*mRt, mSurfaceGather, cellRange(g), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
+           P.cellCount().get(), ga, r, kernelR, band, cl_int(reachK), mPhi.get());
+    launch(*mRt, mSurfaceDeep, cellRange(g), P.cellCount().get(), band, mPhi.get());
+    for (int pass = 0; pass < mScene.liquid.surfaceSmoothing; ++pass) {
+        launch(*mRt, mSurfaceSmooth, cellRange(g), mPhi.get(), band, mPhi2.get());
+        mPhi.swap(mPhi2);
+    }
+    launch(*mRt, mSurfaceFinish, cl::NDRange(g.cellCount()), mPhi.get(), band, g.dx, mHeaviside.get());
+    return mReducer->sum(mHeaviside, g.cellCount()) * double(g.dx) * g.dx * g.dx;
+}
+
+void ClLiquidSolver::reseed()
+{
+    // LiquidSolver::reseed: crowded cells keep their lowest 2 ppc ids (the sort's cap), sparse deep
+    // cells are topped up to ppc at the grid's velocity, with ids in cell order.
+    const GridSpec& g = mScene.grid;
+    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
+    ClLiquidParticles& P = *mParticles;
+    const size_t before = P.size();
+    const ClLiquidParticles::SortResult sorted = P.sort(2 * ppc);
+    mVolumeParticles -= before - sorted.binned;  // gone through open faces
+    mBinsValid = true;
+    launch(*mRt, mReseedCells, cellRange(g), P.cellCount().get(), mFlagsDev.get(), cl_uint(ppc), mWant.get());
+    const uint32_t added = P.scan(mWant, g.cellCount(), &mRank);
+    if (added == 0) return;
+    const size_t n0 = P.size();
+    P.reserve(n0 + added);
+    launch(*mRt, mReseedParticles, cellRange(g), P.data().get(), P.ids().get(), cl_uint(P.capacity()), cl_uint(n0),
+           cl_uint(mNextId), P.cellCount().get(), mWant.get(), mRank.get(), cl_uint(uint32_t(mStep * 977)),
+           cl_uint(mScene.liquid.seed + 1), mVel.u.get(), mVel.v.get(), mVel.w.get(), ga);
+    P.grow(n0 + added);
+    mNextId += added;
+    mBinsValid = false;
+}
+
+void ClLiquidSolver::checkFinite(int frame)
+{
+    ClLiquidParticles& P = *mParticles;
+    if (P.size() == 0) return;
+    const uint32_t none = std::numeric_limits<uint32_t>::max();
+    mFirst.upload(*mRt, &none);
+    P.launchItems(mInvalid, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mFirst.get());
+    uint32_t first = none;
+    mFirst.download(*mRt, &first);
+    if (first == none) return;
+    uint32_t id = 0;
+    mRt->queue().enqueueReadBuffer(P.ids().get(), CL_TRUE, first * sizeof(uint32_t), sizeof(uint32_t), &id);
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "frame %d, stage particles: liquid particle %u holds a NaN or Inf", frame, id);
+    throw SimulationError(msg);
+}
+
+SubstepReport ClLiquidSolver::step(float dt, double, int frame)
+{
+    SubstepReport report;
+    report.dt = dt;
+    const GridSpec& g = mScene.grid;
+    invalidateHost();
+    ClRuntime& rt = *mRt;
+    try {
+        auto t0 = Clock::now();
+        emitSources(frame);
+        rt.finish();
+        report.ms[kStageSources] = msSince(t0);
+
+        // Particles to grid; the liquid cells; the velocity carried into the air.
+        t0 = Clock::now();
+        splat();
+        extrapolate(&mVel);
+        const bool apic = mScene.liquid.method == LiquidMethod::Apic;
+        if (!apic)
+            for (int a = 0; a < 3; ++a) mVelBefore.component(a).copyFrom(rt, mVel.component(a));
+        rt.finish();
+        report.ms[kStageAdvection] = msSince(t0);
+
+        t0 = Clock::now();
+        for (int a = 0; a < 3; ++a) {
+            const float dv = mScene.gravity[a] * dt;
+            if (dv != 0.f) launch(rt, mAddConstant, cl::NDRange(faceCount(g, a)), mVel.component(a).get(), dv);
+        }
+        rt.finish();
+        report.ms[kStageForces] = msSince(t0);
+
+        // The level set, the volume control, the ghost-fluid projection.
+        t0 = Clock::now();
+        if (mParticles->size()) {
+            const double now = buildSurface();
+            if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mVolumeParticles);
+            mVolumeDivergence = volumeControlDivergence(now, mVolumePerParticle * double(mVolumeParticles));
+        } else {
+            mPhi.fill(rt, g.dx);
+        }
+        launch(rt, mGhostCells, cellRange(g), mFlagsDev.get(), mPhi.get(), mVolumeDivergence, mExtraDiagonal.get(),
+               mTarget.get());
+        for (int a = 0; a < 3; ++a)
+            launch(rt, mGhostFaces[a], faceRange(g, a), mFlagsDev.get(), mPhi.get(), mFaceScale.component(a).get());
+        mFlagsDev.download(rt, mFlags.data());
+        mPressureSolver->setFlags(mFlags);
+        const ClGhostFluid ghost{&mExtraDiagonal, &mFaceScale};
+        report.pressure = mPressureSolver->project(mScene.pressure, mFlagsDev, mSolid, dt, &mVel, &mPressure, &mTarget,
+                                                   &ghost);
+        extrapolate(&mVel);
+        mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
+        rt.finish();
+        report.ms[kStagePressure] = msSince(t0);
+
+        // Grid to particles, the advance, the reseeding.
+        t0 = Clock::now();
+        ClLiquidParticles& P = *mParticles;
+        const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+        if (P.size()) {
+            P.launchItems(mGridToParticles, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()),
+                          mVel.u.get(), mVel.v.get(), mVel.w.get(), mVelBefore.u.get(), mVelBefore.v.get(),
+                          mVelBefore.w.get(), ga, mScene.liquid.flipRatio);
+            P.launchItems(mAdvect, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mVel.u.get(),
+                          mVel.v.get(), mVel.w.get(), ga, dt, mColliderShapes.get(), cl_int(mColliderCount),
+                          cl_int(mOpenFaces), P.keys().get());
+        }
+        mBinsValid = false;
+        reseed();
+        report.particles = P.size();
+        checkFinite(frame);
+        rt.finish();
+        report.ms[kStageParticles] = msSince(t0);
+    } catch (const cl::Error& e) {
+        rethrowClError(e, "frame " + std::to_string(frame) + " of \"" + mScene.path + "\"");
+    }
+    ++mStep;
+    return report;
+}
+
+const MacVelocity& ClLiquidSolver::velocity() const
+{
+    if (!mHostVelValid) {
+        mVel.download(*mRt, &mHostVel);
+        mHostVelValid = true;
+    }
+    return mHostVel;
+}
+
+const Array3f& ClLiquidSolver::pressure() const
+{
+    if (!mHostPressureValid) {
+        const GridSpec& g = mScene.grid;
+        mHostPressure.resize(g.nx, g.ny, g.nz);
+        mPressure.download(*mRt, mHostPressure.data());
+        mHostPressureValid = true;
+    }
+    return mHostPressure;
+}
+
+double ClLiquidSolver::maxDivergence() const
+{
+    const GridSpec& g = mScene.grid;
+    mHostTarget.resize(g.nx, g.ny, g.nz);
+    mTarget.download(*mRt, mHostTarget.data());
+    return stoke::maxDivergence(g, mFlags, velocity(), &mHostTarget);
+}
+
+const LiquidParticles* ClLiquidSolver::liquidParticles() const
+{
+    if (!mHostParticlesValid) {
+        mParticles->download(&mHostParticles);
+        mHostParticlesValid = true;
+    }
+    return &mHostParticles;
+}
+
+const Array3f& ClLiquidSolver::liquidSurface() const
+{
+    // What a frame caches: the CPU's builder over the particles read back (band 3 cells).
+    if (!mSurfaceValid) {
+        buildLiquidSurface(mScene.grid, *liquidParticles(), mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing,
+                           3.f * mScene.grid.dx, &mSurface);
+        mSurfaceValid = true;
+    }
+    return mSurface;
+}
+
+double ClLiquidSolver::liquidVolume() const
+{
+    Array3f phi;
+    buildLiquidSurface(mScene.grid, *liquidParticles(), mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing,
+                       mScene.grid.dx, &phi);
+    return stoke::liquidVolume(mScene.grid, phi);
+}
+
+void ClLiquidSolver::restore(const SolverState& state, const EmberSystem*)
+{
+    mVel.upload(*mRt, state.velocity);
+    mPressure.upload(*mRt, state.pressure.data());
+    mStep = state.stepIndex;
+    invalidateHost();
+}
+
+// The CPU solver's checkpoint layout (LiquidSolver::writeExtra), so either backend resumes the other's.
+void ClLiquidSolver::writeExtra(std::ostream& os) const
+{
+    const LiquidParticles& p = *liquidParticles();
+    const uint64_t n = p.size();
+    os.write(reinterpret_cast<const char*>(&n), sizeof n);
+    os.write(reinterpret_cast<const char*>(&mNextId), sizeof mNextId);
+    os.write(reinterpret_cast<const char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
+    os.write(reinterpret_cast<const char*>(&mVolumeParticles), sizeof mVolumeParticles);
+    for (const std::vector<float>* a : p.floatArrays())
+        os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
+    os.write(reinterpret_cast<const char*>(p.id.data()), std::streamsize(n * sizeof(uint32_t)));
+}
+
+void ClLiquidSolver::readExtra(std::istream& is, const std::string& path)
+{
+    uint64_t n = 0;
+    is.read(reinterpret_cast<char*>(&n), sizeof n);
+    is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
+    is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
+    is.read(reinterpret_cast<char*>(&mVolumeParticles), sizeof mVolumeParticles);
+    if (!is || n > (uint64_t(1) << 32)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    LiquidParticles p;
+    for (std::vector<float>* a : p.floatArrays()) {
+        a->resize(size_t(n));
+        is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
+    }
+    p.id.resize(size_t(n));
+    is.read(reinterpret_cast<char*>(p.id.data()), std::streamsize(n * sizeof(uint32_t)));
+    if (!is) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    try {
+        mParticles->upload(p);
+    } catch (const cl::Error& e) {
+        rethrowClError(e, "restoring the liquid particles from " + path);
+    }
+    mBinsValid = false;
+    invalidateHost();
+}
+
+}  // namespace stoke
