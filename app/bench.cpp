@@ -242,7 +242,10 @@ int runBench(const BenchOptions& o)
                 Json stages = Json::object();
                 for (int st = 0; st < kStageCount; ++st) {
                     const double ms = median(stageMs[size_t(st)]);
-                    const double bytes = stageBytesPerCell(st, medIters, scene.gas.advection, scene.fire.enabled) * cells;
+                    // A liquid's stages are particle gathers and scatters: no bytes model, no GB/s.
+                    const double bytes = scene.liquid.enabled
+                                             ? 0.0
+                                             : stageBytesPerCell(st, medIters, scene.gas.advection, scene.fire.enabled) * cells;
                     Json entry = {{"ms_median", ms}};
                     entry["gb_s"] = bytes > 0.0 && ms > 0.0 ? Json(bytes / (ms * 1e-3) / 1e9) : Json(nullptr);
                     stages[stageName(st)] = entry;

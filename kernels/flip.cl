@@ -59,54 +59,128 @@ STOKE_INLINE float3 stoke_sample_mac(__global const float* u, __global const flo
                     stoke_sample_comp(w, 2, g, x.x, x.y, x.z));
 }
 
-/* particlesToGrid for one face of component AXIS: the particles of the 2 x 3 x 3 cells whose
- * stencils can reach it, weighted as there, normalised by the weights. */
+/* One particle's share of component AXIS's faces, as particlesToGrid: its stencil and, where face
+ * row (j, k) is in it, the weights and values for the faces b0 and b0 + 1 of that row (BODY runs
+ * with i, wt and v set). */
+#define STOKE_P2G_PARTICLE(AXIS, BODY)                                                                \
+    {                                                                                                 \
+        const float px = f[p], py = f[cap + p], pz = f[2 * cap + p];                                  \
+        int b0, b1, b2;                                                                               \
+        float f0, f1, f2;                                                                             \
+        stoke_stencil_axis(py, g.oy, g.h, 1, AXIS, &b1, &f1);                                         \
+        stoke_stencil_axis(pz, g.oz, g.h, 2, AXIS, &b2, &f2);                                         \
+        const int dj = j - b1, dk = k - b2;                                                           \
+        if (dj >= 0 && dj <= 1 && dk >= 0 && dk <= 1) {                                              \
+            stoke_stencil_axis(px, g.ox, g.h, 0, AXIS, &b0, &f0);                                     \
+            const float own = f[(3 + AXIS) * cap + p];                                                \
+            for (int di = 0; di < 2; ++di) {                                                          \
+                const int i = b0 + di;                                                                \
+                const float wt = (di ? f0 : 1.f - f0) * (dj ? f1 : 1.f - f1) * (dk ? f2 : 1.f - f2);  \
+                float v = own;                                                                        \
+                if (STOKE_APIC) {                                                                     \
+                    const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;              \
+                    const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;              \
+                    const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;              \
+                    v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) + f[(7 + 3 * AXIS) * cap + p] * (fy - py) + \
+                         f[(8 + 3 * AXIS) * cap + p] * (fz - pz);                                     \
+                }                                                                                     \
+                BODY;                                                                                 \
+            }                                                                                         \
+        }                                                                                             \
+    }
+
+/* The cells whose particles can reach face row (j, k) of component AXIS: y and z ranges; a row of
+ * cells' particles is one contiguous range of the sorted arrays. */
+#define STOKE_P2G_CELL_ROWS(AXIS, LOOP_BODY)                                                          \
+    const int jlo = max(j - 1, 0), jhi = min(j + (AXIS == 1 ? 0 : 1), STOKE_NY - 1);                  \
+    const int klo = max(k - 1, 0), khi = min(k + (AXIS == 2 ? 0 : 1), STOKE_NZ - 1);                  \
+    for (int ck = klo; ck <= khi; ++ck)                                                               \
+        for (int cj = jlo; cj <= jhi; ++cj) {                                                         \
+            const size_t c0 = stoke_linear_index(0, cj, ck, STOKE_NX, STOKE_NY);                      \
+            const size_t c1 = c0 + STOKE_NX - 1;                                                      \
+            LOOP_BODY                                                                                 \
+        }
+
+#if STOKE_ROWS
+/* particlesToGrid on CPU devices, as a scatter without races: a work-item takes one row of cells
+ * (cj, ck) and adds its particles to the faces they reach, which lie in face rows cj - 1 to cj + 1
+ * and ck - 1 to ck + 1; a launch takes the cell rows with cj % 3 == py and ck % 3 == pz, so no two
+ * work-items of a launch share a face row, and the nine launches go in a fixed order. Each face's
+ * sum is then in a fixed order (launch, then particle): the same bytes on every run, with each
+ * particle read once per component where a gather reads it nine times. */
+#define STOKE_P2G_PHASE(name, AXIS)                                                                   \
+    __kernel void name(__global const float* f, uint cap, __global const uint* start,                 \
+                       __global const uint* count, StokeLiquidGrid g, __global float* sum,            \
+                       __global float* wsum, int py, int pz)                                          \
+    {                                                                                                 \
+        const int cj = py + 3 * (int)get_global_id(0), ck = pz + 3 * (int)get_global_id(1);           \
+        if (cj >= STOKE_NY || ck >= STOKE_NZ) return;                                                 \
+        const int cnx = stoke_comp_n(AXIS, 0), cny = stoke_comp_n(AXIS, 1);                           \
+        const size_t c0 = stoke_linear_index(0, cj, ck, STOKE_NX, STOKE_NY);                          \
+        const uint e = start[c0 + STOKE_NX - 1] + count[c0 + STOKE_NX - 1];                           \
+        for (uint p = start[c0]; p < e; ++p) {                                                        \
+            const float px = f[p], py_ = f[cap + p], pz_ = f[2 * cap + p];                            \
+            int b0, b1, b2;                                                                           \
+            float f0, f1, f2;                                                                         \
+            stoke_stencil_axis(px, g.ox, g.h, 0, AXIS, &b0, &f0);                                     \
+            stoke_stencil_axis(py_, g.oy, g.h, 1, AXIS, &b1, &f1);                                    \
+            stoke_stencil_axis(pz_, g.oz, g.h, 2, AXIS, &b2, &f2);                                    \
+            const float own = f[(3 + AXIS) * cap + p];                                                \
+            for (int c = 0; c < 8; ++c) {                                                             \
+                const int i = b0 + (c & 1), j = b1 + ((c >> 1) & 1), k = b2 + ((c >> 2) & 1);        \
+                const float wt = (c & 1 ? f0 : 1.f - f0) * (c & 2 ? f1 : 1.f - f1) * (c & 4 ? f2 : 1.f - f2); \
+                float v = own;                                                                        \
+                if (STOKE_APIC) {                                                                     \
+                    const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;              \
+                    const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;              \
+                    const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;              \
+                    v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) + f[(7 + 3 * AXIS) * cap + p] * (fy - py_) + \
+                         f[(8 + 3 * AXIS) * cap + p] * (fz - pz_);                                    \
+                }                                                                                     \
+                const size_t at = stoke_linear_index(i, j, k, cnx, cny);                              \
+                sum[at] += wt * v;                                                                    \
+                wsum[at] += wt;                                                                       \
+            }                                                                                         \
+        }                                                                                             \
+    }
+STOKE_P2G_PHASE(p2g_phase_u, 0)
+STOKE_P2G_PHASE(p2g_phase_v, 1)
+STOKE_P2G_PHASE(p2g_phase_w, 2)
+
+/* The weighted sums normalised; faces no particle reached get 0. */
+__kernel void p2g_normalise(__global float* sum, __global const float* wsum)
+{
+    const size_t n = get_global_id(0);
+    sum[n] = wsum[n] > 0.f ? sum[n] / wsum[n] : 0.f;
+}
+#else
+/* particlesToGrid for one face (i, j, k) of component AXIS (GPUs): the particles of the cells
+ * whose stencils can reach it, normalised by the weights. */
 #define STOKE_P2G(name, AXIS)                                                                         \
     __kernel void name(__global const float* f, uint cap, __global const uint* start,                 \
-                       __global const uint* count, StokeLiquidGrid g, __global float* out)            \
+                       __global const uint* count, StokeLiquidGrid g, __global float* out,            \
+                       __global float* weight)                                                        \
     {                                                                                                 \
-        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
-        const int fi[3] = {i, j, k};                                                                  \
-        int lo[3], hi[3];                                                                             \
-        for (int a = 0; a < 3; ++a) {                                                                 \
-            const int n = a == 0 ? STOKE_NX : (a == 1 ? STOKE_NY : STOKE_NZ);                         \
-            lo[a] = max(fi[a] - 1, 0);                                                                \
-            hi[a] = min(fi[a] + (a == AXIS ? 0 : 1), n - 1);                                          \
-        }                                                                                             \
-        const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;                          \
-        const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;                          \
-        const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;                          \
+        const int fi = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                  \
+        const int ilo = max(fi - 1, 0), ihi = min(fi + (AXIS == 0 ? 0 : 1), STOKE_NX - 1);            \
         float sum = 0.f, wsum = 0.f;                                                                  \
-        for (int ck = lo[2]; ck <= hi[2]; ++ck)                                                       \
-            for (int cj = lo[1]; cj <= hi[1]; ++cj)                                                   \
-                for (int ci = lo[0]; ci <= hi[0]; ++ci) {                                             \
-                    const size_t c = stoke_linear_index(ci, cj, ck, STOKE_NX, STOKE_NY);              \
-                    const uint s = start[c], e = s + count[c];                                        \
-                    for (uint p = s; p < e; ++p) {                                                    \
-                        const float px = f[p], py = f[cap + p], pz = f[2 * cap + p];                  \
-                        int b0, b1, b2;                                                               \
-                        float f0, f1, f2;                                                             \
-                        stoke_stencil_axis(px, g.ox, g.h, 0, AXIS, &b0, &f0);                         \
-                        stoke_stencil_axis(py, g.oy, g.h, 1, AXIS, &b1, &f1);                         \
-                        stoke_stencil_axis(pz, g.oz, g.h, 2, AXIS, &b2, &f2);                         \
-                        const int di = i - b0, dj = j - b1, dk = k - b2;                              \
-                        if (di < 0 || di > 1 || dj < 0 || dj > 1 || dk < 0 || dk > 1) continue;       \
-                        const float wt = (di ? f0 : 1.f - f0) * (dj ? f1 : 1.f - f1) * (dk ? f2 : 1.f - f2); \
-                        float v = f[(3 + AXIS) * cap + p];                                            \
-                        if (STOKE_APIC)                                                               \
-                            v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) +                            \
-                                 f[(7 + 3 * AXIS) * cap + p] * (fy - py) +                            \
-                                 f[(8 + 3 * AXIS) * cap + p] * (fz - pz);                             \
+        STOKE_P2G_CELL_ROWS(AXIS, {                                                                   \
+            const uint e = start[c0 + ihi] + count[c0 + ihi];                                         \
+            for (uint p = start[c0 + ilo]; p < e; ++p)                                                \
+                STOKE_P2G_PARTICLE(AXIS, {                                                            \
+                    if (i == fi) {                                                                    \
                         sum += wt * v;                                                                \
                         wsum += wt;                                                                   \
                     }                                                                                 \
-                }                                                                                     \
-        out[stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY)] = wsum > 0.f ? sum / wsum : 0.f;     \
+                })                                                                                    \
+        })                                                                                            \
+        out[stoke_face_index(AXIS, fi, j, k, STOKE_NX, STOKE_NY)] = wsum > 0.f ? sum / wsum : 0.f;    \
     }
 
 STOKE_P2G(p2g_u, 0)
 STOKE_P2G(p2g_v, 1)
 STOKE_P2G(p2g_w, 2)
+#endif
 
 /* The liquid cells: those holding a particle, unless solid; the rest air (flags 0). */
 __kernel void mark_liquid(__global const uint* count, __global uchar* flags)

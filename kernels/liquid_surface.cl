@@ -11,56 +11,63 @@ typedef double stoke_sum_t;
 typedef float stoke_sum_t;
 #endif
 
-/* buildLiquidSurface's first pass at cell (i, j, k): min(|c - x| - r) over the particles within
- * reach, replaced by |c - xbar| - r (xbar their kernel-weighted mean) where the kernel reaches any;
- * at most `band`. */
-__kernel void surface_gather(__global const float* f, uint cap, __global const uint* start, __global const uint* count,
-                             StokeLiquidGrid g, float r, float kernelR, float band, int reach, __global float* phi)
+/* A cell that holds particles and whose in-domain 26 neighbours all do is deep in the liquid. */
+STOKE_INLINE int stoke_deep_cell(__global const uint* count, int i, int j, int k)
 {
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
-    const float cx = g.ox + ((float)i + 0.5f) * g.h, cy = g.oy + ((float)j + 0.5f) * g.h,
-                cz = g.oz + ((float)k + 0.5f) * g.h;
-    float v = band;
-    stoke_sum_t sw = 0, sx = 0, sy = 0, sz = 0;
-    for (int ck = max(0, k - reach); ck <= min(STOKE_NZ - 1, k + reach); ++ck)
-        for (int cj = max(0, j - reach); cj <= min(STOKE_NY - 1, j + reach); ++cj)
-            for (int ci = max(0, i - reach); ci <= min(STOKE_NX - 1, i + reach); ++ci) {
-                const size_t c = stoke_linear_index(ci, cj, ck, STOKE_NX, STOKE_NY);
-                const uint s = start[c], e = s + count[c];
-                for (uint p = s; p < e; ++p) {
-                    const float px = f[p], py = f[cap + p], pz = f[2 * cap + p];
-                    const float dx = cx - px, dy = cy - py, dz = cz - pz;
-                    const float dist = sqrt(dx * dx + dy * dy + dz * dz);
-                    v = stoke_min(v, dist - r);
-                    const float s2 = dist * dist / (kernelR * kernelR);
-                    if (s2 >= 1.f) continue;
-                    const stoke_sum_t w = (stoke_sum_t)(1.f - s2) * (stoke_sum_t)(1.f - s2) * (stoke_sum_t)(1.f - s2);
-                    sw += w;
-                    sx += w * px;
-                    sy += w * py;
-                    sz += w * pz;
-                }
-            }
-    if (sw > 0) {
-        const float mx = (float)(sx / sw), my = (float)(sy / sw), mz = (float)(sz / sw);
-        const float dx = cx - mx, dy = cy - my, dz = cz - mz;
-        v = stoke_min(band, sqrt(dx * dx + dy * dy + dz * dz) - r);
-    }
-    phi[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)] = v;
-}
-
-/* A cell whose in-domain 26 neighbours and itself hold particles is deep in the liquid: -band. */
-__kernel void surface_deep(__global const uint* count, float band, __global float* phi)
-{
-    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
     for (int dk = -1; dk <= 1; ++dk)
         for (int dj = -1; dj <= 1; ++dj)
             for (int di = -1; di <= 1; ++di) {
                 const int a = i + di, b = j + dj, c = k + dk;
                 if (a < 0 || b < 0 || c < 0 || a >= STOKE_NX || b >= STOKE_NY || c >= STOKE_NZ) continue;
-                if (count[stoke_linear_index(a, b, c, STOKE_NX, STOKE_NY)] == 0) return;
+                if (count[stoke_linear_index(a, b, c, STOKE_NX, STOKE_NY)] == 0) return 0;
             }
-    phi[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)] = -band;
+    return 1;
+}
+
+/* buildLiquidSurface before smoothing, at cell (i, j, k): -band in deep cells (which the CPU sets
+ * after the distances; they skip the gather here); elsewhere min(|c - x| - r) over the particles
+ * within reach, replaced by |c - xbar| - r (xbar their kernel-weighted mean) where the kernel
+ * reaches any; at most `band`. */
+__kernel void surface_gather(__global const float* f, uint cap, __global const uint* start, __global const uint* count,
+                             StokeLiquidGrid g, float r, float kernelR, float band, int reach, __global float* phi)
+{
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    const size_t at = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
+    if (stoke_deep_cell(count, i, j, k)) {
+        phi[at] = -band;
+        return;
+    }
+    const float cx = g.ox + ((float)i + 0.5f) * g.h, cy = g.oy + ((float)j + 0.5f) * g.h,
+                cz = g.oz + ((float)k + 0.5f) * g.h;
+    float v = band;
+    stoke_sum_t sw = 0, sx = 0, sy = 0, sz = 0;
+    for (int ck = max(0, k - reach); ck <= min(STOKE_NZ - 1, k + reach); ++ck)
+        for (int cj = max(0, j - reach); cj <= min(STOKE_NY - 1, j + reach); ++cj) {
+            /* A row of cells' particles are contiguous in the sorted arrays. */
+            const int i0 = max(0, i - reach), i1 = min(STOKE_NX - 1, i + reach);
+            const size_t c0 = stoke_linear_index(i0, cj, ck, STOKE_NX, STOKE_NY);
+            const size_t c1 = stoke_linear_index(i1, cj, ck, STOKE_NX, STOKE_NY);
+            const uint s = start[c0], e = start[c1] + count[c1];
+            for (uint p = s; p < e; ++p) {
+                const float px = f[p], py = f[cap + p], pz = f[2 * cap + p];
+                const float dx = cx - px, dy = cy - py, dz = cz - pz;
+                const float dist = sqrt(dx * dx + dy * dy + dz * dz);
+                v = stoke_min(v, dist - r);
+                const float s2 = dist * dist / (kernelR * kernelR);
+                if (s2 >= 1.f) continue;
+                const stoke_sum_t w = (stoke_sum_t)(1.f - s2) * (stoke_sum_t)(1.f - s2) * (stoke_sum_t)(1.f - s2);
+                sw += w;
+                sx += w * px;
+                sy += w * py;
+                sz += w * pz;
+            }
+        }
+    if (sw > 0) {
+        const float mx = (float)(sx / sw), my = (float)(sy / sw), mz = (float)(sz / sw);
+        const float dx = cx - mx, dy = cy - my, dz = cz - mz;
+        v = stoke_min(band, sqrt(dx * dx + dy * dy + dz * dz) - r);
+    }
+    phi[at] = v;
 }
 
 /* One smoothing pass: inside the band, half the value and half its in-domain neighbours' mean. */

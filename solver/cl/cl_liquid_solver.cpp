@@ -95,11 +95,12 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         const char* axes = "uvw";
         for (int a = 0; a < 3; ++a) {
             const std::string s(1, axes[a]);
-            mP2g[a] = mProgram->kernel(("p2g_" + s).c_str());
+            mP2g[a] = mProgram->kernel(((mRt->rows() ? "p2g_phase_" : "p2g_") + s).c_str());
             mExtrapolateInit[a] = mProgram->kernel(("extrapolate_init_" + s).c_str());
             mExtrapolateLayer[a] = mProgram->kernel(("extrapolate_layer_" + s).c_str());
             mGhostFaces[a] = mProgram->kernel(("ghost_faces_" + s).c_str());
         }
+        if (mRt->rows()) mP2gNormalise = mProgram->kernel("p2g_normalise");
         mMarkLiquid = mProgram->kernel("mark_liquid");
         mAddConstant = mProgram->kernel("add_constant");
         mGridToParticles = mProgram->kernel("grid_to_particles");
@@ -112,7 +113,6 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mInvalid = mProgram->kernel("particles_invalid");
         mParticleSpeed = mProgram->kernel("particle_speed");
         mSurfaceGather = mProgram->kernel("surface_gather");
-        mSurfaceDeep = mProgram->kernel("surface_deep");
         mSurfaceSmooth = mProgram->kernel("surface_smooth");
         mSurfaceFinish = mProgram->kernel("surface_finish");
         mGhostCells = mProgram->kernel("ghost_cells");
@@ -206,9 +206,24 @@ void ClLiquidSolver::splat()
     ClLiquidParticles& P = *mParticles;
     if (!mBinsValid) P.sort(std::numeric_limits<uint32_t>::max());
     mBinsValid = true;
-    for (int a = 0; a < 3; ++a)
-        launch(*mRt, mP2g[a], faceRange(g, a), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
-               P.cellCount().get(), ga, mVel.component(a).get());
+    for (int a = 0; a < 3; ++a) {
+        ClFloats& sum = mVel.component(a);
+        ClFloats& weight = mScratch.component(a);
+        if (!mRt->rows()) {
+            launch(*mRt, mP2g[a], faceRange(g, a), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
+                   P.cellCount().get(), ga, sum.get(), weight.get());
+            continue;
+        }
+        // The scatter in nine launches of cell rows three apart (kernels/flip.cl).
+        sum.fill(*mRt, 0.f);
+        weight.fill(*mRt, 0.f);
+        const cl::NDRange rows(size_t((g.ny + 2) / 3), size_t((g.nz + 2) / 3));
+        for (int py = 0; py < 3; ++py)
+            for (int pz = 0; pz < 3; ++pz)
+                launch(*mRt, mP2g[a], rows, P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
+                       P.cellCount().get(), ga, sum.get(), weight.get(), cl_int(py), cl_int(pz));
+        launch(*mRt, mP2gNormalise, cl::NDRange(faceCount(g, a)), sum.get(), weight.get());
+    }
     launch(*mRt, mMarkLiquid, cl::NDRange(g.cellCount()), P.cellCount().get(), mFlagsDev.get());
 }
 
@@ -224,7 +239,6 @@ double ClLiquidSolver::buildSurface()
     ClLiquidParticles& P = *mParticles;
     launch(*mRt, mSurfaceGather, cellRange(g), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
            P.cellCount().get(), ga, r, kernelR, band, cl_int(reachK), mPhi.get());
-    launch(*mRt, mSurfaceDeep, cellRange(g), P.cellCount().get(), band, mPhi.get());
     for (int pass = 0; pass < mScene.liquid.surfaceSmoothing; ++pass) {
         launch(*mRt, mSurfaceSmooth, cellRange(g), mPhi.get(), band, mPhi2.get());
         mPhi.swap(mPhi2);

@@ -92,8 +92,8 @@ private:
     std::unique_ptr<ClPressure> mPressureSolver;
     std::unique_ptr<ClProgram> mProgram;
     cl::Kernel mP2g[3], mExtrapolateInit[3], mExtrapolateLayer[3], mGhostFaces[3];
-    cl::Kernel mMarkLiquid, mAddConstant, mGridToParticles, mAdvect, mEmitVelocity, mEmitCells, mEmitParticles,
-        mReseedCells, mReseedParticles, mInvalid, mSurfaceGather, mSurfaceDeep, mSurfaceSmooth,
+    cl::Kernel mP2gNormalise, mMarkLiquid, mAddConstant, mGridToParticles, mAdvect, mEmitVelocity, mEmitCells, mEmitParticles,
+        mReseedCells, mReseedParticles, mInvalid, mSurfaceGather, mSurfaceSmooth,
         mSurfaceFinish, mGhostCells;
     mutable cl::Kernel mParticleSpeed;
     bool mBinsValid = false;

@@ -193,6 +193,9 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
         mGhostGradient[a] = fine.kernel(ghostGradient[a]);
     }
     mAddExtra = fine.kernel("add_extra_diagonal");
+    mGhostScale = fine.kernel("smooth_scale_ghost");
+    mGhostColour = fine.kernel("smooth_colour_ghost");
+    mGhostResidual = fine.kernel("stencil_residual_ghost");
     mSubtractExtraX = fine.kernel("subtract_extra_diagonal_x");
 
     // The flood fill's storage, sized once so that setFlags allocates nothing.
@@ -356,8 +359,14 @@ void ClPressure::vcycle()
     auto bOf = [&](size_t l) -> ClFloats& { return l == 0 ? mR : mLevels[l]->b; };
     auto xOf = [&](size_t l) -> ClFloats& { return l == 0 ? mZ : mLevels[l]->x; };
     auto resOf = [&](size_t l) -> ClFloats& { return l == 0 ? mQ : mLevels[l]->res; };
+    const cl::Buffer* extra = mGhost ? &mGhost->extraDiagonal->get() : nullptr;
     auto half = [&](size_t l, int colour) {
         Level& lv = *mLevels[l];
+        if (l == 0 && extra) {
+            launch(mRt, mGhostColour, cl::NDRange(size_t((lv.nx + 1) / 2), size_t(lv.ny), size_t(lv.nz)), bOf(l).get(),
+                   lv.type.get(), xOf(l).get(), cl_int(colour), *extra);
+            return;
+        }
         const cl::NDRange range = mRt.rows() ? cl::NDRange(size_t(lv.ny), size_t(lv.nz))
                                              : cl::NDRange(size_t((lv.nx + 1) / 2), size_t(lv.ny), size_t(lv.nz));
         launch(mRt, lv.colour, range, bOf(l).get(),
@@ -366,11 +375,19 @@ void ClPressure::vcycle()
     for (size_t l = 0; l + 1 < L; ++l) {
         Level& lv = *mLevels[l];
         // Red from zero (x = b / diag), black, red, black.
-        launch(mRt, lv.scale, cl::NDRange(lv.count), bOf(l).get(), lv.type.get(), xOf(l).get());
+        if (l == 0 && extra)
+            launch(mRt, mGhostScale, cl::NDRange(lv.count), bOf(l).get(), lv.type.get(), xOf(l).get(), *extra);
+        else
+            launch(mRt, lv.scale, cl::NDRange(lv.count), bOf(l).get(), lv.type.get(), xOf(l).get());
         half(l, 1);
         half(l, 0);
         half(l, 1);
-        launch(mRt, lv.residual, mRt.samples(lv.nx, lv.ny, lv.nz), bOf(l).get(), xOf(l).get(), lv.type.get(), resOf(l).get());
+        if (l == 0 && extra)
+            launch(mRt, mGhostResidual, cl::NDRange(size_t(lv.nx), size_t(lv.ny), size_t(lv.nz)), bOf(l).get(),
+                   xOf(l).get(), lv.type.get(), resOf(l).get(), *extra);
+        else
+            launch(mRt, lv.residual, mRt.samples(lv.nx, lv.ny, lv.nz), bOf(l).get(), xOf(l).get(), lv.type.get(),
+                   resOf(l).get());
         Level& c = *mLevels[l + 1];
         launch(mRt, c.restrict_, mRt.samples(c.nx, c.ny, c.nz), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(), c.rw[0].get(),
                c.rf[1].get(), c.rw[1].get(), c.rf[2].get(), c.rw[2].get(), c.restrictScale);
@@ -417,6 +434,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
         throw SimulationError("pressure projection: the tolerance must be > 0 and maxIterations >= 0");
     const size_t n = mGrid.cellCount();
     const ClBytes& type = mLevels[0]->type;
+    mGhost = ghost;
     enforceBoundary(flags, solid, vel);
 
     launch(mRt, mRhs, cellRange(mGrid), vel->u.get(), vel->v.get(), vel->w.get(), type.get(),
@@ -493,6 +511,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
                    highSet);
     }
     launch(mRt, mToP, cl::NDRange(n), mX.get(), float(1.0 / toX), pressure->get());
+    mGhost = nullptr;
     return stats;
 }
 

@@ -28,7 +28,8 @@ namespace stoke {
 // stair-step system the cell kinds give (air cells are Dirichlet): each liquid cell's diagonal
 // grows by extraDiagonal (the sum of 1 / theta - 1 over its air faces) and each liquid-air face's
 // pressure difference is scaled by faceScale (1 / theta; 1 elsewhere). The multigrid
-// preconditioner keeps the stair-step operator, which CG corrects.
+// preconditioner's fine level smooths with the same diagonal; its coarse levels keep the
+// stair-step operator.
 struct ClGhostFluid {
     const ClFloats* extraDiagonal = nullptr;
     const ClMac* faceScale = nullptr;
@@ -85,6 +86,8 @@ private:
     ClBuffer<double> mX;  // the solution p dt / dx, stoke_xreal (double with fp64, else float) on the device
     cl::Kernel mRhs, mApply, mTrueResidual, mUpdate, mDirection, mSubMeans, mSubMeansX, mToX, mToP;
     cl::Kernel mEnforce[3], mGradient[3], mGhostGradient[3], mAddExtra, mSubtractExtraX;
+    cl::Kernel mGhostScale, mGhostColour, mGhostResidual;  // the fine level's smoother with the ghost diagonal
+    const ClGhostFluid* mGhost = nullptr;                   // during project()
 };
 
 }  // namespace stoke

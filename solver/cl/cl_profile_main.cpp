@@ -1,4 +1,5 @@
-// stoke_cl_profile [RES] [STEPS] [smoke|fire]: times the standard step (app/bench.cpp's scene) on
+// stoke_cl_profile [RES] [STEPS] [smoke|fire|SCENE.json] [nocpu]: times the standard step
+// (app/bench.cpp's scene), or the given scene's at its own resolution (RES is then ignored), on
 // the CPU and the OpenCL backend, prints per-stage medians and, on the device, per-kernel totals
 // from OpenCL profiling events, plus the device triad. A tuning tool, not part of the test suite.
 #include <algorithm>
@@ -10,7 +11,11 @@
 #include <vector>
 
 #include "solver/cl/cl_bench.h"
+#include "solver/cl/cl_backend.h"
+#include "solver/cl/cl_liquid_solver.h"
 #include "solver/cl/cl_smoke_solver.h"
+#include "solver/sim/scene_loader.h"
+#include "solver/sim/simulation.h"
 #include "solver/sim/bench_scenes.h"
 #include "solver/sim/smoke_solver.h"
 
@@ -62,16 +67,18 @@ int main(int argc, char** argv)
 {
     const int res = argc > 1 ? std::atoi(argv[1]) : 128;
     const int steps = argc > 2 ? std::atoi(argv[2]) : 5;
-    const bool fire = argc > 3 && std::strcmp(argv[3], "fire") == 0;
+    const std::string kind = argc > 3 ? argv[3] : "smoke";
+    const bool fromFile = kind.size() > 5 && kind.compare(kind.size() - 5, 5, ".json") == 0;
     const bool cpu = !(argc > 4 && std::strcmp(argv[4], "nocpu") == 0);
-    const Scene scene = standardScene(res, fire);
-    if (cpu) {
-        SmokeSolver s(scene);
-        run(s, scene, steps, nullptr);
-    }
-    ClSmokeSolver c(scene, 0);
-    run(c, scene, steps, &c.runtime());
-    const ClTriadResult tr = measureOpenClTriad(c.runtime(), size_t(1) << 25, 5);
+    const Scene scene = fromFile ? loadScene(kind) : standardScene(res, kind == "fire");
+    if (cpu) run(*makeCpuSolver(scene), scene, steps, nullptr);
+    // One runtime for the solver and the triad: a second one per device would profile nothing.
+    std::unique_ptr<GasSolver> c = makeClGasSolver(scene, 0);
+    ClRuntime* rt = nullptr;
+    if (auto* gas = dynamic_cast<ClSmokeSolver*>(c.get())) rt = &gas->runtime();
+    if (auto* liquid = dynamic_cast<ClLiquidSolver*>(c.get())) rt = &liquid->runtime();
+    run(*c, scene, steps, rt);
+    const ClTriadResult tr = measureOpenClTriad(*rt, size_t(1) << 25, 5);
     std::printf("device triad: %.1f GB/s (%.2f ms for %zu floats)\n", tr.gbPerSecond, tr.msMedian, tr.elements);
     return 0;
 }
