@@ -287,20 +287,72 @@ __kernel void grid_to_particles(__global float* f, uint cap, uint n, __global co
 #endif
 }
 
-STOKE_INLINE float stoke_colliders_distance(__constant const StokeShape* shapes, int s, float3 x)
-{
-    const StokeShape sh = shapes[s];
-    return stoke_shape_distance(&sh, x.x, x.y, x.z);
-}
-
 STOKE_INLINE float stoke_length3(float3 a) { return sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 
-/* LiquidSolver::advectParticles: RK2 through the grid velocity, out of the static colliders along
- * their distance gradient, held by walls; a particle past an open face is marked gone. `open`:
+/* The colliders' distance sampled at cell centres (moving and mesh colliders), trilinear. */
+STOKE_INLINE float stoke_sample_cells(__global const float* phi, StokeLiquidGrid g, float3 x)
+{
+    const float w[3] = {x.x, x.y, x.z}, o[3] = {g.ox, g.oy, g.oz};
+    const int n[3] = {STOKE_NX, STOKE_NY, STOKE_NZ};
+    int b[3], b1[3];
+    float fr[3];
+    for (int a = 0; a < 3; ++a) {
+        const float q = stoke_clamp((w[a] - o[a]) / g.h - 0.5f, 0.f, (float)(n[a] - 1));
+        b[a] = max(min((int)floor(q), n[a] - 2), 0);
+        b1[a] = min(b[a] + 1, n[a] - 1);
+        fr[a] = n[a] > 1 ? q - (float)b[a] : 0.f;
+    }
+#define STOKE_AT(i, j, k) phi[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)]
+    const float c00 = stoke_lerp(STOKE_AT(b[0], b[1], b[2]), STOKE_AT(b1[0], b[1], b[2]), fr[0]);
+    const float c10 = stoke_lerp(STOKE_AT(b[0], b1[1], b[2]), STOKE_AT(b1[0], b1[1], b[2]), fr[0]);
+    const float c01 = stoke_lerp(STOKE_AT(b[0], b[1], b1[2]), STOKE_AT(b1[0], b[1], b1[2]), fr[0]);
+    const float c11 = stoke_lerp(STOKE_AT(b[0], b1[1], b1[2]), STOKE_AT(b1[0], b1[1], b1[2]), fr[0]);
+#undef STOKE_AT
+    return stoke_lerp(stoke_lerp(c00, c10, fr[1]), stoke_lerp(c01, c11, fr[1]), fr[2]);
+}
+
+/* The Hamilton product r = a b of quaternions (w, x, y, z), as solver/anim/keyframes.cpp. */
+STOKE_INLINE void stoke_qmul(const stoke_real* a, const stoke_real* b, stoke_real* r)
+{
+    r[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    r[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    r[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    r[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+/* KeyframedCollider::signedDistance (a static shape has the identity pose, which changes no bit):
+ * the point taken into the shape's frame by the inverse pose (translate t, rotation q, scale s),
+ * the shape's distance there times the smallest scale factor. pose: t[3] q[4] s[3] minScale pad. */
+STOKE_INLINE float stoke_posed_distance(__constant const StokeShape* shapes, __global const stoke_real* poses, int c,
+                                        float3 x)
+{
+    __global const stoke_real* ps = poses + 12 * c;
+    const stoke_real v[4] = {0, (stoke_real)x.x - ps[0], (stoke_real)x.y - ps[1], (stoke_real)x.z - ps[2]};
+    const stoke_real qc[4] = {ps[3], -ps[4], -ps[5], -ps[6]}, q[4] = {ps[3], ps[4], ps[5], ps[6]};
+    stoke_real t[4], r[4];
+    stoke_qmul(qc, v, t);
+    stoke_qmul(t, q, r);
+    const StokeShape sh = shapes[c];
+    const float d = stoke_shape_distance(&sh, (float)(r[1] / ps[7]), (float)(r[2] / ps[8]), (float)(r[3] / ps[9]));
+    return (float)((stoke_real)d * ps[10]);
+}
+
+/* Collider c's distance at x: a posed shape, or with c < 0 the sampled field of the mesh colliders. */
+STOKE_INLINE float stoke_collider_distance(__constant const StokeShape* shapes, __global const stoke_real* poses,
+                                           int c, __global const float* phi, StokeLiquidGrid g, float3 x)
+{
+    if (c < 0) return stoke_sample_cells(phi, g, x);
+    return stoke_posed_distance(shapes, poses, c, x);
+}
+
+/* LiquidSolver::advectParticles: RK2 through the grid velocity, out of the colliders along their
+ * distance gradient, held by walls; a particle past an open face is marked gone. The colliders are
+ * the shapeCount posed shapes, then with sampled set the mesh colliders' field colliderPhi. `open`:
  * bit f for domain face f (x-, x+, y-, y+, z-, z+). */
 __kernel void advect_particles(__global float* f, uint cap, uint n, __global const float* u, __global const float* v,
                                __global const float* w, StokeLiquidGrid g, float dt, __constant const StokeShape* shapes,
-                               int shapeCount, int open, __global uint* key)
+                               __global const stoke_real* poses, int shapeCount, __global const float* colliderPhi,
+                               int sampled, int open, __global uint* key)
 {
     const uint p = get_global_id(0);
     if (p >= n) return;
@@ -308,16 +360,16 @@ __kernel void advect_particles(__global float* f, uint cap, uint n, __global con
     float3 x = (float3)(f[p], f[cap + p], f[2 * cap + p]);
     const float3 mid = x + stoke_sample_mac(u, v, w, g, x) * (0.5f * dt);
     x = x + stoke_sample_mac(u, v, w, g, mid) * dt;
-    for (int s = 0; s < shapeCount; ++s) {
-        const float d = stoke_colliders_distance(shapes, s, x);
+    for (int c = 0; c < shapeCount + (sampled ? 1 : 0); ++c) {
+        const int s = c < shapeCount ? c : -1;
+#define STOKE_D(p) stoke_collider_distance(shapes, poses, s, colliderPhi, g, (p))
+        const float d = STOKE_D(x);
         if (d >= 0.f) continue;
         const float hh = 0.5f * g.h;
-        const float3 grad = (float3)(stoke_colliders_distance(shapes, s, x + (float3)(hh, 0.f, 0.f)) -
-                                         stoke_colliders_distance(shapes, s, x - (float3)(hh, 0.f, 0.f)),
-                                     stoke_colliders_distance(shapes, s, x + (float3)(0.f, hh, 0.f)) -
-                                         stoke_colliders_distance(shapes, s, x - (float3)(0.f, hh, 0.f)),
-                                     stoke_colliders_distance(shapes, s, x + (float3)(0.f, 0.f, hh)) -
-                                         stoke_colliders_distance(shapes, s, x - (float3)(0.f, 0.f, hh)));
+        const float3 grad = (float3)(STOKE_D(x + (float3)(hh, 0.f, 0.f)) - STOKE_D(x - (float3)(hh, 0.f, 0.f)),
+                                     STOKE_D(x + (float3)(0.f, hh, 0.f)) - STOKE_D(x - (float3)(0.f, hh, 0.f)),
+                                     STOKE_D(x + (float3)(0.f, 0.f, hh)) - STOKE_D(x - (float3)(0.f, 0.f, hh)));
+#undef STOKE_D
         const float len = stoke_length3(grad);
         if (len > 0.f) x = x + grad * ((-d + eps) / len);
     }

@@ -1,6 +1,6 @@
 // The FLIP liquid on the OpenCL backend against the CPU's: the particle sort, the seeded particles,
-// a dam break (FLIP and APIC), a pour from a source, a static collider, two runs' bytes, the
-// refusal of what it cannot run yet, and a cached run through `runSimulation`.
+// a dam break (FLIP and APIC), a pour from a source, a static sphere, a keyframed paddle, a skinned
+// walker wading, an open face, two runs' bytes, and a cached run resumed through `runSimulation`.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,9 +23,6 @@
 
 namespace stoke {
 namespace {
-
-#define STOKE_REQUIRE_OPENCL()                                          \
-    if (!test::openClReady()) GTEST_SKIP() << "no OpenCL device (PoCL)"
 
 // A 1 m tank of n^3 cells with walls; `liquid` and `extra` are JSON members, `domain` members of
 // the domain.
@@ -252,18 +249,61 @@ TEST(ClLiquid, TwoRunsGiveTheSameBytes)
     test::expectSameBytes(a.second, b.second, {});
 }
 
-TEST(ClLiquid, RefusesAMovingColliderNamingIt)
+TEST(ClLiquid, KeyframedPaddleMatchesTheCpu)
 {
     STOKE_REQUIRE_OPENCL();
-    const Scene sc = tank(kDam, 16, R"(, "colliders": [{"name": "paddle", "shape": {"type": "box", "min": [0.5, 0, 0.4], "max": [0.6, 0.5, 0.6]},
-        "animation": {"keys": [{"time": 0, "translate": [0, 0, 0]}, {"time": 1, "translate": [0.2, 0, 0]}]}}])");
-    try {
-        ClLiquidSolver cl(sc);
-        FAIL() << "expected a SimulationError";
-    } catch (const SimulationError& e) {
-        EXPECT_STREQ(e.what(), "\"tank.json\": collider \"paddle\": the OpenCL liquid solver takes static sphere, box "
-                               "and capsule colliders only; run this scene with --backend cpu");
+    // A box paddle sweeping through the dam at 1.2 m/s and turning 40 degrees about y: the device
+    // takes the pose and measures the distance in the box's frame, as the CPU does.
+    const Scene sc = tank(kDam, 16, R"(, "colliders": [{"name": "paddle", "shape": {"type": "box", "min": [-0.05, 0, -0.15], "max": [0.05, 0.5, 0.15]},
+        "animation": {"keys": [{"time": 0, "translate": [0.1, 0, 0.5]},
+                               {"time": 0.5, "translate": [0.7, 0, 0.5], "rotate": {"axis": [0, 1, 0], "angle_deg": 40}}]}}])");
+    expectParity(runBoth(sc, 12, 1.f / 96.f), sc);
+}
+
+TEST(ClLiquid, SkinnedWalkerWadesAsOnTheCpu)
+{
+    STOKE_REQUIRE_OPENCL();
+    // scenes/assets/walker.gltf walking by its "Walk" clip through a pool 0.3 m deep, 5 cm cells.
+    const Scene sc = parseScene(R"({
+      "name": "walker_pool",
+      "domain": {"min": [-0.4, 0.0, -0.4], "max": [1.2, 1.0, 0.4], "voxel_size": 0.05},
+      "time": {"fps": 24, "start_frame": 10, "end_frame": 11, "cfl": 1.0},
+      "gravity": [0, -9.81, 0],
+      "liquid": {"regions": [{"type": "box", "min": [-0.4, 0, -0.4], "max": [1.2, 0.3, 0.4]}]},
+      "colliders": [{"name": "walker", "shape": {"type": "mesh", "file": "assets/walker.gltf"}, "clip": {"name": "Walk"}}]
+    })", std::string(STOKE_SOURCE_DIR) + "/scenes/walker_pool_test.json");
+    LiquidSolver cpu(sc);
+    ClLiquidSolver cl(sc);
+    EXPECT_EQ(cpu.speedBound(10), cl.speedBound(10));
+    const float dt = 1.f / 96.f;
+    double t = 9.0 / 24.0;
+    for (int s = 0; s < 4; ++s) {
+        t += dt;
+        cpu.step(dt, t, 10);
+        ASSERT_TRUE(cl.step(dt, t, 10).pressure.converged) << "substep " << s;
+        ASSERT_EQ(0, std::memcmp(cpu.flags().data(), cl.flags().data(), cpu.flags().size())) << "substep " << s;
     }
+    size_t solid = 0;
+    for (size_t n = 0; n < cl.flags().size(); ++n) solid += isSolid(cl.flags()[n]);
+    EXPECT_GT(solid, 20u) << "the walker is in the grid";
+    // The walker's distance reaches the device sampled at cell centres: no particle is deeper in it
+    // than a tenth of a cell (measured: 2.7 mm of a 5 cm cell).
+    const LiquidParticles& p = *cl.liquidParticles();
+    float deepest = 1.f;
+    for (size_t n = 0; n < p.size(); ++n)
+        deepest = std::min(deepest, cl.colliders()[0]->signedDistance(Vec3(p.px[n], p.py[n], p.pz[n])));
+    EXPECT_GT(deepest, -0.1f * sc.grid.dx);
+    float diff = 0.f, speed = 0.f;
+    for (int c = 0; c < 3; ++c) {
+        diff = std::max(diff, test::maxDiff(cpu.velocity().component(c), cl.velocity().component(c)));
+        speed = std::max(speed, test::maxAbs(cpu.velocity().component(c)));
+    }
+    std::printf("walker: deepest particle %.3g m inside, %zu particles (cpu %zu); face velocity diff %.3g of %.3g m/s\n",
+                -double(deepest), p.size(), cpu.liquidParticles()->size(), double(diff), double(speed));
+    // Measured on PoCL: the same 24,400 particles, face velocities within 2.2e-6 of 0.96 m/s.
+    EXPECT_EQ(p.size(), cpu.liquidParticles()->size());
+    EXPECT_GT(speed, 0.3f);
+    EXPECT_LT(diff, 1e-4f * speed);
 }
 
 TEST(ClLiquid, RunSimulationCachesTheDeviceParticlesAndResumes)

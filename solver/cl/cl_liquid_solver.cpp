@@ -12,6 +12,7 @@
 
 #include "solver/cl/cl_shape.h"
 #include "solver/core/errors.h"
+#include "solver/core/parallel.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_solver.h"
 #include "solver/liquid/liquid_surface.h"
@@ -42,14 +43,17 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
     if (!scene.liquid.enabled) throw SimulationError("ClLiquidSolver runs liquid scenes only (\"" + scene.path + "\")");
     const GridSpec& g = scene.grid;
     mColliders = makeColliders(scene);
+    // Primitives, static or keyframed, are measured exactly on the device (their local shape and
+    // pose); mesh colliders, static or skinned, through their distance sampled at cell centres.
     std::vector<ShapeParams> colliderShapes;
-    for (size_t c = 0; c < mColliders.size(); ++c) {
-        const auto* shape = dynamic_cast<const ShapeCollider*>(mColliders[c].get());
-        if (!shape || mColliders[c]->moves())
-            throw SimulationError("\"" + scene.path + "\": collider \"" + scene.colliders[c].name +
-                                  "\": the OpenCL liquid solver takes static sphere, box and capsule colliders only; "
-                                  "run this scene with --backend cpu");
-        colliderShapes.push_back(shapeParams(shape->shape()));
+    for (const auto& c : mColliders) {
+        mCollidersMove = mCollidersMove || c->moves();
+        if (const auto* shape = dynamic_cast<const ShapeCollider*>(c.get()))
+            colliderShapes.push_back(shapeParams(shape->shape()));
+        else if (const auto* keyed = dynamic_cast<const KeyframedCollider*>(c.get()))
+            colliderShapes.push_back(shapeParams(keyed->shape()));
+        else
+            mSampledColliders = true;
     }
     mRt = std::make_unique<ClRuntime>(deviceIndex);
     try {
@@ -83,6 +87,11 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mRank = ClBuffer<uint32_t>(*mRt, n);
         mFirst = ClBuffer<uint32_t>(*mRt, 1);
         mColliderCount = int(colliderShapes.size());
+        mColliderPhi = ClFloats(*mRt, n);
+        mColliderPhi.fill(*mRt, 1.f);
+        const size_t poseBytes = mRt->info().fp64 ? sizeof(double) : sizeof(float);
+        mColliderPoses = ClBytes(*mRt, std::max(1, mColliderCount) * kPoseReals * poseBytes);
+        uploadColliders();
         mColliderShapes = shapeBuffer(*mRt, colliderShapes);
         for (const LiquidSource& s : scene.liquid.sources) mSourceShapes.push_back(shapeBuffer(*mRt, {shapeParams(s.shape)}));
         for (int f = 0; f < 6; ++f)
@@ -125,6 +134,59 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
 }
 
 ClLiquidSolver::~ClLiquidSolver() = default;
+
+void ClLiquidSolver::uploadColliders()
+{
+    // Each primitive's pose as KeyframedCollider::signedDistance reads it (identity for a static
+    // one), in the device's stoke_real.
+    std::vector<double> poses;
+    for (const auto& c : mColliders) {
+        RigidPose pose;
+        if (const auto* keyed = dynamic_cast<const KeyframedCollider*>(c.get()))
+            pose = keyed->pose();
+        else if (!dynamic_cast<const ShapeCollider*>(c.get()))
+            continue;
+        const double minScale = std::min({std::fabs(pose.scale.x), std::fabs(pose.scale.y), std::fabs(pose.scale.z)});
+        const double p[kPoseReals] = {pose.translate.x, pose.translate.y, pose.translate.z, pose.rotate.w,
+                                      pose.rotate.x,    pose.rotate.y,    pose.rotate.z,    pose.scale.x,
+                                      pose.scale.y,     pose.scale.z,     minScale,         0.0};
+        poses.insert(poses.end(), p, p + kPoseReals);
+    }
+    if (!poses.empty()) {
+        if (mRt->info().fp64) {
+            mRt->queue().enqueueWriteBuffer(mColliderPoses.get(), CL_TRUE, 0, poses.size() * sizeof(double), poses.data());
+        } else {
+            const std::vector<float> f(poses.begin(), poses.end());
+            mRt->queue().enqueueWriteBuffer(mColliderPoses.get(), CL_TRUE, 0, f.size() * sizeof(float), f.data());
+        }
+    }
+    if (!mSampledColliders) return;
+    // The mesh colliders' distance at the cell centres of their cell boxes grown by two cells
+    // (what a particle's push-out and its gradient stencil can read); beyond, the margin.
+    const GridSpec& g = mScene.grid;
+    constexpr int kMargin = 2;
+    mHostColliderPhi.resize(g.nx, g.ny, g.nz);
+    std::fill(mHostColliderPhi.data(), mHostColliderPhi.data() + mHostColliderPhi.size(), float(kMargin) * g.dx);
+    for (const auto& c : mColliders) {
+        if (dynamic_cast<const ShapeCollider*>(c.get()) || dynamic_cast<const KeyframedCollider*>(c.get())) continue;
+        int lo[3], hi[3];
+        c->cellBounds(g, lo, hi);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max(0, lo[a] - kMargin);
+            hi[a] = std::min(g.count(a) - 1, hi[a] + kMargin);
+        }
+        if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
+        parallelFor(hi[2] - lo[2] + 1, [&](int kk) {
+            const int k = lo[2] + kk;
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    float& d = mHostColliderPhi(i, j, k);
+                    d = std::min(d, c->signedDistance(g.cellCentreWorld(i, j, k)));
+                }
+        });
+    }
+    mColliderPhi.upload(*mRt, mHostColliderPhi.data());
+}
 
 void ClLiquidSolver::invalidateHost()
 {
@@ -289,7 +351,7 @@ void ClLiquidSolver::checkFinite(int frame)
     throw SimulationError(msg);
 }
 
-SubstepReport ClLiquidSolver::step(float dt, double, int frame)
+SubstepReport ClLiquidSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
     report.dt = dt;
@@ -298,6 +360,14 @@ SubstepReport ClLiquidSolver::step(float dt, double, int frame)
     ClRuntime& rt = *mRt;
     try {
         auto t0 = Clock::now();
+        if (mCollidersMove) {
+            // Posed at the substep's end, voxelised, uploaded (as the CPU liquid and ClSmokeSolver).
+            for (const auto& c : mColliders) c->update(timeEnd, double(dt));
+            voxelizeColliders(g, mColliders, &mFlags, &mHostSolid);
+            mFlagsDev.upload(rt, mFlags.data());
+            mSolid.upload(rt, mHostSolid);
+            uploadColliders();
+        }
         emitSources(frame);
         rt.finish();
         report.ms[kStageSources] = msSince(t0);
@@ -352,8 +422,10 @@ SubstepReport ClLiquidSolver::step(float dt, double, int frame)
                           mVel.u.get(), mVel.v.get(), mVel.w.get(), mVelBefore.u.get(), mVelBefore.v.get(),
                           mVelBefore.w.get(), ga, mScene.liquid.flipRatio);
             P.launchItems(mAdvect, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mVel.u.get(),
-                          mVel.v.get(), mVel.w.get(), ga, dt, mColliderShapes.get(), cl_int(mColliderCount),
-                          cl_int(mOpenFaces), P.keys().get());
+                          mVel.v.get(), mVel.w.get(), ga, dt, mColliderShapes.get(), mColliderPoses.get(),
+                          cl_int(mColliderCount),
+                          mColliderPhi.get(), cl_int(mSampledColliders ? 1 : 0), cl_int(mOpenFaces),
+                          P.keys().get());
         }
         mBinsValid = false;
         reseed();

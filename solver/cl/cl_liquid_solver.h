@@ -13,7 +13,11 @@
 // The particles are kept sorted by cell and then id, not in the CPU's id order: every per-particle
 // result is the CPU's formula, and the ids the seeding, emission and reseeding hand out are the
 // CPU's, so the two backends' particles are compared by id (tests/test_opencl_liquid.cpp).
-// Colliders must be static primitives (sphere, box, capsule) for now; other scenes are refused.
+// Colliders: moving ones are posed and voxelised on the host each substep, as for smoke. Primitive
+// colliders (sphere, box, capsule), static or keyframed, push particles out by their exact
+// distance, as on the CPU (their shape and pose go to the device). Mesh colliders, static or
+// skinned, go as their distance sampled at cell centres, which the push-out interpolates: near
+// them the backends agree to that sampling's accuracy, not to rounding.
 #pragma once
 
 #include <memory>
@@ -72,6 +76,9 @@ private:
     void reseed();
     void checkFinite(int frame);
     void invalidateHost();
+    // The primitives' poses and the mesh colliders' distance at cell centres, uploaded.
+    void uploadColliders();
+    static constexpr size_t kPoseReals = 12;  // t[3] q[4] s[3] minScale pad (kernels/flip.cl)
 
     Scene mScene;
     std::unique_ptr<ClRuntime> mRt;
@@ -85,8 +92,11 @@ private:
     mutable ClFloats mSpeed;  // |v| per particle, for speedBound
     ClBuffer<uint32_t> mWant, mRank, mFirst;
     std::vector<ClBytes> mSourceShapes;
-    ClBytes mColliderShapes;
+    ClBytes mColliderShapes, mColliderPoses;
     int mColliderCount = 0;
+    bool mCollidersMove = false, mSampledColliders = false;
+    Array3f mHostColliderPhi;
+    ClFloats mColliderPhi;
     int mOpenFaces = 0;
     std::unique_ptr<ClLiquidParticles> mParticles;
     std::unique_ptr<ClPressure> mPressureSolver;

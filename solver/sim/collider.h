@@ -69,6 +69,8 @@ public:
     float maxSpeed(double t0Seconds, double t1Seconds) const override;
     // The cells around the posed shape's bounding box (its local box's eight corners, posed).
     void cellBounds(const GridSpec& grid, int lo[3], int hi[3]) const override;
+    const Shape& shape() const { return mShape; }    // in the collider's own frame
+    const RigidPose& pose() const { return mPose; }  // at the end of the substep
 
 private:
     Shape mShape;
