@@ -80,6 +80,7 @@ add_library(stoke_sim STATIC
   solver/liquid/free_surface_pressure.cpp
   solver/liquid/liquid_solver.cpp
   solver/liquid/liquid_seeding.cpp
+  solver/liquid/liquid_checkpoint.cpp
   solver/liquid/liquid_surface.cpp
   solver/liquid/velocity_extrapolation.cpp)
 target_link_libraries(stoke_sim PUBLIC stoke_core stoke_scene stoke_anim stoke_pressure stoke_transport stoke_io

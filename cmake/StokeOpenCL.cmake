@@ -16,6 +16,7 @@ set(STOKE_KERNEL_FILES
   kernels/common.cl
   kernels/layout_check.cl
   kernels/reduce.cl
+  kernels/random.h
   kernels/shape.cl
   kernels/sources.cl
   kernels/particle_bins.cl

@@ -5,7 +5,7 @@
  * grid-to-particle (FLIP or APIC), the RK2 advance with the walls and the static colliders, and
  * the emission and reseeding of particles with the CPU's hashes and ids. Particles are one float
  * buffer of STOKE_PF arrays of `cap` floats: px py pz vx vy vz, then APIC's c[9].
- * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; shape.cl comes first. */
+ * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; random.h and shape.cl come first. */
 
 #define STOKE_GONE 0xFFFFFFFFu
 #define STOKE_NCELLS (STOKE_NX * STOKE_NY * STOKE_NZ)
@@ -59,6 +59,19 @@ STOKE_INLINE float3 stoke_sample_mac(__global const float* u, __global const flo
                     stoke_sample_comp(w, 2, g, x.x, x.y, x.z));
 }
 
+/* A particle's velocity component `axis` at face (i, j, k): its own, plus with APIC the affine
+ * term C_p (x_face - x_p). */
+STOKE_INLINE float stoke_face_value(__global const float* f, uint cap, uint p, int axis, StokeLiquidGrid g, int i,
+                                    int j, int k, float px, float py, float pz, float own)
+{
+    if (!STOKE_APIC) return own;
+    const float fx = g.ox + ((float)i + (axis == 0 ? 0.f : 0.5f)) * g.h;
+    const float fy = g.oy + ((float)j + (axis == 1 ? 0.f : 0.5f)) * g.h;
+    const float fz = g.oz + ((float)k + (axis == 2 ? 0.f : 0.5f)) * g.h;
+    return own + (f[(6 + 3 * axis) * cap + p] * (fx - px) + f[(7 + 3 * axis) * cap + p] * (fy - py) +
+                  f[(8 + 3 * axis) * cap + p] * (fz - pz));
+}
+
 /* One particle's share of component AXIS's faces, as particlesToGrid: its stencil and, where face
  * row (j, k) is in it, the weights and values for the faces b0 and b0 + 1 of that row (BODY runs
  * with i, wt and v set). */
@@ -76,14 +89,7 @@ STOKE_INLINE float3 stoke_sample_mac(__global const float* u, __global const flo
             for (int di = 0; di < 2; ++di) {                                                          \
                 const int i = b0 + di;                                                                \
                 const float wt = (di ? f0 : 1.f - f0) * (dj ? f1 : 1.f - f1) * (dk ? f2 : 1.f - f2);  \
-                float v = own;                                                                        \
-                if (STOKE_APIC) {                                                                     \
-                    const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;              \
-                    const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;              \
-                    const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;              \
-                    v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) + f[(7 + 3 * AXIS) * cap + p] * (fy - py) + \
-                         f[(8 + 3 * AXIS) * cap + p] * (fz - pz);                                     \
-                }                                                                                     \
+                const float v = stoke_face_value(f, cap, p, AXIS, g, i, j, k, px, py, pz, own);       \
                 BODY;                                                                                 \
             }                                                                                         \
         }                                                                                             \
@@ -129,14 +135,7 @@ STOKE_INLINE float3 stoke_sample_mac(__global const float* u, __global const flo
             for (int c = 0; c < 8; ++c) {                                                             \
                 const int i = b0 + (c & 1), j = b1 + ((c >> 1) & 1), k = b2 + ((c >> 2) & 1);        \
                 const float wt = (c & 1 ? f0 : 1.f - f0) * (c & 2 ? f1 : 1.f - f1) * (c & 4 ? f2 : 1.f - f2); \
-                float v = own;                                                                        \
-                if (STOKE_APIC) {                                                                     \
-                    const float fx = g.ox + ((float)i + (AXIS == 0 ? 0.f : 0.5f)) * g.h;              \
-                    const float fy = g.oy + ((float)j + (AXIS == 1 ? 0.f : 0.5f)) * g.h;              \
-                    const float fz = g.oz + ((float)k + (AXIS == 2 ? 0.f : 0.5f)) * g.h;              \
-                    v += f[(6 + 3 * AXIS) * cap + p] * (fx - px) + f[(7 + 3 * AXIS) * cap + p] * (fy - py_) + \
-                         f[(8 + 3 * AXIS) * cap + p] * (fz - pz_);                                    \
-                }                                                                                     \
+                const float v = stoke_face_value(f, cap, p, AXIS, g, i, j, k, px, py_, pz_, own);     \
                 const size_t at = stoke_linear_index(i, j, k, cnx, cny);                              \
                 sum[at] += wt * v;                                                                    \
                 wsum[at] += wt;                                                                       \
@@ -389,18 +388,6 @@ __kernel void advect_particles(__global float* f, uint cap, uint n, __global con
     f[p] = q[0];
     f[cap + p] = q[1];
     f[2 * cap + p] = q[2];
-}
-
-/* liquid_solver.cpp's counter-based uniform number in [0, 1) (Wellons' lowbias32 mix). */
-STOKE_INLINE float stoke_uniform(uint a, uint b, uint seed)
-{
-    uint h = a * 0x9E3779B9u ^ (b + 0x7F4A7C15u + (seed << 6) + (seed >> 2));
-    h ^= h >> 16;
-    h *= 0x7FEB352Du;
-    h ^= h >> 15;
-    h *= 0x846CA68Bu;
-    h ^= h >> 16;
-    return (float)(h >> 8) * (1.f / 16777216.f);
 }
 
 /* A new particle at index q: position, velocity, zero affine terms, id. */

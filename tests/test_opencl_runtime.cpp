@@ -18,7 +18,7 @@ namespace {
 
 TEST(OpenClRuntime, EveryKernelFileIsEmbedded)
 {
-    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "shape.cl", "sources.cl", "advection.cl", "forces.cl",
+    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "shape.cl", "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
                           "vorticity.cl", "divergence.cl", "pressure.cl", "multigrid.cl", "projection.cl", "triad.cl",
                           "combustion.cl", "embers.cl", "viscosity.cl"})
         EXPECT_NE(findKernelSource(f), nullptr) << f;

@@ -13,6 +13,7 @@
 #include "solver/cl/cl_shape.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_solver.h"
 #include "solver/liquid/liquid_surface.h"
@@ -100,7 +101,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         ClDefines d = gridDefines(g);
         d.set("STOKE_PF", mParticles->floats()).set("STOKE_APIC", apic ? 1 : 0);
         mProgram = std::make_unique<ClProgram>(
-            *mRt, std::vector<std::string>{"shape.cl", "flip.cl", "liquid_surface.cl"}, d);
+            *mRt, std::vector<std::string>{"random.h", "shape.cl", "flip.cl", "liquid_surface.cl"}, d);
         const char* axes = "uvw";
         for (int a = 0; a < 3; ++a) {
             const std::string s(1, axes[a]);
@@ -504,36 +505,20 @@ void ClLiquidSolver::restore(const SolverState& state, const EmberSystem*)
     invalidateHost();
 }
 
-// The CPU solver's checkpoint layout (LiquidSolver::writeExtra), so either backend resumes the other's.
+// The CPU solver's checkpoint layout (liquid_checkpoint.h), so either backend resumes the other's.
 void ClLiquidSolver::writeExtra(std::ostream& os) const
 {
-    const LiquidParticles& p = *liquidParticles();
-    const uint64_t n = p.size();
-    os.write(reinterpret_cast<const char*>(&n), sizeof n);
-    os.write(reinterpret_cast<const char*>(&mNextId), sizeof mNextId);
-    os.write(reinterpret_cast<const char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    os.write(reinterpret_cast<const char*>(&mVolumeParticles), sizeof mVolumeParticles);
-    for (const std::vector<float>* a : p.floatArrays())
-        os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
-    os.write(reinterpret_cast<const char*>(p.id.data()), std::streamsize(n * sizeof(uint32_t)));
+    writeLiquidState(os, *liquidParticles(), {mNextId, mVolumePerParticle, mVolumeParticles});
 }
 
 void ClLiquidSolver::readExtra(std::istream& is, const std::string& path)
 {
-    uint64_t n = 0;
-    is.read(reinterpret_cast<char*>(&n), sizeof n);
-    is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
-    is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    is.read(reinterpret_cast<char*>(&mVolumeParticles), sizeof mVolumeParticles);
-    if (!is || n > (uint64_t(1) << 32)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
     LiquidParticles p;
-    for (std::vector<float>* a : p.floatArrays()) {
-        a->resize(size_t(n));
-        is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
-    }
-    p.id.resize(size_t(n));
-    is.read(reinterpret_cast<char*>(p.id.data()), std::streamsize(n * sizeof(uint32_t)));
-    if (!is) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    LiquidCounters c;
+    readLiquidState(is, path, &p, &c);
+    mNextId = c.nextId;
+    mVolumePerParticle = c.volumePerParticle;
+    mVolumeParticles = c.volumeParticles;
     try {
         mParticles->upload(p);
     } catch (const cl::Error& e) {

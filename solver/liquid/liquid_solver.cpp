@@ -11,6 +11,7 @@
 #include "solver/core/parallel.h"
 #include "solver/liquid/flip_transfer.h"
 #include "solver/liquid/free_surface_pressure.h"
+#include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_surface.h"
 #include "solver/liquid/velocity_extrapolation.h"
@@ -320,31 +321,16 @@ void LiquidSolver::restore(const SolverState& state, const EmberSystem*)
 
 void LiquidSolver::writeExtra(std::ostream& os) const
 {
-    const uint64_t n = mParticles.size();
-    os.write(reinterpret_cast<const char*>(&n), sizeof n);
-    os.write(reinterpret_cast<const char*>(&mNextId), sizeof mNextId);
-    os.write(reinterpret_cast<const char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    os.write(reinterpret_cast<const char*>(&mVolumeParticles), sizeof mVolumeParticles);
-    for (const std::vector<float>* a : mParticles.floatArrays())
-        os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
-    os.write(reinterpret_cast<const char*>(mParticles.id.data()), std::streamsize(n * sizeof(uint32_t)));
+    writeLiquidState(os, mParticles, {mNextId, mVolumePerParticle, mVolumeParticles});
 }
 
 void LiquidSolver::readExtra(std::istream& is, const std::string& path)
 {
-    uint64_t n = 0;
-    is.read(reinterpret_cast<char*>(&n), sizeof n);
-    is.read(reinterpret_cast<char*>(&mNextId), sizeof mNextId);
-    is.read(reinterpret_cast<char*>(&mVolumePerParticle), sizeof mVolumePerParticle);
-    is.read(reinterpret_cast<char*>(&mVolumeParticles), sizeof mVolumeParticles);
-    if (!is || n > (uint64_t(1) << 34)) throw IoError(path + ": checkpoint is truncated (liquid particles)");
-    for (std::vector<float>* a : mParticles.floatArrays()) {
-        a->resize(size_t(n));
-        is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
-    }
-    mParticles.id.resize(size_t(n));
-    is.read(reinterpret_cast<char*>(mParticles.id.data()), std::streamsize(n * sizeof(uint32_t)));
-    if (!is) throw IoError(path + ": checkpoint is truncated (liquid particles)");
+    LiquidCounters c;
+    readLiquidState(is, path, &mParticles, &c);
+    mNextId = c.nextId;
+    mVolumePerParticle = c.volumePerParticle;
+    mVolumeParticles = c.volumeParticles;
     mSurfaceValid = false;
 }
 
