@@ -11,6 +11,8 @@
 #include <map>
 #include <numeric>
 
+#include <unistd.h>
+
 #include "solver/cl/cl_backend.h"
 #include "solver/cl/cl_liquid_particles.h"
 #include "solver/cl/cl_liquid_solver.h"
@@ -310,7 +312,9 @@ TEST(ClLiquid, RunSimulationCachesTheDeviceParticlesAndResumes)
 {
     STOKE_REQUIRE_OPENCL();
     const Scene sc = tank(kDam, 12);
-    const std::string dir = (std::filesystem::temp_directory_path() / "stoke_cl_liquid_run").string();
+    // Per process: ctest runs this suite in both kernel forms at once.
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / ("stoke_cl_liquid_run_" + std::to_string(::getpid()))).string();
     std::filesystem::remove_all(dir);
     RunOptions opt;
     opt.outDir = dir;
