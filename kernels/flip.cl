@@ -121,7 +121,7 @@ STOKE_INLINE float stoke_face_value(__global const float* f, uint cap, uint p, i
     {                                                                                                 \
         const int cj = py + 3 * (int)get_global_id(0), ck = pz + 3 * (int)get_global_id(1);           \
         if (cj >= STOKE_NY || ck >= STOKE_NZ) return;                                                 \
-        const int cnx = stoke_comp_n(AXIS, 0), cny = stoke_comp_n(AXIS, 1);                           \
+        const int cnx = stoke_comp_n(AXIS, 0), cny = stoke_comp_n(AXIS, 1), cnz = stoke_comp_n(AXIS, 2); \
         const size_t c0 = stoke_linear_index(0, cj, ck, STOKE_NX, STOKE_NY);                          \
         const uint e = start[c0 + STOKE_NX - 1] + count[c0 + STOKE_NX - 1];                           \
         for (uint p = start[c0]; p < e; ++p) {                                                        \
@@ -134,6 +134,7 @@ STOKE_INLINE float stoke_face_value(__global const float* f, uint cap, uint p, i
             const float own = f[(3 + AXIS) * cap + p];                                                \
             for (int c = 0; c < 8; ++c) {                                                             \
                 const int i = b0 + (c & 1), j = b1 + ((c >> 1) & 1), k = b2 + ((c >> 2) & 1);        \
+                if (i >= cnx || j >= cny || k >= cnz) continue; /* a one-cell axis, as the CPU */      \
                 const float wt = (c & 1 ? f0 : 1.f - f0) * (c & 2 ? f1 : 1.f - f1) * (c & 4 ? f2 : 1.f - f2); \
                 const float v = stoke_face_value(f, cap, p, AXIS, g, i, j, k, px, py_, pz_, own);     \
                 const size_t at = stoke_linear_index(i, j, k, cnx, cny);                              \
@@ -196,41 +197,46 @@ STOKE_INLINE int stoke_is_liquid_cell(__global const uchar* flags, int i, int j,
     return (t & STOKE_CELL_FLUID) && !(t & STOKE_CELL_SOLID);
 }
 
-/* extrapolateVelocity: a face is known when a liquid cell is on either side; each layer gives an
- * unknown face the mean of its known neighbours (within the component) of the layer before. */
+/* extrapolateVelocity in place: mark holds the layer a face became known at (0: beside a liquid
+ * cell) or 255. Layer L gives each unknown face the mean of its neighbours (within the component)
+ * known before L, and marks it L. A layer writes only unknown faces and reads only faces known
+ * before it, so in place it is the CPU's layer-by-layer (Jacobi) update, bit for bit. */
+STOKE_INLINE void stoke_extrapolate_face(__global float* vel, __global uchar* mark, int layer, int i, int j, int k,
+                                         int cx, int cy, int cz)
+{
+    const size_t at = stoke_linear_index(i, j, k, cx, cy);
+    if (mark[at] != 255) return;
+    float sum = 0.f;
+    int n = 0;
+    const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+    for (int q = 0; q < 6; ++q) {
+        if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= cx || nb[q][1] >= cy || nb[q][2] >= cz)
+            continue;
+        const size_t m = stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], cx, cy);
+        if (mark[m] >= layer) continue;
+        sum += vel[m];
+        ++n;
+    }
+    if (n == 0) return;
+    vel[at] = sum / (float)n;
+    mark[at] = (uchar)layer;
+}
+
+/* Over the component's samples in the STOKE_EACH form (rows on CPU devices). */
 #define STOKE_EXTRAPOLATE(initName, layerName, AXIS)                                                  \
-    __kernel void initName(__global const uchar* flags, __global uchar* known)                        \
+    __kernel void initName(__global const uchar* flags, __global uchar* mark)                         \
     {                                                                                                 \
-        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
-        known[stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY)] = (uchar)(                         \
+        STOKE_EACH(stoke_comp_n(AXIS, 0))                                                             \
+        mark[stoke_face_index(AXIS, i, j, k, STOKE_NX, STOKE_NY)] =                                   \
             stoke_is_liquid_cell(flags, i, j, k) ||                                                   \
-            stoke_is_liquid_cell(flags, i - (AXIS == 0), j - (AXIS == 1), k - (AXIS == 2)));          \
+                    stoke_is_liquid_cell(flags, i - (AXIS == 0), j - (AXIS == 1), k - (AXIS == 2))    \
+                ? 0                                                                                   \
+                : 255;                                                                                \
     }                                                                                                 \
-    __kernel void layerName(__global const float* before, __global const uchar* known, __global float* out, \
-                            __global uchar* next)                                                     \
+    __kernel void layerName(__global float* vel, __global uchar* mark, int layer)                     \
     {                                                                                                 \
-        const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);                   \
         const int cx = stoke_comp_n(AXIS, 0), cy = stoke_comp_n(AXIS, 1), cz = stoke_comp_n(AXIS, 2); \
-        const size_t at = stoke_linear_index(i, j, k, cx, cy);                                       \
-        out[at] = before[at];                                                                         \
-        next[at] = known[at];                                                                         \
-        if (known[at]) return;                                                                        \
-        float sum = 0.f;                                                                              \
-        int n = 0;                                                                                    \
-        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},                            \
-                              {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};                           \
-        for (int q = 0; q < 6; ++q) {                                                                 \
-            if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= cx || nb[q][1] >= cy ||   \
-                nb[q][2] >= cz)                                                                       \
-                continue;                                                                             \
-            const size_t m = stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], cx, cy);                \
-            if (!known[m]) continue;                                                                  \
-            sum += before[m];                                                                         \
-            ++n;                                                                                      \
-        }                                                                                             \
-        if (n == 0) return;                                                                           \
-        out[at] = sum / (float)n;                                                                     \
-        next[at] = 1;                                                                                 \
+        STOKE_EACH(cx) stoke_extrapolate_face(vel, mark, layer, i, j, k, cx, cy, cz);                 \
     }
 
 STOKE_EXTRAPOLATE(extrapolate_init_u, extrapolate_layer_u, 0)

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <sstream>
+#include <stdexcept>
 
 #include <unistd.h>
 
@@ -306,6 +308,71 @@ TEST(ClLiquid, SkinnedWalkerWadesAsOnTheCpu)
     EXPECT_EQ(p.size(), cpu.liquidParticles()->size());
     EXPECT_GT(speed, 0.3f);
     EXPECT_LT(diff, 1e-4f * speed);
+}
+
+TEST(ClLiquid, OneCellThickTankMatchesTheCpu)
+{
+    STOKE_REQUIRE_OPENCL();
+    // A 16 x 16 x 1 tank: the z stencil has one sample, which the transfers must not step past.
+    const Scene sc = parseScene(R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 0.0625], "voxel_size": 0.0625},
+        "time": {"fps": 24, "end_frame": 48, "cfl": 1.0, "max_substeps": 12}, "gravity": [0, -9.81, 0],
+        "liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}]}})",
+                                "slab.json");
+    expectParity(runBoth(sc, 12, 1.f / 96.f), sc);
+}
+
+TEST(ClLiquid, TheCpuResumesADeviceCheckpoint)
+{
+    STOKE_REQUIRE_OPENCL();
+    // Six substeps on the device, its checkpoint read by the CPU solver, six more on both.
+    const Scene sc = tank(R"({"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}],
+        "sources": [{"shape": {"type": "sphere", "center": [0.7, 0.7, 0.5], "radius": 0.1}, "velocity": [-1, 0, 0]}]})");
+    const float dt = 1.f / 96.f;
+    ClLiquidSolver cl(sc);
+    double t = 0.0;
+    for (int s = 0; s < 6; ++s) cl.step(dt, t += dt, 1 + s / 4);
+    std::stringstream extra;
+    cl.writeExtra(extra);
+    LiquidSolver cpu(sc);
+    SolverState state;
+    state.velocity = cl.velocity();
+    state.pressure = cl.pressure();
+    state.stepIndex = cl.stepIndex();
+    cpu.restore(state, nullptr);
+    cpu.readExtra(extra, "memory");
+    const LiquidParticles& resumed = *cpu.liquidParticles();
+    EXPECT_TRUE(std::is_sorted(resumed.id.begin(), resumed.id.end())) << "the checkpoint is in id order";
+    for (int s = 6; s < 12; ++s) {
+        t += dt;
+        cpu.step(dt, t, 1 + s / 4);
+        cl.step(dt, t, 1 + s / 4);
+    }
+    const auto a = byId(*cpu.liquidParticles()), b = byId(*cl.liquidParticles());
+    ASSERT_EQ(a.size(), b.size());
+    float worst = 0.f;
+    for (const auto& [id, p] : a) {
+        const auto it = b.find(id);
+        ASSERT_NE(it, b.end()) << "particle " << id;
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::fabs(p.x[c] - it->second.x[c]));
+    }
+    EXPECT_LT(worst, 1e-4f * sc.grid.dx);
+}
+
+TEST(ClLiquid, RestoreRejectsAnotherGrid)
+{
+    STOKE_REQUIRE_OPENCL();
+    const Scene sc = tank(kDam, 8);
+    ClLiquidSolver cl(sc);
+    SolverState state;
+    const Scene other = tank(kDam, 10);
+    state.velocity.resize(other.grid);
+    state.pressure.resize(10, 10, 10);
+    try {
+        cl.restore(state, nullptr);
+        FAIL() << "expected std::invalid_argument";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_STREQ(e.what(), "restore: the state's grid does not match the solver's");
+    }
 }
 
 TEST(ClLiquid, RunSimulationCachesTheDeviceParticlesAndResumes)

@@ -1,6 +1,9 @@
 #include "solver/cl/cl_liquid_particles.h"
 
 #include <algorithm>
+#include <string>
+
+#include "solver/core/errors.h"
 
 #include "solver/cl/cl_grid.h"
 
@@ -32,8 +35,18 @@ ClLiquidParticles::ClLiquidParticles(ClRuntime& rt, const GridSpec& grid, bool a
 void ClLiquidParticles::reserve(size_t n)
 {
     if (n <= mCapacity) return;
-    if (n >= size_t(kGone)) throw std::length_error("the liquid has more particles than the OpenCL solver can index");
-    const size_t cap = std::max(n, mCapacity * 2);
+    // The kernels index the particle arrays with 32-bit offsets (array a of particle p at a cap + p).
+    const size_t limit = size_t(kGone) / size_t(mFloats);
+    if (n >= limit)
+        throw SimulationError("the liquid has " + std::to_string(n) + " particles; the OpenCL solver holds at most " +
+                              std::to_string(limit - 1) + " with this transfer (" + std::to_string(mFloats) +
+                              " floats a particle)");
+    const size_t cap = std::min(limit - 1, std::max(n, mCapacity * 2));
+    if (size_t(mFloats) * cap * sizeof(float) > mRt.info().maxAllocBytes)
+        throw SimulationError("the liquid's " + std::to_string(n) + " particles need a " +
+                              std::to_string(size_t(mFloats) * cap * sizeof(float) >> 20) +
+                              " MiB buffer; the OpenCL device allocates at most " +
+                              std::to_string(mRt.info().maxAllocBytes >> 20) + " MiB at once");
     ClFloats f(mRt, size_t(mFloats) * cap), f2(mRt, size_t(mFloats) * cap);
     ClBuffer<uint32_t> id(mRt, cap), id2(mRt, cap), key(mRt, cap), order(mRt, cap);
     key.fill(mRt, 0u);

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <istream>
 #include <limits>
+#include <numeric>
+#include <stdexcept>
 #include <ostream>
 
 #include "solver/cl/cl_shape.h"
@@ -73,7 +75,6 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         size_t faces = 0;
         for (int a = 0; a < 3; ++a) faces = std::max(faces, faceCount(g, a));
         mKnown = ClBytes(*mRt, faces);
-        mKnownNext = ClBytes(*mRt, faces);
         mSolid = ClMac(*mRt, g);
         mSolid.upload(*mRt, mHostSolid);
         for (ClMac* m : {&mVel, &mVelBefore, &mScratch, &mFaceScale}) {
@@ -252,13 +253,10 @@ void ClLiquidSolver::extrapolate(ClMac* vel)
 {
     const GridSpec& g = mScene.grid;
     for (int a = 0; a < 3; ++a) {
-        launch(*mRt, mExtrapolateInit[a], faceRange(g, a), mFlagsDev.get(), mKnown.get());
-        for (int layer = 0; layer < kLiquidExtrapolationLayers; ++layer) {
-            launch(*mRt, mExtrapolateLayer[a], faceRange(g, a), vel->component(a).get(), mKnown.get(),
-                   mScratch.component(a).get(), mKnownNext.get());
-            vel->component(a).swap(mScratch.component(a));
-            mKnown.swap(mKnownNext);
-        }
+        const cl::NDRange faces = mRt->samples(g.nx + (a == 0), g.ny + (a == 1), g.nz + (a == 2));
+        launch(*mRt, mExtrapolateInit[a], faces, mFlagsDev.get(), mKnown.get());
+        for (int layer = 1; layer <= kLiquidExtrapolationLayers; ++layer)
+            launch(*mRt, mExtrapolateLayer[a], faces, vel->component(a).get(), mKnown.get(), cl_int(layer));
     }
 }
 
@@ -499,8 +497,19 @@ double ClLiquidSolver::liquidVolume() const
 
 void ClLiquidSolver::restore(const SolverState& state, const EmberSystem*)
 {
-    mVel.upload(*mRt, state.velocity);
-    mPressure.upload(*mRt, state.pressure.data());
+    const GridSpec& g = mScene.grid;
+    auto fits = [&](const Array3f& a, int ex, int ey, int ez) {
+        return a.nx() == g.nx + ex && a.ny() == g.ny + ey && a.nz() == g.nz + ez;
+    };
+    if (!fits(state.velocity.u, 1, 0, 0) || !fits(state.velocity.v, 0, 1, 0) || !fits(state.velocity.w, 0, 0, 1) ||
+        !fits(state.pressure, 0, 0, 0))
+        throw std::invalid_argument("restore: the state's grid does not match the solver's");
+    try {
+        mVel.upload(*mRt, state.velocity);
+        mPressure.upload(*mRt, state.pressure.data());
+    } catch (const cl::Error& e) {
+        rethrowClError(e, "restoring the liquid's velocity and pressure");
+    }
     mStep = state.stepIndex;
     invalidateHost();
 }
@@ -508,7 +517,22 @@ void ClLiquidSolver::restore(const SolverState& state, const EmberSystem*)
 // The CPU solver's checkpoint layout (liquid_checkpoint.h), so either backend resumes the other's.
 void ClLiquidSolver::writeExtra(std::ostream& os) const
 {
-    writeLiquidState(os, *liquidParticles(), {mNextId, mVolumePerParticle, mVolumeParticles});
+    // In id order, the CPU solver's: its reseeding keeps a crowded cell's first particles by array
+    // position, which are the lowest ids only while its arrays are in id order.
+    const LiquidParticles& p = *liquidParticles();
+    std::vector<uint32_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+    LiquidParticles sorted;
+    const std::vector<const std::vector<float>*> from = p.floatArrays();
+    const std::vector<std::vector<float>*> to = sorted.floatArrays();
+    for (size_t a = 0; a < from.size(); ++a) {
+        to[a]->resize(p.size());
+        for (size_t n = 0; n < p.size(); ++n) (*to[a])[n] = (*from[a])[order[n]];
+    }
+    sorted.id.resize(p.size());
+    for (size_t n = 0; n < p.size(); ++n) sorted.id[n] = p.id[order[n]];
+    writeLiquidState(os, sorted, {mNextId, mVolumePerParticle, mVolumeParticles});
 }
 
 void ClLiquidSolver::readExtra(std::istream& is, const std::string& path)

@@ -86,7 +86,7 @@ private:
     std::vector<std::unique_ptr<Collider>> mColliders;
     FlagGrid mFlags;  // the host's mirror of mFlagsDev, read back each substep
     MacVelocity mHostSolid;
-    ClBytes mFlagsDev, mKnown, mKnownNext;
+    ClBytes mFlagsDev, mKnown;  // mKnown: the extrapolation's layer marks, one byte a face
     ClMac mSolid, mVel, mVelBefore, mScratch, mFaceScale;
     ClFloats mPressure, mPhi, mPhi2, mHeaviside, mExtraDiagonal, mTarget;
     mutable ClFloats mSpeed;  // |v| per particle, for speedBound

@@ -434,6 +434,11 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
         throw SimulationError("pressure projection: the tolerance must be > 0 and maxIterations >= 0");
     const size_t n = mGrid.cellCount();
     const ClBytes& type = mLevels[0]->type;
+    // The fine level's smoother reads the ghost terms during this solve only.
+    struct GhostScope {
+        const ClGhostFluid*& slot;
+        ~GhostScope() { slot = nullptr; }
+    } scope{mGhost};
     mGhost = ghost;
     enforceBoundary(flags, solid, vel);
 
@@ -511,7 +516,6 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
                    highSet);
     }
     launch(mRt, mToP, cl::NDRange(n), mX.get(), float(1.0 / toX), pressure->get());
-    mGhost = nullptr;
     return stats;
 }
 
