@@ -9,8 +9,8 @@
 #include <istream>
 #include <limits>
 #include <numeric>
-#include <stdexcept>
 #include <ostream>
+#include <stdexcept>
 
 #include "solver/cl/cl_shape.h"
 #include "solver/core/errors.h"
@@ -31,6 +31,7 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 struct LiquidGridArg {
     float ox, oy, oz, h;
 };
+LiquidGridArg gridArg(const GridSpec& g) { return {g.origin.x, g.origin.y, g.origin.z, g.dx}; }
 
 ClBytes shapeBuffer(ClRuntime& rt, const std::vector<ShapeParams>& shapes)
 {
@@ -211,7 +212,7 @@ float ClLiquidSolver::speedBound(int frame) const
 void ClLiquidSolver::emitSources(int frame)
 {
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const LiquidGridArg ga = gridArg(g);
     const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
     ClLiquidParticles& P = *mParticles;
     for (size_t s = 0; s < mScene.liquid.sources.size(); ++s) {
@@ -263,7 +264,7 @@ void ClLiquidSolver::extrapolate(ClMac* vel)
 void ClLiquidSolver::splat()
 {
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const LiquidGridArg ga = gridArg(g);
     ClLiquidParticles& P = *mParticles;
     if (!mBinsValid) P.sort(std::numeric_limits<uint32_t>::max());
     mBinsValid = true;
@@ -292,7 +293,7 @@ double ClLiquidSolver::buildSurface()
 {
     // buildLiquidSurface with a band of one cell (what the free surface and the volume read).
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const LiquidGridArg ga = gridArg(g);
     const float band = g.dx, r = mScene.liquid.surfaceRadius * g.dx;
     const int reach = int(std::ceil(mScene.liquid.surfaceRadius + band / g.dx));
     const float kernelR = std::max(2.f * g.dx, 2.f * r);
@@ -313,7 +314,7 @@ void ClLiquidSolver::reseed()
     // LiquidSolver::reseed: crowded cells keep their lowest 2 ppc ids (the sort's cap), sparse deep
     // cells are topped up to ppc at the grid's velocity, with ids in cell order.
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+    const LiquidGridArg ga = gridArg(g);
     const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
     ClLiquidParticles& P = *mParticles;
     const size_t before = P.size();
@@ -415,7 +416,7 @@ SubstepReport ClLiquidSolver::step(float dt, double timeEnd, int frame)
         // Grid to particles, the advance, the reseeding.
         t0 = Clock::now();
         ClLiquidParticles& P = *mParticles;
-        const LiquidGridArg ga{g.origin.x, g.origin.y, g.origin.z, g.dx};
+        const LiquidGridArg ga = gridArg(g);
         if (P.size()) {
             P.launchItems(mGridToParticles, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()),
                           mVel.u.get(), mVel.v.get(), mVel.w.get(), mVelBefore.u.get(), mVelBefore.v.get(),
