@@ -15,13 +15,17 @@ typedef struct {
     float ox, oy, oz, h;
 } StokeLiquidGrid;
 
+/* The samples along axis a of velocity component `axis` (0, 1, 2), or of a cell-centred field with
+ * axis STOKE_CELL_LATTICE, which no axis equals. */
+#define STOKE_CELL_LATTICE 3
 STOKE_INLINE int stoke_comp_n(int axis, int a)
 {
     const int n = a == 0 ? STOKE_NX : (a == 1 ? STOKE_NY : STOKE_NZ);
     return n + (a == axis ? 1 : 0);
 }
 
-/* flip_transfer.cpp's stencil: the base sample and fraction along axis a of component `axis`. */
+/* flip_transfer.cpp's stencil: the base sample and fraction along axis a of component `axis`
+ * (STOKE_CELL_LATTICE: of a cell-centred field). */
 STOKE_INLINE void stoke_stencil_axis(float world, float origin, float h, int a, int axis, int* base, float* frac)
 {
     const int n = stoke_comp_n(axis, a);
@@ -190,11 +194,24 @@ __kernel void mark_liquid(__global const uint* count, __global uchar* flags)
     flags[c] = count[c] > 0 ? (uchar)STOKE_CELL_FLUID : (uchar)0;
 }
 
+/* Neighbour q (x-, x+, y-, y+, z-, z+) of sample (i, j, k) of an nx by ny by nz array: its index,
+ * or -1 beyond the array. */
+STOKE_INLINE long stoke_neighbour(int i, int j, int k, int q, int nx, int ny, int nz)
+{
+    const int a = q >> 1, d = (q & 1) ? 1 : -1;
+    const int x = i + (a == 0 ? d : 0), y = j + (a == 1 ? d : 0), z = k + (a == 2 ? d : 0);
+    if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return -1;
+    return (long)stoke_linear_index(x, y, z, nx, ny);
+}
+
+/* A cell's kind in the liquid: liquid (fluid, not solid), air (neither) or solid. */
+STOKE_INLINE int stoke_liquid_flag(uchar t) { return (t & STOKE_CELL_FLUID) && !(t & STOKE_CELL_SOLID); }
+STOKE_INLINE int stoke_air_flag(uchar t) { return !(t & (STOKE_CELL_FLUID | STOKE_CELL_SOLID)); }
+
 STOKE_INLINE int stoke_is_liquid_cell(__global const uchar* flags, int i, int j, int k)
 {
     if (i < 0 || j < 0 || k < 0 || i >= STOKE_NX || j >= STOKE_NY || k >= STOKE_NZ) return 0;
-    const uchar t = flags[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)];
-    return (t & STOKE_CELL_FLUID) && !(t & STOKE_CELL_SOLID);
+    return stoke_liquid_flag(flags[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)]);
 }
 
 /* extrapolateVelocity in place: mark holds the layer a face became known at (0: beside a liquid
@@ -208,12 +225,9 @@ STOKE_INLINE void stoke_extrapolate_face(__global float* vel, __global uchar* ma
     if (mark[at] != 255) return;
     float sum = 0.f;
     int n = 0;
-    const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
     for (int q = 0; q < 6; ++q) {
-        if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= cx || nb[q][1] >= cy || nb[q][2] >= cz)
-            continue;
-        const size_t m = stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], cx, cy);
-        if (mark[m] >= layer) continue;
+        const long m = stoke_neighbour(i, j, k, q, cx, cy, cz);
+        if (m < 0 || mark[m] >= layer) continue;
         sum += vel[m];
         ++n;
     }
@@ -294,28 +308,6 @@ __kernel void grid_to_particles(__global float* f, uint cap, uint n, __global co
 
 STOKE_INLINE float stoke_length3(float3 a) { return sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
 
-/* The colliders' distance sampled at cell centres (moving and mesh colliders), trilinear. */
-STOKE_INLINE float stoke_sample_cells(__global const float* phi, StokeLiquidGrid g, float3 x)
-{
-    const float w[3] = {x.x, x.y, x.z}, o[3] = {g.ox, g.oy, g.oz};
-    const int n[3] = {STOKE_NX, STOKE_NY, STOKE_NZ};
-    int b[3], b1[3];
-    float fr[3];
-    for (int a = 0; a < 3; ++a) {
-        const float q = stoke_clamp((w[a] - o[a]) / g.h - 0.5f, 0.f, (float)(n[a] - 1));
-        b[a] = max(min((int)floor(q), n[a] - 2), 0);
-        b1[a] = min(b[a] + 1, n[a] - 1);
-        fr[a] = n[a] > 1 ? q - (float)b[a] : 0.f;
-    }
-#define STOKE_AT(i, j, k) phi[stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)]
-    const float c00 = stoke_lerp(STOKE_AT(b[0], b[1], b[2]), STOKE_AT(b1[0], b[1], b[2]), fr[0]);
-    const float c10 = stoke_lerp(STOKE_AT(b[0], b1[1], b[2]), STOKE_AT(b1[0], b1[1], b[2]), fr[0]);
-    const float c01 = stoke_lerp(STOKE_AT(b[0], b[1], b1[2]), STOKE_AT(b1[0], b[1], b1[2]), fr[0]);
-    const float c11 = stoke_lerp(STOKE_AT(b[0], b1[1], b1[2]), STOKE_AT(b1[0], b1[1], b1[2]), fr[0]);
-#undef STOKE_AT
-    return stoke_lerp(stoke_lerp(c00, c10, fr[1]), stoke_lerp(c01, c11, fr[1]), fr[2]);
-}
-
 /* The Hamilton product r = a b of quaternions (w, x, y, z), as solver/anim/keyframes.cpp. */
 STOKE_INLINE void stoke_qmul(const stoke_real* a, const stoke_real* b, stoke_real* r)
 {
@@ -346,7 +338,7 @@ STOKE_INLINE float stoke_posed_distance(__constant const StokeShape* shapes, __g
 STOKE_INLINE float stoke_collider_distance(__constant const StokeShape* shapes, __global const stoke_real* poses,
                                            int c, __global const float* phi, StokeLiquidGrid g, float3 x)
 {
-    if (c < 0) return stoke_sample_cells(phi, g, x);
+    if (c < 0) return stoke_sample_comp(phi, STOKE_CELL_LATTICE, g, x.x, x.y, x.z);
     return stoke_posed_distance(shapes, poses, c, x);
 }
 
@@ -471,10 +463,8 @@ __kernel void reseed_cells(__global const uint* count, __global const uchar* fla
     if (count[c] * 2u >= ppc || !stoke_is_liquid_cell(flags, i, j, k)) return;
     const size_t sx = 1, sy = STOKE_NX, sz = (size_t)STOKE_NX * STOKE_NY;
     const size_t nb[6] = {c - sx, c + sx, c - sy, c + sy, c - sz, c + sz};
-    for (int q = 0; q < 6; ++q) {
-        const uchar t = flags[nb[q]];
-        if (!(t & STOKE_CELL_FLUID) || (t & STOKE_CELL_SOLID) || count[nb[q]] == 0) return;
-    }
+    for (int q = 0; q < 6; ++q)
+        if (!stoke_liquid_flag(flags[nb[q]]) || count[nb[q]] == 0) return;
     need[c] = ppc - count[c];
 }
 

@@ -80,12 +80,10 @@ __kernel void surface_smooth(__global const float* src, float band, __global flo
     if (fabs(c) >= band) return;
     float sum = 0.f;
     int n = 0;
-    const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
     for (int q = 0; q < 6; ++q) {
-        if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= STOKE_NX || nb[q][1] >= STOKE_NY ||
-            nb[q][2] >= STOKE_NZ)
-            continue;
-        sum += src[stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], STOKE_NX, STOKE_NY)];
+        const long m = stoke_neighbour(i, j, k, q, STOKE_NX, STOKE_NY, STOKE_NZ);
+        if (m < 0) continue;
+        sum += src[m];
         ++n;
     }
     dst[at] = 0.5f * c + 0.5f * sum / (float)n;
@@ -102,9 +100,6 @@ __kernel void surface_finish(__global float* phi, float band, float h, __global 
 }
 
 #define STOKE_MIN_THETA 1e-3 /* free_surface_pressure.cpp's kMinTheta */
-
-STOKE_INLINE int stoke_liquid_flag(uchar t) { return (t & STOKE_CELL_FLUID) && !(t & STOKE_CELL_SOLID); }
-STOKE_INLINE int stoke_air_flag(uchar t) { return !(t & (STOKE_CELL_FLUID | STOKE_CELL_SOLID)); }
 
 /* theta, the fraction of the way from a liquid cell's centre to an air neighbour's where phi = 0. */
 STOKE_INLINE stoke_sum_t stoke_theta(float a, float b)
@@ -125,13 +120,9 @@ __kernel void ghost_cells(__global const uchar* flags, __global const float* phi
     target[c] = liquid ? divergence : 0.f;
     stoke_sum_t extra = 0;
     if (liquid) {
-        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
         for (int q = 0; q < 6; ++q) {
-            if (nb[q][0] < 0 || nb[q][1] < 0 || nb[q][2] < 0 || nb[q][0] >= STOKE_NX || nb[q][1] >= STOKE_NY ||
-                nb[q][2] >= STOKE_NZ)
-                continue;
-            const size_t m = stoke_linear_index(nb[q][0], nb[q][1], nb[q][2], STOKE_NX, STOKE_NY);
-            if (stoke_air_flag(flags[m])) extra += 1 / stoke_theta(phi[c], phi[m]) - 1;
+            const long m = stoke_neighbour(i, j, k, q, STOKE_NX, STOKE_NY, STOKE_NZ);
+            if (m >= 0 && stoke_air_flag(flags[m])) extra += 1 / stoke_theta(phi[c], phi[m]) - 1;
         }
     }
     extraDiagonal[c] = (float)extra;

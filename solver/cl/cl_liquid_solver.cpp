@@ -40,6 +40,21 @@ ClBytes shapeBuffer(ClRuntime& rt, const std::vector<ShapeParams>& shapes)
     return b;
 }
 
+// A primitive collider's shape in its own frame and its pose (the identity for a static one); null
+// for a mesh collider, which the device reads as a sampled distance.
+const Shape* primitiveShape(const Collider& c, RigidPose* pose)
+{
+    if (const auto* s = dynamic_cast<const ShapeCollider*>(&c)) {
+        *pose = RigidPose{};
+        return &s->shape();
+    }
+    if (const auto* k = dynamic_cast<const KeyframedCollider*>(&c)) {
+        *pose = k->pose();
+        return &k->shape();
+    }
+    return nullptr;
+}
+
 }  // namespace
 
 ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(scene)
@@ -52,10 +67,9 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
     std::vector<ShapeParams> colliderShapes;
     for (const auto& c : mColliders) {
         mCollidersMove = mCollidersMove || c->moves();
-        if (const auto* shape = dynamic_cast<const ShapeCollider*>(c.get()))
-            colliderShapes.push_back(shapeParams(shape->shape()));
-        else if (const auto* keyed = dynamic_cast<const KeyframedCollider*>(c.get()))
-            colliderShapes.push_back(shapeParams(keyed->shape()));
+        RigidPose pose;
+        if (const Shape* shape = primitiveShape(*c, &pose))
+            colliderShapes.push_back(shapeParams(*shape));
         else
             mSampledColliders = true;
     }
@@ -145,10 +159,7 @@ void ClLiquidSolver::uploadColliders()
     std::vector<double> poses;
     for (const auto& c : mColliders) {
         RigidPose pose;
-        if (const auto* keyed = dynamic_cast<const KeyframedCollider*>(c.get()))
-            pose = keyed->pose();
-        else if (!dynamic_cast<const ShapeCollider*>(c.get()))
-            continue;
+        if (!primitiveShape(*c, &pose)) continue;
         const double minScale = std::min({std::fabs(pose.scale.x), std::fabs(pose.scale.y), std::fabs(pose.scale.z)});
         const double p[kPoseReals] = {pose.translate.x, pose.translate.y, pose.translate.z, pose.rotate.w,
                                       pose.rotate.x,    pose.rotate.y,    pose.rotate.z,    pose.scale.x,
@@ -171,7 +182,8 @@ void ClLiquidSolver::uploadColliders()
     mHostColliderPhi.resize(g.nx, g.ny, g.nz);
     std::fill(mHostColliderPhi.data(), mHostColliderPhi.data() + mHostColliderPhi.size(), float(kMargin) * g.dx);
     for (const auto& c : mColliders) {
-        if (dynamic_cast<const ShapeCollider*>(c.get()) || dynamic_cast<const KeyframedCollider*>(c.get())) continue;
+        RigidPose pose;
+        if (primitiveShape(*c, &pose)) continue;
         int lo[3], hi[3];
         c->cellBounds(g, lo, hi);
         for (int a = 0; a < 3; ++a) {
@@ -223,15 +235,11 @@ void ClLiquidSolver::emitSources(int frame)
         mBinsValid = true;
         P.launchItems(mEmitVelocity, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()),
                       mSourceShapes[s].get(), src.velocity.x, src.velocity.y, src.velocity.z);
-        Vec3 lo, hi;
-        src.shape.bounds(&lo, &hi);
-        const Vec3 a = g.worldToCellIndex(lo), b = g.worldToCellIndex(hi);
-        const int i0 = std::max(0, int(std::floor(a.x))), j0 = std::max(0, int(std::floor(a.y))),
-                  k0 = std::max(0, int(std::floor(a.z)));
-        const int i1 = std::min(g.nx - 1, int(std::ceil(b.x))), j1 = std::min(g.ny - 1, int(std::ceil(b.y))),
-                  k1 = std::min(g.nz - 1, int(std::ceil(b.z)));
-        if (i1 < i0 || j1 < j0 || k1 < k0) continue;
-        const int bx = i1 - i0 + 1, by = j1 - j0 + 1, bz = k1 - k0 + 1;
+        int lo[3], hi[3];
+        liquidSourceCells(g, src.shape, lo, hi);
+        if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) continue;
+        const int i0 = lo[0], j0 = lo[1], k0 = lo[2];
+        const int bx = hi[0] - lo[0] + 1, by = hi[1] - lo[1] + 1, bz = hi[2] - lo[2] + 1;
         const cl_uint boxCells = cl_uint(bx * by * bz);
         P.launchItems(mEmitCells, boxCells, mSourceShapes[s].get(), i0, j0, k0, bx, by, boxCells, P.cellCount().get(),
                       mFlagsDev.get(), cl_uint(ppc / 2), ga, mWant.get());
@@ -239,7 +247,7 @@ void ClLiquidSolver::emitSources(int frame)
         if (cells == 0) continue;
         const size_t added = size_t(cells) * ppc, n0 = P.size();
         P.reserve(n0 + added);
-        const uint32_t saltBase = uint32_t(mStep * 131 + s * 7919);
+        const uint32_t saltBase = liquidEmitSalt(mStep, s);
         P.launchItems(mEmitParticles, boxCells, P.data().get(), P.ids().get(), cl_uint(P.capacity()), cl_uint(n0),
                       cl_uint(mNextId), i0, j0, k0, bx, by, boxCells, mWant.get(), mRank.get(), cl_uint(ppc), saltBase,
                       cl_uint(mScene.liquid.seed), ga, src.velocity.x, src.velocity.y, src.velocity.z);
@@ -294,13 +302,11 @@ double ClLiquidSolver::buildSurface()
     // buildLiquidSurface with a band of one cell (what the free surface and the volume read).
     const GridSpec& g = mScene.grid;
     const LiquidGridArg ga = gridArg(g);
-    const float band = g.dx, r = mScene.liquid.surfaceRadius * g.dx;
-    const int reach = int(std::ceil(mScene.liquid.surfaceRadius + band / g.dx));
-    const float kernelR = std::max(2.f * g.dx, 2.f * r);
-    const int reachK = std::max(reach, int(std::ceil(kernelR / g.dx)));
+    const float band = g.dx;
+    const SurfaceKernel sk = surfaceKernel(g, mScene.liquid.surfaceRadius, band);
     ClLiquidParticles& P = *mParticles;
     launch(*mRt, mSurfaceGather, cellRange(g), P.data().get(), cl_uint(P.capacity()), P.cellStart().get(),
-           P.cellCount().get(), ga, r, kernelR, band, cl_int(reachK), mPhi.get());
+           P.cellCount().get(), ga, sk.radius, sk.kernelRadius, band, cl_int(sk.reachCells), mPhi.get());
     for (int pass = 0; pass < mScene.liquid.surfaceSmoothing; ++pass) {
         launch(*mRt, mSurfaceSmooth, cellRange(g), mPhi.get(), band, mPhi2.get());
         mPhi.swap(mPhi2);
@@ -327,7 +333,7 @@ void ClLiquidSolver::reseed()
     const size_t n0 = P.size();
     P.reserve(n0 + added);
     launch(*mRt, mReseedParticles, cellRange(g), P.data().get(), P.ids().get(), cl_uint(P.capacity()), cl_uint(n0),
-           cl_uint(mNextId), P.cellCount().get(), mWant.get(), mRank.get(), cl_uint(uint32_t(mStep * 977)),
+           cl_uint(mNextId), P.cellCount().get(), mWant.get(), mRank.get(), cl_uint(liquidReseedSalt(mStep)),
            cl_uint(mScene.liquid.seed + 1), mVel.u.get(), mVel.v.get(), mVel.w.get(), ga);
     P.grow(n0 + added);
     mNextId += added;
@@ -393,9 +399,7 @@ SubstepReport ClLiquidSolver::step(float dt, double timeEnd, int frame)
         // The level set, the volume control, the ghost-fluid projection.
         t0 = Clock::now();
         if (mParticles->size()) {
-            const double now = buildSurface();
-            if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mVolumeParticles);
-            mVolumeDivergence = volumeControlDivergence(now, mVolumePerParticle * double(mVolumeParticles));
+            mVolumeDivergence = volumeControlDivergence(buildSurface(), mVolumeParticles, &mVolumePerParticle);
         } else {
             mPhi.fill(rt, g.dx);
         }
@@ -427,7 +431,6 @@ SubstepReport ClLiquidSolver::step(float dt, double timeEnd, int frame)
                           mColliderPhi.get(), cl_int(mSampledColliders ? 1 : 0), cl_int(mOpenFaces),
                           P.keys().get());
         }
-        mBinsValid = false;
         reseed();
         report.particles = P.size();
         checkFinite(frame);

@@ -417,11 +417,11 @@ double ClPressure::precondition()
     return mReducer.dot(mR, mZ, n);
 }
 
-double ClPressure::trueResidual(const ClGhostFluid* ghost)
+double ClPressure::trueResidual()
 {
     const size_t n = mGrid.cellCount();
     launch(mRt, mTrueResidual, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mB.get(), mX.get(), mLevels[0]->type.get(), mR.get());
-    if (ghost) launch(mRt, mSubtractExtraX, cl::NDRange(n), mR.get(), mX.get(), ghost->extraDiagonal->get());
+    if (mGhost) launch(mRt, mSubtractExtraX, cl::NDRange(n), mR.get(), mX.get(), mGhost->extraDiagonal->get());
     return mReducer.dot(mR, mR, n);
 }
 
@@ -450,10 +450,10 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
     removeMeansX();
     const double bb = mReducer.dot(mB, mB, n);
     if (!std::isfinite(bb)) throw SimulationError("pressure projection: the velocity field holds a NaN or an Inf");
-    double rr = trueResidual(ghost);
+    double rr = trueResidual();
     if (!std::isfinite(rr)) {
         mX.fill(mRt, 0.0);
-        rr = trueResidual(ghost);
+        rr = trueResidual();
     }
     SolveStats stats;
     const double bNorm = std::sqrt(bb);
@@ -479,7 +479,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
             const double dq = mReducer.dot(mD, mQ, n);
             if (!(dq > 0.0) || !(rz > 0.0)) {
                 if (resIsTrue) break;
-                resNorm = std::sqrt(trueResidual(ghost));
+                resNorm = std::sqrt(trueResidual());
                 resIsTrue = true;
                 restart = true;
                 continue;
@@ -490,7 +490,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
             ++it;
             resIsTrue = false;
             if (std::sqrt(rrRec) <= goal) {
-                resNorm = std::sqrt(trueResidual(ghost));
+                resNorm = std::sqrt(trueResidual());
                 resIsTrue = true;
                 restart = true;
                 continue;
@@ -500,7 +500,7 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
             rz = rzNew;
             launch(mRt, mDirection, cl::NDRange(n), mD.get(), mZ.get(), beta);
         }
-        if (!resIsTrue) resNorm = std::sqrt(trueResidual(ghost));
+        if (!resIsTrue) resNorm = std::sqrt(trueResidual());
         removeMeansX();
         stats.iterations = it;
         stats.relativeResidual = resNorm / bNorm;

@@ -68,7 +68,7 @@ private:
     void vcycle();
     void removeMeans(ClFloats* a);
     void removeMeansX();
-    double trueResidual(const ClGhostFluid* ghost);
+    double trueResidual();
 
     ClRuntime& mRt;
     ClReducer& mReducer;

@@ -15,6 +15,17 @@ bool inside(const std::vector<Shape>& shapes, const Vec3& p)
 
 }  // namespace
 
+void liquidSourceCells(const GridSpec& g, const Shape& shape, int lo[3], int hi[3])
+{
+    Vec3 bmin, bmax;
+    shape.bounds(&bmin, &bmax);
+    const Vec3 a = g.worldToCellIndex(bmin), b = g.worldToCellIndex(bmax);
+    for (int d = 0; d < 3; ++d) {
+        lo[d] = std::max(0, int(std::floor(a[d])));
+        hi[d] = std::min(g.count(d) - 1, int(std::ceil(b[d])));
+    }
+}
+
 uint32_t seedLiquidRegions(const Scene& scene, const FlagGrid& flags, LiquidParticles* particles)
 {
     // Stratified seeding: n^3 sub-cells of each liquid cell (n^3 the nearest cube to

@@ -16,6 +16,15 @@ namespace stoke {
 // which the OpenCL liquid's kernels include too).
 inline float liquidUniform(uint32_t a, uint32_t b, uint32_t seed) { return stoke_uniform(a, b, seed); }
 
+// The salts of the jitter of the particles source `source` emits and the reseeding adds in substep
+// `step` (particle m of a cell takes salt + m, and + 3 m for the reseeding).
+inline uint32_t liquidEmitSalt(uint64_t step, size_t source) { return uint32_t(step * 131 + source * 7919); }
+inline uint32_t liquidReseedSalt(uint64_t step) { return uint32_t(step * 977); }
+
+// The index box of the cells a liquid source may fill: those whose index range covers the shape's
+// bounds, clamped to the grid (lo > hi on an axis it misses).
+void liquidSourceCells(const GridSpec& grid, const Shape& shape, int lo[3], int hi[3]);
+
 // Seeds the scene's liquid regions into `particles` (about particles_per_cell a cell, outside the
 // solid cells of `flags`), ids from 0 in cell order; returns the next free id.
 uint32_t seedLiquidRegions(const Scene& scene, const FlagGrid& flags, LiquidParticles* particles);

@@ -88,17 +88,16 @@ void LiquidSolver::emitSources(int frame)
             uint16_t& held = count[mFlags.index(c[0], c[1], c[2])];
             held = uint16_t(std::min(65535, held + 1));
         }
-        Vec3 lo, hi;
-        src.shape.bounds(&lo, &hi);
-        const Vec3 a = g.worldToCellIndex(lo), b = g.worldToCellIndex(hi);
-        for (int k = std::max(0, int(std::floor(a.z))); k <= std::min(g.nz - 1, int(std::ceil(b.z))); ++k)
-            for (int j = std::max(0, int(std::floor(a.y))); j <= std::min(g.ny - 1, int(std::ceil(b.y))); ++j)
-                for (int i = std::max(0, int(std::floor(a.x))); i <= std::min(g.nx - 1, int(std::ceil(b.x))); ++i) {
+        int lo[3], hi[3];
+        liquidSourceCells(g, src.shape, lo, hi);
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
                     const size_t cell = mFlags.index(i, j, k);
                     if (isSolid(mFlags[cell]) || count[cell] >= uint16_t(ppc / 2)) continue;
                     if (src.shape.signedDistance(g.cellCentreWorld(i, j, k)) >= 0.f) continue;
                     for (int m = 0; m < ppc; ++m) {
-                        const uint32_t salt = uint32_t(mStep * 131 + s * 7919 + uint64_t(m));
+                        const uint32_t salt = liquidEmitSalt(mStep, s) + uint32_t(m);
                         const Vec3 p = g.origin + Vec3(float(i) + liquidUniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
                                                        float(j) + liquidUniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
                                                        float(k) + liquidUniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
@@ -194,7 +193,7 @@ void LiquidSolver::reseed()
                     deep = deep && isFluid(mFlags[nb]) && !isSolid(mFlags[nb]) && count[nb] > 0;
                 if (!deep) continue;
                 for (uint32_t m = count[c]; m < uint32_t(ppc); ++m) {
-                    const uint32_t salt = uint32_t(mStep * 977 + m * 3);
+                    const uint32_t salt = liquidReseedSalt(mStep) + m * 3;
                     const Vec3 x = g.origin + Vec3(float(i) + liquidUniform(uint32_t(c), salt, mScene.liquid.seed + 1),
                                                    float(j) + liquidUniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
                                                    float(k) + liquidUniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
@@ -253,10 +252,8 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     // seeded volume per particle and prescribes the divergence that takes it back.
     buildLiquidSurface(g, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing, g.dx, &mPhi);
     if (!mParticles.empty()) {
-        const double now = stoke::liquidVolume(g, mPhi);
-        if (mVolumePerParticle == 0.0) mVolumePerParticle = now / double(mVolumeParticles);
-        const double want = mVolumePerParticle * double(mVolumeParticles);
-        mVolumeDivergence = volumeControlDivergence(now, want);
+        mVolumeDivergence =
+            volumeControlDivergence(stoke::liquidVolume(g, mPhi), mVolumeParticles, &mVolumePerParticle);
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
         mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;

@@ -25,11 +25,14 @@ namespace stoke {
 // What both backends' liquid steps share.
 constexpr int kLiquidExtrapolationLayers = 4;  // a substep moves the liquid at most cfl cells
 // Volume control (Kim, Liu, Llamas, Jiao, Rossignac 2007): a drift of the measured volume `now`
-// from `want` (m^3) is taken back over this many seconds by a divergence prescribed in every
-// liquid cell.
+// (m^3) from the target, volumePerParticle times `particles`, is taken back over this many seconds
+// by a divergence (1/s, returned) prescribed in every liquid cell. The first call, with
+// volumePerParticle still 0, sets it from `now`.
 constexpr double kLiquidVolumeResponseSeconds = 0.025;
-inline float volumeControlDivergence(double now, double want)
+inline float volumeControlDivergence(double now, uint64_t particles, double* volumePerParticle)
 {
+    if (*volumePerParticle == 0.0) *volumePerParticle = now / double(particles);
+    const double want = *volumePerParticle * double(particles);
     return want > 0.0 ? float(-(now - want) / want / kLiquidVolumeResponseSeconds) : 0.f;
 }
 // The liquid's speed bound (m/s) for `frame` from its fastest particle (m/s): also the active

@@ -8,12 +8,23 @@
 
 namespace stoke {
 
+SurfaceKernel surfaceKernel(const GridSpec& g, float radiusCells, float band)
+{
+    SurfaceKernel k;
+    k.radius = radiusCells * g.dx;
+    k.kernelRadius = std::max(2.f * g.dx, 2.f * k.radius);
+    const int reach = int(std::ceil(radiusCells + band / g.dx));
+    k.reachCells = std::max(reach, int(std::ceil(k.kernelRadius / g.dx)));
+    return k;
+}
+
 void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiusCells, int smoothing, float band,
                         Array3f* phi)
 {
     phi->resize(g.nx, g.ny, g.nz, band);
-    const float r = radiusCells * g.dx;
-    const int reach = int(std::ceil(radiusCells + band / g.dx));
+    const SurfaceKernel sk = surfaceKernel(g, radiusCells, band);
+    const float r = sk.radius, kernelR = sk.kernelRadius;
+    const int reachK = sk.reachCells;
     // Particles binned by z slab, so that each slab's cells are written by one task (the minimum
     // over particles does not depend on their order).
     std::vector<std::vector<uint32_t>> bins(static_cast<size_t>(g.nz));
@@ -27,8 +38,6 @@ void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiu
     // Zhu and Bridson 2005: phi = |x - xbar| - r, xbar the particles' positions averaged with the
     // kernel (1 - s^2)^3, s = distance / R, R = max(2 dx, 2 r); smoother than the union of the
     // spheres, which stays the value where no particle is within R.
-    const float kernelR = std::max(2.f * g.dx, 2.f * r);
-    const int reachK = std::max(reach, int(std::ceil(kernelR / g.dx)));
     parallelFor(g.nz, [&](int k) {
         const size_t slab = size_t(g.nx) * size_t(g.ny);
         std::vector<double> sw(slab, 0.0), sx(slab, 0.0), sy(slab, 0.0), sz(slab, 0.0);

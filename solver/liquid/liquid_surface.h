@@ -12,6 +12,15 @@
 
 namespace stoke {
 
+// The sizes buildLiquidSurface works with for a particle radius (cells) and band (m): the radius
+// r (m), the Zhu-Bridson kernel's radius R = max(2 dx, 2 r) (m), and the reach (cells) from a
+// particle's cell within which it can change a cell's value.
+struct SurfaceKernel {
+    float radius = 0.f, kernelRadius = 0.f;
+    int reachCells = 0;
+};
+SurfaceKernel surfaceKernel(const GridSpec& grid, float radiusCells, float band);
+
 // phi (m, negative inside, clamped to +-band) at every cell centre. radiusCells: particle radius in
 // cells; smoothing: passes of a 7-point average that keeps phi's sign in cells away from the surface.
 void buildLiquidSurface(const GridSpec& grid, const LiquidParticles& particles, float radiusCells, int smoothing,
