@@ -192,19 +192,9 @@ TEST(OpenClColliders, PressureRebuiltFromNewFlagsMatchesAFreshSolver)
     EXPECT_TRUE(moved.setFlags(after));
     ClPressure fresh(rt, red, g, after, scene.boundary);
     auto solve = [&](ClPressure& p, MacVelocity* out, Array3f* pressure) {
-        ClBytes flagsDev(rt, g.cellCount());
-        flagsDev.upload(rt, after.data());
-        ClMac solidDev(rt, g), velDev(rt, g);
-        solidDev.upload(rt, solid);
-        velDev.upload(rt, vel);
-        ClFloats pDev(rt, g.cellCount());
-        pDev.fill(rt, 0.f);
-        const SolveStats st = p.project(scene.pressure, flagsDev, solidDev, 0.02f, &velDev, &pDev);
+        *out = vel;
+        const SolveStats st = test::projectOnDevice(rt, p, g, scene.pressure, after, solid, 0.02f, out, pressure);
         EXPECT_TRUE(st.converged);
-        out->resize(g);
-        velDev.download(rt, out);
-        pressure->resize(g.nx, g.ny, g.nz);
-        pDev.download(rt, pressure->data());
         return st.iterations;
     };
     MacVelocity v1, v2;

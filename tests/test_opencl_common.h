@@ -15,6 +15,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
 
+#include "solver/cl/cl_pressure.h"
 #include "solver/cl/cl_runtime.h"
 #include "solver/cl/cl_smoke_solver.h"
 #include "solver/sim/scene.h"
@@ -49,6 +50,27 @@ inline float maxDiff(const Array3f& a, const Array3f& b)
 inline bool sameBytes(const Array3f& a, const Array3f& b)
 {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// One device projection of host fields: `vel` is the start and receives the projected velocity,
+// `pressure` receives the solution from a zero warm start.
+inline SolveStats projectOnDevice(ClRuntime& rt, ClPressure& solver, const GridSpec& g,
+                                  const PressureSettings& settings, const FlagGrid& flags, const MacVelocity& solid,
+                                  float dt, MacVelocity* vel, Array3f* pressure)
+{
+    const size_t n = g.cellCount();
+    ClBytes flagsDev(rt, n);
+    flagsDev.upload(rt, flags.data());
+    ClMac solidDev(rt, g), velDev(rt, g);
+    solidDev.upload(rt, solid);
+    velDev.upload(rt, *vel);
+    ClFloats pDev(rt, n);
+    pDev.fill(rt, 0.f);
+    const SolveStats st = solver.project(settings, flagsDev, solidDev, dt, &velDev, &pDev);
+    velDev.download(rt, vel);
+    pressure->resize(g.nx, g.ny, g.nz);
+    pDev.download(rt, pressure->data());
+    return st;
 }
 
 // Two runs' velocities and scalar fields (pairs, in order), byte for byte.

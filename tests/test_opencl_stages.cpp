@@ -220,16 +220,9 @@ void compareProjection(ClRuntime& rt, const Scene& scene, const MacVelocity& sta
 
     ClReducer red(rt);
     ClPressure dev(rt, red, g, flags, scene.boundary);
-    ClBytes dFlags(rt, g.cellCount());
-    dFlags.upload(rt, flags.data());
-    ClMac dSolid(rt, g), dVel(rt, g);
-    dSolid.upload(rt, solid);
-    dVel.upload(rt, start);
-    ClFloats dP(rt, g.cellCount());
-    dP.fill(rt, 0.f);
-    const SolveStats ds = dev.project(scene.pressure, dFlags, dSolid, dt, &dVel, &dP);
-    MacVelocity clVel(g);
-    dVel.download(rt, &clVel);
+    MacVelocity clVel = start;
+    Array3f clP;
+    const SolveStats ds = test::projectOnDevice(rt, dev, g, scene.pressure, flags, solid, dt, &clVel, &clP);
     std::printf("  cpu: %d iterations, residual %.3g; opencl: %d iterations (%d levels), residual %.3g\n",
                 cs.iterations, cs.relativeResidual, ds.iterations, dev.levelCount(), ds.relativeResidual);
     EXPECT_TRUE(cs.converged);
