@@ -45,6 +45,7 @@ target_link_libraries(stoke_pressure PUBLIC stoke_core)
 add_library(stoke_transport STATIC
   solver/step/advection.cpp
   solver/step/combustion.cpp
+  solver/step/dissipation.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)
@@ -73,12 +74,16 @@ add_library(stoke_sim STATIC
   solver/sim/mesh_sdf.cpp
   solver/sim/emitter.cpp
   solver/sim/embers.cpp
+  solver/sim/stage.cpp
+  solver/sim/gas_stages.cpp
+  solver/sim/step_lists.cpp
   solver/sim/smoke_solver.cpp
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp
   solver/liquid/flip_transfer.cpp
   solver/liquid/free_surface_pressure.cpp
   solver/liquid/liquid_solver.cpp
+  solver/liquid/liquid_stages.cpp
   solver/liquid/liquid_seeding.cpp
   solver/liquid/liquid_checkpoint.cpp
   solver/liquid/liquid_surface.cpp

@@ -1,7 +1,7 @@
 // `stoke bench`. Bandwidth is quoted against a STREAM triad (McCalpin) measured in the same process,
 // so that figures from different machines compare as fractions of what the memory can do. Each
 // stage's effective GB/s divides the bytes the stage must move at least (its inputs read once, its
-// outputs written once, per pass: the model is spelled out in stageBytesPerCell) by its median time.
+// outputs written once, per pass: the model sits in each stage list, solver/sim/gas_stages.cpp) by its median time.
 #include "app/bench.h"
 
 #include "app/backend.h"
@@ -25,6 +25,7 @@
 #include "solver/sim/bench_scenes.h"
 #include "solver/sim/embers.h"
 #include "solver/sim/smoke_solver.h"
+#include "solver/sim/step_lists.h"
 
 namespace stoke {
 namespace {
@@ -73,29 +74,6 @@ Scene resampledScene(const std::string& path, int res)
     s.grid.nz = std::max(4, int(size.z / dx + 0.5f));
     return s;
 }
-
-// Minimum bytes per cell each stage moves (4-byte floats, 1-byte flags). MacCormack advects five
-// fields (u, v, w, density, temperature; fire adds fuel and flame); each takes a forward pass (3 velocity samples + source
-// read, 1 write), a backward pass (the same) and a correction (source, forward, backward read,
-// 1 write): 14 floats; then a dissipation pass (2 read, 2 written, flags). Forces: buoyancy reads
-// density and temperature and updates the up component (4 floats); confinement reads velocity (3),
-// writes vorticity and its magnitude (4), then reads those and updates velocity (3 + 3 + 4).
-// Pressure: divergence (3 velocity reads, 1 write) and the gradient update (1 pressure read,
-// 3 velocity read and written) once, plus per iteration of MGPCG about 40 floats (the fine-level
-// operator, two dot products, three vector updates and the fine level of the V-cycle: 2 pre- and
-// 2 post-smoothing sweeps, residual, restriction, prolongation).
-double stageBytesPerCell(int stage, int pressureIterations, AdvectionScheme scheme, bool fire)
-{
-    const int fields = fire ? 7 : 5;  // fire adds fuel and flame
-    switch (stage) {
-    case kStageAdvection: return (scheme == AdvectionScheme::MacCormack ? fields * 14 : fields * 5) * 4.0 + 4 * 4.0 + 1;
-    case kStageForces: return (4 + 3 + 4 + 10) * 4.0 + 1;
-    case kStageCombustion: return fire ? (4 + 4) * 4.0 + 1 : 0.0;  // fuel, flame, density, temperature in and out
-    case kStagePressure: return (4 + 7) * 4.0 + pressureIterations * 40 * 4.0 + 1;
-    default: return 0.0;  // sources and viscosity (off in the standard step): not bandwidth-bound
-    }
-}
-
 
 // Ember advance: `count` particles spread over a 128^3 swirl, one RK3 substep each, median of 5
 // (the particles stay alive: the figure is the integrator's cost, not the compaction of the dead).
@@ -223,14 +201,15 @@ int runBench(const BenchOptions& o)
                 const int frame = scene.time.startFrame;
                 for (int s = 0; s < o.warmupSteps; ++s) solver->step(dt, t += dt, frame);
                 std::vector<double> stepMs, iters;
-                std::vector<std::vector<double>> stageMs(kStageCount);
+                const std::vector<StageId> stageIds = sceneStages(scene);
+                std::vector<std::vector<double>> stageMs(kStageIdCount);
                 for (int s = 0; s < o.steps; ++s) {
                     // The step's wall time: its stages and what runs between them (the NaN scans).
                     const auto t0 = std::chrono::steady_clock::now();
                     const SubstepReport r = solver->step(dt, t += dt, frame);
                     stepMs.push_back(
                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-                    for (int st = 0; st < kStageCount; ++st) stageMs[size_t(st)].push_back(r.ms[size_t(st)]);
+                    for (StageId id : stageIds) stageMs[size_t(id)].push_back(r.ms[id]);
                     iters.push_back(r.pressure.iterations);
                     if (!o.quiet)
                         std::fprintf(stderr, "\rbench %s %d^3 %s: step %d/%d", backend.c_str(), res, label.c_str(),
@@ -240,15 +219,13 @@ int runBench(const BenchOptions& o)
                 const double cells = double(scene.grid.cellCount());
                 const int medIters = int(median(iters) + 0.5);
                 Json stages = Json::object();
-                for (int st = 0; st < kStageCount; ++st) {
-                    const double ms = median(stageMs[size_t(st)]);
-                    // A liquid's stages are particle gathers and scatters: no bytes model, no GB/s.
-                    const double bytes = scene.liquid.enabled
-                                             ? 0.0
-                                             : stageBytesPerCell(st, medIters, scene.gas.advection, scene.fire.enabled) * cells;
+                for (StageId id : stageIds) {
+                    const double ms = median(stageMs[size_t(id)]);
+                    // The stage list's bytes model (solver/sim/gas_stages.cpp); none: no GB/s.
+                    const double bytes = sceneStageBytesPerCell(scene, id, medIters) * cells;
                     Json entry = {{"ms_median", ms}};
                     entry["gb_s"] = bytes > 0.0 && ms > 0.0 ? Json(bytes / (ms * 1e-3) / 1e9) : Json(nullptr);
-                    stages[stageName(st)] = entry;
+                    stages[stageName(id)] = entry;
                 }
                 const double stepMedian = median(stepMs);
                 const double rss = peakRssMb();

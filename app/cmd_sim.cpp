@@ -230,7 +230,7 @@ int cmdSim(const SimArgs& a)
         }
         const FrameStats& s = *ev.stats;
         double ms = s.writeMs;
-        for (double m : s.stageMs) ms += m;
+        ms += s.stageMs.total();
         char detail[160];
         std::snprintf(detail, sizeof detail, "%d substeps, %d CG iterations, div %.1e 1/s, %.2f s", s.substeps,
                       s.pressureIterations, s.divergenceMax, ms / 1000.0);

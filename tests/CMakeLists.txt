@@ -15,7 +15,7 @@ stoke_add_test(test_pressure SOURCES test_pressure.cpp LIBS stoke_pressure)
 stoke_add_test(test_transport SOURCES test_advection.cpp test_forces.cpp test_viscosity.cpp
   LIBS stoke_transport)
 stoke_add_test(test_io SOURCES test_vdb_cache.cpp LIBS stoke_io)
-stoke_add_test(test_sim SOURCES test_smoke_solver.cpp test_simulation.cpp test_cli.cpp test_combustion.cpp
+stoke_add_test(test_sim SOURCES test_smoke_solver.cpp test_stages.cpp test_simulation.cpp test_cli.cpp test_combustion.cpp
   test_fire_run.cpp LIBS stoke_sim nlohmann_json::nlohmann_json)
 add_dependencies(test_sim stoke)
 stoke_add_test(test_embers SOURCES test_embers.cpp LIBS stoke_sim stoke_io)

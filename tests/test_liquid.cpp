@@ -162,6 +162,12 @@ TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
     // The surface lies about a third of a 40 mm cell outside the outermost particles: 6% more.
     EXPECT_NEAR(0.4 * 0.6 * 0.4, v0, 0.08 * 0.096) << "the column's volume, m^3";
     for (const auto& st : stats) {
+        // The liquid's stages under their own names, none of the gas's (whose slots it once borrowed).
+        for (const char* stage : {"sources", "p2g", "classify", "extrapolate", "gravity", "surface", "project", "g2p",
+                                  "advect_particles", "reseed"})
+            EXPECT_TRUE(st["stage_ms"].contains(stage)) << stage;
+        for (const char* stage : {"advection", "pressure", "particles", "forces"})
+            EXPECT_FALSE(st["stage_ms"].contains(stage)) << stage;
         EXPECT_NEAR(1.0, st["liquid_volume_m3"].get<double>() / v0, 0.02) << "frame " << st["frame"];
         EXPECT_LT(st["divergence_max"].get<double>(), 0.05) << "frame " << st["frame"];
     }

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "solver/cl/cl_runtime.h"
-#include "solver/cl/cl_smoke_solver.h"
 
 namespace stoke {
 namespace {
@@ -60,49 +59,6 @@ ClTriadResult measureOpenClTriad(ClRuntime& rt, size_t elements, int repeats)
     out.elements = elements;
     out.msMedian = median(ms);
     out.gbPerSecond = 12.0 * double(elements) / (out.msMedian * 1e6);
-    return out;
-}
-
-ClBenchResult benchOpenClStep(const Scene& scene, int steps, int warmup, int device)
-{
-    ClSmokeSolver solver(scene, device);
-    ClBenchResult out;
-    out.device = solver.runtime().info().name;
-    out.triad = measureOpenClTriad(solver.runtime(), size_t(1) << 25, 5);
-    const float dt = float(1.0 / (double(scene.time.fps) * 2.0));
-    std::vector<double> total;
-    std::array<std::vector<double>, kStageCount> stage;
-    std::vector<double> iterations;
-    double t = 0.0;
-    for (int s = 0; s < warmup + steps; ++s) {
-        t += dt;
-        const auto t0 = Clock::now();
-        const SubstepReport r = solver.step(dt, t, scene.time.startFrame);
-        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-        if (s < warmup) continue;
-        total.push_back(ms);
-        for (int i = 0; i < kStageCount; ++i) stage[size_t(i)].push_back(r.ms[size_t(i)]);
-        iterations.push_back(r.pressure.iterations);
-    }
-    out.stepMsMedian = median(total);
-    for (int i = 0; i < kStageCount; ++i) out.stageMsMedian[size_t(i)] = median(stage[size_t(i)]);
-    out.pressureIterationsMedian = int(median(iterations));
-    out.cellsPerSecond = double(scene.grid.cellCount()) / (out.stepMsMedian * 1e-3);
-    // Advection: five fields (density, temperature, u, v, w; fire adds fuel and flame). MacCormack's
-    // forward pass reads the source and writes the forward value and its two bounds (16 bytes), the
-    // correction reads source, forward value and bounds and writes the result (20); semi-Lagrangian
-    // reads and writes once (8); plus the dissipation pass (16, fire 24).
-    const bool mc = scene.gas.advection == AdvectionScheme::MacCormack;
-    const bool fire = scene.fire.enabled;
-    const double fields = fire ? 7.0 : 5.0;
-    out.stageBytesPerCell[kStageAdvection] = fields * (mc ? 36.0 : 8.0) + (fire ? 24.0 : 16.0);
-    // Forces: buoyancy reads density and temperature and updates v (16); confinement reads the
-    // velocity, writes omega and |omega| (28), updates omega (28, fire reads the flame: 32), then
-    // updates the faces (24).
-    out.stageBytesPerCell[kStageForces] = 16.0 + 28.0 + (fire ? 32.0 : 28.0) + 24.0;
-    // Combustion: fuel, flame, density, temperature read and written, burned written (36), then
-    // cooling reads and writes the temperature (8).
-    if (fire) out.stageBytesPerCell[kStageCombustion] = 36.0 + 8.0;
     return out;
 }
 

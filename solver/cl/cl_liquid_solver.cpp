@@ -1,9 +1,8 @@
-// The device liquid step: LiquidSolver::step (solver/liquid/liquid_solver.cpp) stage for stage, each
-// timed with the queue drained at its end.
+// The device liquid solver: the operations of the liquid stage list (solver/liquid/liquid_stages.h)
+// as kernels; the stage runner drains the queue after each (finishStage) so its time is its own.
 #include "solver/cl/cl_liquid_solver.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <istream>
@@ -23,9 +22,6 @@
 
 namespace stoke {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // StokeLiquidGrid in kernels/flip.cl.
 struct LiquidGridArg {
@@ -258,7 +254,7 @@ void ClLiquidSolver::emitSources(int frame)
     }
 }
 
-void ClLiquidSolver::extrapolate(ClMac* vel)
+void ClLiquidSolver::extrapolateFaces(ClMac* vel)
 {
     const GridSpec& g = mScene.grid;
     for (int a = 0; a < 3; ++a) {
@@ -269,7 +265,7 @@ void ClLiquidSolver::extrapolate(ClMac* vel)
     }
 }
 
-void ClLiquidSolver::splat()
+void ClLiquidSolver::p2g(const StepContext&)
 {
     const GridSpec& g = mScene.grid;
     const LiquidGridArg ga = gridArg(g);
@@ -294,7 +290,6 @@ void ClLiquidSolver::splat()
                        P.cellCount().get(), ga, sum.get(), weight.get(), cl_int(py), cl_int(pz));
         launch(*mRt, mP2gNormalise, cl::NDRange(faceCount(g, a)), sum.get(), weight.get());
     }
-    launch(*mRt, mMarkLiquid, cl::NDRange(g.cellCount()), P.cellCount().get(), mFlagsDev.get());
 }
 
 double ClLiquidSolver::buildSurface()
@@ -315,7 +310,7 @@ double ClLiquidSolver::buildSurface()
     return mReducer->sum(mHeaviside, g.cellCount()) * double(g.dx) * g.dx * g.dx;
 }
 
-void ClLiquidSolver::reseed()
+void ClLiquidSolver::reseed(const StepContext&)
 {
     // LiquidSolver::reseed: crowded cells keep their lowest 2 ppc ids (the sort's cap), sparse deep
     // cells are topped up to ppc at the grid's velocity, with ids in cell order.
@@ -340,10 +335,10 @@ void ClLiquidSolver::reseed()
     mBinsValid = false;
 }
 
-void ClLiquidSolver::checkFinite(int frame)
+void ClLiquidSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 {
     ClLiquidParticles& P = *mParticles;
-    if (P.size() == 0) return;
+    if (!(writes & kWritesParticles) || P.size() == 0) return;
     const uint32_t none = std::numeric_limits<uint32_t>::max();
     mFirst.upload(*mRt, &none);
     P.launchItems(mInvalid, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mFirst.get());
@@ -352,95 +347,103 @@ void ClLiquidSolver::checkFinite(int frame)
     if (first == none) return;
     uint32_t id = 0;
     mRt->queue().enqueueReadBuffer(P.ids().get(), CL_TRUE, first * sizeof(uint32_t), sizeof(uint32_t), &id);
-    char msg[200];
-    std::snprintf(msg, sizeof msg, "frame %d, stage particles: liquid particle %u holds a NaN or Inf", frame, id);
-    throw SimulationError(msg);
+    throw SimulationError(invalidParticleMessage(frame, stage, id));
 }
 
 SubstepReport ClLiquidSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
     report.dt = dt;
-    const GridSpec& g = mScene.grid;
     invalidateHost();
-    ClRuntime& rt = *mRt;
+    const StepContext ctx{dt, timeEnd, frame, &report};
     try {
-        auto t0 = Clock::now();
-        if (mCollidersMove) {
-            // Posed at the substep's end, voxelised, uploaded (as the CPU liquid and ClSmokeSolver).
-            for (const auto& c : mColliders) c->update(timeEnd, double(dt));
-            voxelizeColliders(g, mColliders, &mFlags, &mHostSolid);
-            mFlagsDev.upload(rt, mFlags.data());
-            mSolid.upload(rt, mHostSolid);
-            uploadColliders();
-        }
-        emitSources(frame);
-        rt.finish();
-        report.ms[kStageSources] = msSince(t0);
-
-        // Particles to grid; the liquid cells; the velocity carried into the air.
-        t0 = Clock::now();
-        splat();
-        extrapolate(&mVel);
-        const bool apic = mScene.liquid.method == LiquidMethod::Apic;
-        if (!apic)
-            for (int a = 0; a < 3; ++a) mVelBefore.component(a).copyFrom(rt, mVel.component(a));
-        rt.finish();
-        report.ms[kStageAdvection] = msSince(t0);
-
-        t0 = Clock::now();
-        for (int a = 0; a < 3; ++a) {
-            const float dv = mScene.gravity[a] * dt;
-            if (dv != 0.f) launch(rt, mAddConstant, cl::NDRange(faceCount(g, a)), mVel.component(a).get(), dv);
-        }
-        rt.finish();
-        report.ms[kStageForces] = msSince(t0);
-
-        // The level set, the volume control, the ghost-fluid projection.
-        t0 = Clock::now();
-        if (mParticles->size()) {
-            mVolumeDivergence = volumeControlDivergence(buildSurface(), mVolumeParticles, &mVolumePerParticle);
-        } else {
-            mPhi.fill(rt, g.dx);
-        }
-        launch(rt, mGhostCells, cellRange(g), mFlagsDev.get(), mPhi.get(), mVolumeDivergence, mExtraDiagonal.get(),
-               mTarget.get());
-        for (int a = 0; a < 3; ++a)
-            launch(rt, mGhostFaces[a], faceRange(g, a), mFlagsDev.get(), mPhi.get(), mFaceScale.component(a).get());
-        mFlagsDev.download(rt, mFlags.data());
-        mPressureSolver->setFlags(mFlags);
-        const ClGhostFluid ghost{&mExtraDiagonal, &mFaceScale};
-        report.pressure = mPressureSolver->project(mScene.pressure, mFlagsDev, mSolid, dt, &mVel, &mPressure, &mTarget,
-                                                   &ghost);
-        extrapolate(&mVel);
-        mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
-        rt.finish();
-        report.ms[kStagePressure] = msSince(t0);
-
-        // Grid to particles, the advance, the reseeding.
-        t0 = Clock::now();
-        ClLiquidParticles& P = *mParticles;
-        const LiquidGridArg ga = gridArg(g);
-        if (P.size()) {
-            P.launchItems(mGridToParticles, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()),
-                          mVel.u.get(), mVel.v.get(), mVel.w.get(), mVelBefore.u.get(), mVelBefore.v.get(),
-                          mVelBefore.w.get(), ga, mScene.liquid.flipRatio);
-            P.launchItems(mAdvect, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mVel.u.get(),
-                          mVel.v.get(), mVel.w.get(), ga, dt, mColliderShapes.get(), mColliderPoses.get(),
-                          cl_int(mColliderCount),
-                          mColliderPhi.get(), cl_int(mSampledColliders ? 1 : 0), cl_int(mOpenFaces),
-                          P.keys().get());
-        }
-        reseed();
-        report.particles = P.size();
-        checkFinite(frame);
-        rt.finish();
-        report.ms[kStageParticles] = msSince(t0);
+        runStages(liquidStages(), mScene, static_cast<LiquidStageOps&>(*this), ctx, &report.ms);
     } catch (const cl::Error& e) {
         rethrowClError(e, "frame " + std::to_string(frame) + " of \"" + mScene.path + "\"");
     }
+    report.particles = mParticles->size();
     ++mStep;
     return report;
+}
+
+void ClLiquidSolver::finishStage() { mRt->finish(); }
+
+void ClLiquidSolver::sources(const StepContext& c)
+{
+    if (mCollidersMove) {
+        // Posed at the substep's end, voxelised, uploaded (as the CPU liquid and ClSmokeSolver).
+        for (const auto& col : mColliders) col->update(c.timeEnd, double(c.dt));
+        voxelizeColliders(mScene.grid, mColliders, &mFlags, &mHostSolid);
+        mFlagsDev.upload(*mRt, mFlags.data());
+        mSolid.upload(*mRt, mHostSolid);
+        uploadColliders();
+    }
+    emitSources(c.frame);
+}
+
+void ClLiquidSolver::classify(const StepContext&)
+{
+    launch(*mRt, mMarkLiquid, cl::NDRange(mScene.grid.cellCount()), mParticles->cellCount().get(), mFlagsDev.get());
+}
+
+void ClLiquidSolver::extrapolate(const StepContext&) { extrapolateFaces(&mVel); }
+
+void ClLiquidSolver::gravity(const StepContext& c)
+{
+    const GridSpec& g = mScene.grid;
+    if (mScene.liquid.method != LiquidMethod::Apic)
+        for (int a = 0; a < 3; ++a) mVelBefore.component(a).copyFrom(*mRt, mVel.component(a));
+    for (int a = 0; a < 3; ++a) {
+        const float dv = mScene.gravity[a] * c.dt;
+        if (dv != 0.f) launch(*mRt, mAddConstant, cl::NDRange(faceCount(g, a)), mVel.component(a).get(), dv);
+    }
+}
+
+void ClLiquidSolver::surface(const StepContext&)
+{
+    if (mParticles->size())
+        mVolumeDivergence = volumeControlDivergence(buildSurface(), mVolumeParticles, &mVolumePerParticle);
+    else
+        mPhi.fill(*mRt, mScene.grid.dx);
+}
+
+void ClLiquidSolver::project(const StepContext& c)
+{
+    const GridSpec& g = mScene.grid;
+    launch(*mRt, mGhostCells, cellRange(g), mFlagsDev.get(), mPhi.get(), mVolumeDivergence, mExtraDiagonal.get(),
+           mTarget.get());
+    for (int a = 0; a < 3; ++a)
+        launch(*mRt, mGhostFaces[a], faceRange(g, a), mFlagsDev.get(), mPhi.get(), mFaceScale.component(a).get());
+    mFlagsDev.download(*mRt, mFlags.data());
+    mPressureSolver->setFlags(mFlags);
+    const ClGhostFluid ghost{&mExtraDiagonal, &mFaceScale};
+    c.report->pressure =
+        mPressureSolver->project(mScene.pressure, mFlagsDev, mSolid, c.dt, &mVel, &mPressure, &mTarget, &ghost);
+}
+
+void ClLiquidSolver::extrapolateProjected(const StepContext&)
+{
+    extrapolateFaces(&mVel);
+    mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
+}
+
+void ClLiquidSolver::g2p(const StepContext&)
+{
+    ClLiquidParticles& P = *mParticles;
+    if (!P.size()) return;
+    P.launchItems(mGridToParticles, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mVel.u.get(),
+                  mVel.v.get(), mVel.w.get(), mVelBefore.u.get(), mVelBefore.v.get(), mVelBefore.w.get(),
+                  gridArg(mScene.grid), mScene.liquid.flipRatio);
+}
+
+void ClLiquidSolver::advectParticles(const StepContext& c)
+{
+    ClLiquidParticles& P = *mParticles;
+    if (!P.size()) return;
+    P.launchItems(mAdvect, P.size(), P.data().get(), cl_uint(P.capacity()), cl_uint(P.size()), mVel.u.get(),
+                  mVel.v.get(), mVel.w.get(), gridArg(mScene.grid), c.dt, mColliderShapes.get(),
+                  mColliderPoses.get(), cl_int(mColliderCount), mColliderPhi.get(),
+                  cl_int(mSampledColliders ? 1 : 0), cl_int(mOpenFaces), P.keys().get());
 }
 
 const MacVelocity& ClLiquidSolver::velocity() const

@@ -29,12 +29,13 @@
 #include "solver/cl/cl_reduce.h"
 #include "solver/core/cell_flags.h"
 #include "solver/liquid/liquid_particles.h"
+#include "solver/liquid/liquid_stages.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/gas_solver.h"
 
 namespace stoke {
 
-class ClLiquidSolver final : public GasSolver {
+class ClLiquidSolver final : public GasSolver, private LiquidStageOps {
 public:
     // Throws ClError without a device, SimulationError for a scene it cannot run (named).
     explicit ClLiquidSolver(const Scene& scene, int deviceIndex = 0);
@@ -69,12 +70,23 @@ public:
     ClRuntime& runtime() { return *mRt; }
 
 private:
+    // The liquid stages (solver/liquid/liquid_stages.h).
+    void sources(const StepContext& ctx) override;
+    void p2g(const StepContext& ctx) override;
+    void classify(const StepContext& ctx) override;
+    void extrapolate(const StepContext& ctx) override;
+    void gravity(const StepContext& ctx) override;
+    void surface(const StepContext& ctx) override;
+    void project(const StepContext& ctx) override;
+    void extrapolateProjected(const StepContext& ctx) override;
+    void g2p(const StepContext& ctx) override;
+    void advectParticles(const StepContext& ctx) override;
+    void reseed(const StepContext& ctx) override;
+    void finishStage() override;
+    void checkWrites(int frame, StageId stage, unsigned writes) const override;
     void emitSources(int frame);
-    void splat();
-    void extrapolate(ClMac* vel);
+    void extrapolateFaces(ClMac* vel);
     double buildSurface();
-    void reseed();
-    void checkFinite(int frame);
     void invalidateHost();
     // The primitives' poses and the mesh colliders' distance at cell centres, uploaded.
     void uploadColliders();
@@ -90,7 +102,8 @@ private:
     ClMac mSolid, mVel, mVelBefore, mScratch, mFaceScale;
     ClFloats mPressure, mPhi, mPhi2, mHeaviside, mExtraDiagonal, mTarget;
     mutable ClFloats mSpeed;  // |v| per particle, for speedBound
-    ClBuffer<uint32_t> mWant, mRank, mFirst;
+    ClBuffer<uint32_t> mWant, mRank;
+    mutable ClBuffer<uint32_t> mFirst;
     std::vector<ClBytes> mSourceShapes;
     ClBytes mColliderShapes, mColliderPoses;
     int mColliderCount = 0;
@@ -103,9 +116,9 @@ private:
     std::unique_ptr<ClProgram> mProgram;
     cl::Kernel mP2g[3], mExtrapolateInit[3], mExtrapolateLayer[3], mGhostFaces[3];
     cl::Kernel mP2gNormalise, mMarkLiquid, mAddConstant, mGridToParticles, mAdvect, mEmitVelocity, mEmitCells, mEmitParticles,
-        mReseedCells, mReseedParticles, mInvalid, mSurfaceGather, mSurfaceSmooth,
+        mReseedCells, mReseedParticles, mSurfaceGather, mSurfaceSmooth,
         mSurfaceFinish, mGhostCells;
-    mutable cl::Kernel mParticleSpeed;
+    mutable cl::Kernel mParticleSpeed, mInvalid;
     bool mBinsValid = false;
     uint32_t mNextId = 0;
     uint64_t mStep = 0;

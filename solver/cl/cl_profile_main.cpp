@@ -18,6 +18,7 @@
 #include "solver/sim/simulation.h"
 #include "solver/sim/bench_scenes.h"
 #include "solver/sim/smoke_solver.h"
+#include "solver/sim/step_lists.h"
 
 using namespace stoke;
 
@@ -38,20 +39,18 @@ void run(GasSolver& solver, const Scene& scene, int steps, ClRuntime* rt)
     const int frame = scene.time.startFrame;  // as stoke bench: the sources are on
     for (int s = 0; s < 2; ++s) solver.step(dt, t += dt, frame);
     if (rt) rt->takeKernelTimes();
-    std::vector<std::vector<double>> ms(kStageCount);
+    const std::vector<StageId> ids = sceneStages(scene);
+    std::vector<std::vector<double>> ms(kStageIdCount);
     std::vector<double> total;
     for (int s = 0; s < steps; ++s) {
         const SubstepReport r = solver.step(dt, t += dt, frame);
-        double sum = 0.0;
-        for (int st = 0; st < kStageCount; ++st) {
-            ms[size_t(st)].push_back(r.ms[size_t(st)]);
-            sum += r.ms[size_t(st)];
-        }
+        const double sum = r.ms.total();
+        for (StageId id : ids) ms[size_t(id)].push_back(r.ms[id]);
         total.push_back(sum);
         std::printf("  step %d: %.1f ms, %d pressure iterations\n", s, sum, r.pressure.iterations);
     }
     std::printf("%s: step median %.1f ms\n", solver.backend(), median(total));
-    for (int st = 0; st < kStageCount; ++st) std::printf("  %-10s %8.1f ms\n", stageName(st), median(ms[size_t(st)]));
+    for (StageId id : ids) std::printf("  %-16s %8.1f ms\n", stageName(id), median(ms[size_t(id)]));
     if (!rt) return;
     auto times = rt->takeKernelTimes();
     std::vector<std::pair<std::string, ClRuntime::KernelTime>> sorted(times.begin(), times.end());

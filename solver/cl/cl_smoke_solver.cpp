@@ -1,12 +1,10 @@
-// The device smoke step: the stages of SmokeSolver::step (solver/sim/smoke_solver.cpp) in the same
-// order, each timed (the queue is drained at the end of a stage so its milliseconds are its own),
-// each followed by a NaN/Inf scan of the fields it wrote.
+// The device smoke and fire solver: the operations of the gas stage list (solver/sim/gas_stages.h)
+// as kernels; the stage runner drains the queue after each (finishStage) so its time is its own.
 #include "solver/cl/cl_smoke_solver.h"
 #include "solver/cl/cl_backend.h"
 #include "solver/cl/cl_liquid_solver.h"
 
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -18,12 +16,6 @@
 
 namespace stoke {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-enum Field { kU = 0, kV, kW, kDensity, kTemperature, kPressure, kFuel, kFlame };
-const char* kFieldNames[] = {"vel.x", "vel.y", "vel.z", "density", "temperature", "pressure", "fuel", "flame"};
 
 }  // namespace
 
@@ -154,14 +146,7 @@ void ClSmokeSolver::setFlame(const Array3f& a) { mFlame.upload(*mRt, a.data()); 
 float ClSmokeSolver::speedBound(int frame) const
 {
     const std::array<double, 3> m = mReducer->maxAbs3(mVel.u, mVel.v, mVel.w);
-    const double u = m[0], v = m[1], w = m[2];
-    double bound = std::sqrt(u * u + v * v + w * w);
-    for (const FaceBoundary& f : mScene.boundary.faces) bound = std::max(bound, double(length(f.velocity)));
-    for (const Source& s : mScene.sources)
-        if (s.velocity && frame >= s.startFrame && frame <= s.endFrame)
-            bound = std::max(bound, double(length(*s.velocity)));
-    bound = std::max(bound, colliderSpeedBound(mScene, mColliders, frame));
-    return float(bound);
+    return gasSpeedBound(mScene, mColliders, frame, m[0], m[1], m[2]);
 }
 
 void ClSmokeSolver::updateColliders(double t0, double t1)
@@ -174,42 +159,31 @@ void ClSmokeSolver::updateColliders(double t0, double t1)
     mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
 }
 
-void ClSmokeSolver::checkFinite(int frame, int stage, const std::vector<int>& fields) const
+void ClSmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 {
     const GridSpec& g = mScene.grid;
-    const ClFloats* buffers[] = {&mVel.u, &mVel.v, &mVel.w, &mDensity, &mTemperature, &mPressure, &mFuel, &mFlame};
-    // One fused scan of every field the stage wrote; the first field in `fields` order that holds
-    // a bad sample is reported.
+    const ClFloats* buffers[kGasFieldCount] = {&mVel.u,       &mVel.v,    &mVel.w, &mDensity,
+                                               &mTemperature, &mPressure, &mFuel,  &mFlame};
+    // One fused scan of every field the stage wrote; the first field in gasField() order that
+    // holds a bad sample is reported.
     std::vector<int> scanned;
     std::vector<ClReducer::Scan> scans;
-    for (int f : fields) {
-        if ((f == kFuel || f == kFlame) && !burns()) continue;
-        const float lowest = f == kTemperature ? 0.f : -std::numeric_limits<float>::infinity();
+    for (int f = 0; f < kGasFieldCount; ++f) {
+        if (!scansGasField(f, writes, burns())) continue;
         scanned.push_back(f);
-        scans.push_back({buffers[f], buffers[f]->count(), lowest});
+        scans.push_back({buffers[f], buffers[f]->count(), gasField(f).lowest});
     }
     const std::vector<size_t> first = mReducer->firstInvalid(scans);
     for (size_t s = 0; s < scanned.size(); ++s) {
         const int f = scanned[s];
-        const ClFloats& b = *buffers[f];
         const size_t bad = first[s];
         if (bad == std::numeric_limits<size_t>::max()) continue;
-        const int nx = g.nx + (f == kU), ny = g.ny + (f == kV);
-        const int i = int(bad % size_t(nx)), j = int((bad / size_t(nx)) % size_t(ny)),
-                  k = int(bad / (size_t(nx) * size_t(ny)));
+        const int nx = g.nx + (f == kFieldVelX), ny = g.ny + (f == kFieldVelY);
         float v = 0.f;
-        mRt->queue().enqueueReadBuffer(b.get(), CL_TRUE, bad * sizeof(float), sizeof(float), &v);
-        char what[64];
-        if (std::isnan(v))
-            std::snprintf(what, sizeof what, "NaN");
-        else if (std::isinf(v))
-            std::snprintf(what, sizeof what, "Inf");
-        else
-            std::snprintf(what, sizeof what, "%.4g K, below 0 K,", double(v));
-        char msg[256];
-        std::snprintf(msg, sizeof msg, "frame %d, stage %s: field \"%s\" holds %s at sample (%d, %d, %d)", frame,
-                      stageName(stage), kFieldNames[f], what, i, j, k);
-        throw SimulationError(msg);
+        mRt->queue().enqueueReadBuffer(buffers[f]->get(), CL_TRUE, bad * sizeof(float), sizeof(float), &v);
+        throw SimulationError(invalidSampleMessage(frame, stage, gasField(f).name, v, int(bad % size_t(nx)),
+                                                   int((bad / size_t(nx)) % size_t(ny)),
+                                                   int(bad / (size_t(nx) * size_t(ny)))));
     }
 }
 
@@ -217,90 +191,79 @@ SubstepReport ClSmokeSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
     report.dt = dt;
-    const GasSettings& gas = mScene.gas;
-    const FireSettings& fire = mScene.fire;
-    const bool fireOn = burns();
-    ClRuntime& rt = *mRt;
-    const std::vector<int> scalars = fireOn ? std::vector<int>{kU, kV, kW, kDensity, kTemperature, kFuel, kFlame}
-                                            : std::vector<int>{kU, kV, kW, kDensity, kTemperature};
+    const StepContext ctx{dt, timeEnd, frame, &report};
     try {
-        auto t0 = Clock::now();
-        if (mCollidersMove) updateColliders(timeEnd - double(dt), timeEnd);
-        mSources->apply(mScene, frame, timeEnd, dt, &mDensity, &mTemperature, fireOn ? &mFuel : nullptr, &mVel);
-        mDeviceColliders->emit(mScene, mColliders, frame, dt, &mDensity, &mTemperature, fireOn ? &mFuel : nullptr);
-        rt.finish();
-        report.ms[kStageSources] = msSince(t0);
-        checkFinite(frame, kStageSources, scalars);
-
-        t0 = Clock::now();
-        if (fireOn)
-            mAdvection->advectScalars(gas.advection, mVel, dt, {&mDensity, &mTemperature, &mFuel, &mFlame});
-        else
-            mAdvection->advectScalars(gas.advection, mVel, dt, {&mDensity, &mTemperature});
-        mAdvection->advectVelocity(gas.advection, mVel, dt, &mVelScratch);
-        mVel.swap(mVelScratch);
-        mAdvection->dissipate(mFlagsDev, std::exp(-gas.dissipationDensity * dt), std::exp(-gas.dissipationTemperature * dt),
-                              gas.ambientTemperature, &mDensity, &mTemperature, fireOn ? &mFuel : nullptr,
-                              fireOn ? &mFlame : nullptr);
-        rt.finish();
-        report.ms[kStageAdvection] = msSince(t0);
-        checkFinite(frame, kStageAdvection, scalars);
-
-        t0 = Clock::now();
-        if (fireOn) {
-            report.combustion = mCombustion->burn(fire, mFlagsDev, dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
-            mCombustion->cool(fire, gas.ambientTemperature, dt, &mTemperature);
-            // Embers are born where fuel burned this substep, at the gas's temperature there.
-            if (mDevEmbers) mDevEmbers->emit(mBurned, mTemperature, mVel, mStepIndex);
-        }
-        rt.finish();
-        report.ms[kStageCombustion] = msSince(t0);
-        if (fireOn) checkFinite(frame, kStageCombustion, {kDensity, kTemperature, kFuel, kFlame});
-
-        t0 = Clock::now();
-        const Vec3 up = -normalize(mScene.gravity);
-        mForces->addBuoyancy(mFlagsDev, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
-                             gas.buoyancyTemperature, up, dt, &mVel);
-        const float flameBoost = fireOn ? fire.flameVorticity : 0.f;
-        if (gas.vorticity > 0.f || flameBoost > 0.f)
-            mForces->confineVorticity(mFlagsDev, gas.vorticity, dt, &mVel, flameBoost > 0.f ? &mFlame : nullptr,
-                                      flameBoost);
-        rt.finish();
-        report.ms[kStageForces] = msSince(t0);
-        checkFinite(frame, kStageForces, {kU, kV, kW});
-
-        // As SmokeSolver::step: prescribed faces set first, since the solve holds them fixed.
-        t0 = Clock::now();
-        if (mViscosity) {
-            mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
-            report.viscosity = mViscosity->diffuse(mFlagsDev, gas.viscosity, dt, 1e-6, 200, &mVel);
-        }
-        rt.finish();
-        report.ms[kStageViscosity] = msSince(t0);
-        if (mViscosity) checkFinite(frame, kStageViscosity, {kU, kV, kW});
-
-        t0 = Clock::now();
-        const bool expands = fireOn && fire.expansion > 0.f;
-        if (expands) mCombustion->expansionDivergence(fire, dt, &mBurned);
-        report.pressure = mPressureSolver->project(mScene.pressure, mFlagsDev, mSolid, dt, &mVel, &mPressure,
-                                                   expands ? &mBurned : nullptr);
-        rt.finish();
-        report.ms[kStagePressure] = msSince(t0);
-        checkFinite(frame, kStagePressure, {kU, kV, kW, kPressure});
-
-        // Particles ride the projected velocity.
-        t0 = Clock::now();
-        if (mDevEmbers) {
-            mDevEmbers->advance(mVel, gas.ambientTemperature, up, dt);
-            report.particles = mDevEmbers->size();
-        }
-        rt.finish();
-        report.ms[kStageParticles] = msSince(t0);
+        runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
     } catch (const cl::Error& e) {
         rethrowClError(e, "frame " + std::to_string(frame) + " of \"" + mScene.path + "\"");
     }
     ++mStepIndex;
     return report;
+}
+
+void ClSmokeSolver::finishStage() { mRt->finish(); }
+
+void ClSmokeSolver::sources(const StepContext& c)
+{
+    if (mCollidersMove) updateColliders(c.timeEnd - double(c.dt), c.timeEnd);
+    ClFloats* fuel = burns() ? &mFuel : nullptr;
+    mSources->apply(mScene, c.frame, c.timeEnd, c.dt, &mDensity, &mTemperature, fuel, &mVel);
+    mDeviceColliders->emit(mScene, mColliders, c.frame, c.dt, &mDensity, &mTemperature, fuel);
+}
+
+void ClSmokeSolver::advect(const StepContext& c)
+{
+    const GasSettings& gas = mScene.gas;
+    if (burns())
+        mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature, &mFuel, &mFlame});
+    else
+        mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature});
+    mAdvection->advectVelocity(gas.advection, mVel, c.dt, &mVelScratch);
+    mVel.swap(mVelScratch);
+    mAdvection->dissipate(mFlagsDev, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
+                          gas.ambientTemperature, &mDensity, &mTemperature, burns() ? &mFuel : nullptr,
+                          burns() ? &mFlame : nullptr);
+}
+
+void ClSmokeSolver::combust(const StepContext& c)
+{
+    const FireSettings& fire = mScene.fire;
+    c.report->combustion = mCombustion->burn(fire, mFlagsDev, c.dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
+    mCombustion->cool(fire, mScene.gas.ambientTemperature, c.dt, &mTemperature);
+    // Embers are born where fuel burned this substep, at the gas's temperature there.
+    if (mDevEmbers) mDevEmbers->emit(mBurned, mTemperature, mVel, mStepIndex);
+}
+
+void ClSmokeSolver::forces(const StepContext& c)
+{
+    const GasSettings& gas = mScene.gas;
+    mForces->addBuoyancy(mFlagsDev, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
+                         gas.buoyancyTemperature, up(), c.dt, &mVel);
+    const float flameBoost = burns() ? mScene.fire.flameVorticity : 0.f;
+    if (gas.vorticity > 0.f || flameBoost > 0.f)
+        mForces->confineVorticity(mFlagsDev, gas.vorticity, c.dt, &mVel, flameBoost > 0.f ? &mFlame : nullptr,
+                                  flameBoost);
+}
+
+void ClSmokeSolver::diffuse(const StepContext& c)
+{
+    // Prescribed faces are set first, since the solve holds them fixed.
+    mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
+    c.report->viscosity = mViscosity->diffuse(mFlagsDev, mScene.gas.viscosity, c.dt, 1e-6, 200, &mVel);
+}
+
+void ClSmokeSolver::project(const StepContext& c)
+{
+    const bool expands = burns() && mScene.fire.expansion > 0.f;
+    if (expands) mCombustion->expansionDivergence(mScene.fire, c.dt, &mBurned);
+    c.report->pressure = mPressureSolver->project(mScene.pressure, mFlagsDev, mSolid, c.dt, &mVel, &mPressure,
+                                                  expands ? &mBurned : nullptr);
+}
+
+void ClSmokeSolver::moveEmbers(const StepContext& c)
+{
+    mDevEmbers->advance(mVel, mScene.gas.ambientTemperature, up(), c.dt);
+    c.report->particles = mDevEmbers->size();
 }
 
 double ClSmokeSolver::maxDivergence() const

@@ -26,11 +26,12 @@
 #include "solver/cl/cl_viscosity.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/embers.h"
+#include "solver/sim/gas_stages.h"
 #include "solver/sim/smoke_solver.h"
 
 namespace stoke {
 
-class ClSmokeSolver final : public GasSolver {
+class ClSmokeSolver final : public GasSolver, private GasStageOps {
 public:
     // On device `deviceIndex` (listOpenClDevices() order). Throws ClError without a device, and
     // SimulationError for a scene the OpenCL backend cannot run yet.
@@ -73,7 +74,17 @@ public:
     double totalFuel() const override;
 
 private:
-    void checkFinite(int frame, int stage, const std::vector<int>& fields) const;
+    // The gas stages (solver/sim/gas_stages.h).
+    void sources(const StepContext& ctx) override;
+    void advect(const StepContext& ctx) override;
+    void combust(const StepContext& ctx) override;
+    void forces(const StepContext& ctx) override;
+    void diffuse(const StepContext& ctx) override;
+    void project(const StepContext& ctx) override;
+    void moveEmbers(const StepContext& ctx) override;
+    void finishStage() override;
+    void checkWrites(int frame, StageId stage, unsigned writes) const override;
+    Vec3 up() const { return -normalize(mScene.gravity); }
     // SmokeSolver::updateColliders on the device: the colliders posed at t1, the flags and solid
     // face velocities re-voxelised and uploaded, the pressure solve's topology rebuilt if they
     // changed, nothing left inside the solid, wall faces at the solid's velocity.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "solver/core/parallel.h"
 
@@ -136,6 +137,19 @@ void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidPar
             }
         }
     });
+}
+
+void classifyLiquidCells(const GridSpec& g, const LiquidParticles& particles, FlagGrid* flags)
+{
+    std::vector<uint8_t> occupied(g.cellCount(), 0);
+    for (size_t p = 0; p < particles.size(); ++p) {
+        int c[3];
+        particles.cellOf(g, p, c);
+        occupied[flags->index(c[0], c[1], c[2])] = 1;
+    }
+    FlagGrid& f = *flags;
+    for (size_t c = 0; c < g.cellCount(); ++c)
+        if (!isSolid(f[c])) f[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);
 }
 
 }  // namespace stoke

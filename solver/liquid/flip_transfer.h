@@ -4,6 +4,7 @@
 // grid velocity) blended with FLIP (their own velocity plus the grid's change).
 #pragma once
 
+#include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
 #include "solver/liquid/liquid_particles.h"
@@ -16,6 +17,9 @@ namespace stoke {
 // particle's velocity at the face is v_p + C_p (x_face - x_p).
 void particlesToGrid(const GridSpec& grid, const LiquidParticles& particles, MacVelocity* vel,
                      MacVelocity* weights = nullptr, bool affine = false);
+
+// Cells holding a particle become liquid (kCellFluid), the others air (0); solid cells are kept.
+void classifyLiquidCells(const GridSpec& grid, const LiquidParticles& particles, FlagGrid* flags);
 
 // APIC's grid-to-particle transfer: v_p = sum w u, C_p = sum grad(w) u per component (exact for
 // a linear field, so a rigid rotation is kept).

@@ -1,7 +1,6 @@
 #include "solver/liquid/liquid_solver.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <istream>
@@ -14,13 +13,11 @@
 #include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_surface.h"
+#include "solver/step/forces.h"
 #include "solver/liquid/velocity_extrapolation.h"
 
 namespace stoke {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 }  // namespace
 
@@ -109,8 +106,9 @@ void LiquidSolver::emitSources(int frame)
     }
 }
 
-void LiquidSolver::advectParticles(float dt)
+void LiquidSolver::advectParticles(const StepContext& ctx)
 {
+    const float dt = ctx.dt;
     const GridSpec& g = mScene.grid;
     const Vec3 lo = g.origin, hi = g.maxCorner();
     const float eps = 1e-3f * g.dx;
@@ -157,7 +155,7 @@ void LiquidSolver::advectParticles(float dt)
     mParticles.removeFlagged(gone);
 }
 
-void LiquidSolver::reseed()
+void LiquidSolver::reseed(const StepContext&)
 {
     // Bins of particles per cell, in particle order.
     const GridSpec& g = mScene.grid;
@@ -208,44 +206,42 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
     report.dt = dt;
-    const GridSpec& g = mScene.grid;
     mSurfaceValid = false;
+    const StepContext ctx{dt, timeEnd, frame, &report};
+    runStages(liquidStages(), mScene, static_cast<LiquidStageOps&>(*this), ctx, &report.ms);
+    report.particles = mParticles.size();
+    ++mStep;
+    return report;
+}
 
-    auto t0 = Clock::now();
-    if (mCollidersMove) {
-        for (const auto& c : mColliders) c->update(timeEnd, double(dt));
-    }
-    voxelizeColliders(g, mColliders, &mFlags, &mSolidVelocity);
-    emitSources(frame);
-    report.ms[kStageSources] = msSince(t0);
+void LiquidSolver::sources(const StepContext& c)
+{
+    if (mCollidersMove)
+        for (const auto& col : mColliders) col->update(c.timeEnd, double(c.dt));
+    // Every substep: the classification below overwrites the flags of the cells that are not solid.
+    voxelizeColliders(mScene.grid, mColliders, &mFlags, &mSolidVelocity);
+    emitSources(c.frame);
+}
 
-    // Particles to grid; cells holding a particle are liquid, the others air unless solid.
-    t0 = Clock::now();
-    const bool apic = mScene.liquid.method == LiquidMethod::Apic;
-    particlesToGrid(g, mParticles, &mVel, &mWeights, apic);
-    std::vector<uint8_t> occupied(g.cellCount(), 0);
-    for (size_t p = 0; p < mParticles.size(); ++p) {
-        int c[3];
-        mParticles.cellOf(g, p, c);
-        occupied[mFlags.index(c[0], c[1], c[2])] = 1;
-    }
-    for (size_t c = 0; c < g.cellCount(); ++c)
-        if (!isSolid(mFlags[c])) mFlags[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);
-    extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel);
+void LiquidSolver::p2g(const StepContext&)
+{
+    particlesToGrid(mScene.grid, mParticles, &mVel, &mWeights, mScene.liquid.method == LiquidMethod::Apic);
+}
+
+void LiquidSolver::classify(const StepContext&) { classifyLiquidCells(mScene.grid, mParticles, &mFlags); }
+
+void LiquidSolver::extrapolate(const StepContext&) { extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel); }
+
+void LiquidSolver::gravity(const StepContext& c)
+{
     mVelBefore = mVel;
-    report.ms[kStageAdvection] = msSince(t0);
+    // On every face: the air's faces are overwritten by the extrapolation after the projection.
+    addGravity(mScene.gravity, c.dt, &mVel);
+}
 
-    // Gravity on every face (the air's faces are overwritten by the extrapolation below).
-    t0 = Clock::now();
-    for (int axis = 0; axis < 3; ++axis) {
-        const float dv = mScene.gravity[axis] * dt;
-        if (dv == 0.f) continue;
-        Array3f& c = mVel.component(axis);
-        for (size_t n = 0; n < c.size(); ++n) c[n] += dv;
-    }
-    report.ms[kStageForces] = msSince(t0);
-
-    t0 = Clock::now();
+void LiquidSolver::surface(const StepContext&)
+{
+    const GridSpec& g = mScene.grid;
     mTargetDivergence.resize(g.nx, g.ny, g.nz, 0.f);
     // The ghost-fluid free surface reads the level set within about a cell of the surface, and so
     // does the volume (a smoothed Heaviside a cell wide): each substep measures the drift from the
@@ -257,31 +253,35 @@ SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
     }
     for (size_t c = 0; c < g.cellCount(); ++c)
         mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
-    report.pressure = projectFreeSurface(g, mFlags, mPhi, mScene.boundary, mSolidVelocity, mScene.pressure, dt,
-                                         /*ghostFluid=*/true, &mVel, &mPressure, &mTargetDivergence);
+}
+
+void LiquidSolver::project(const StepContext& c)
+{
+    c.report->pressure = projectFreeSurface(mScene.grid, mFlags, mPhi, mScene.boundary, mSolidVelocity,
+                                            mScene.pressure, c.dt, /*ghostFluid=*/true, &mVel, &mPressure,
+                                            &mTargetDivergence);
+}
+
+void LiquidSolver::extrapolateProjected(const StepContext&)
+{
     extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel);
     enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
-    report.ms[kStagePressure] = msSince(t0);
+}
 
-    t0 = Clock::now();
-    if (apic)
-        gridToParticlesApic(g, mVel, &mParticles);
+void LiquidSolver::g2p(const StepContext&)
+{
+    if (mScene.liquid.method == LiquidMethod::Apic)
+        gridToParticlesApic(mScene.grid, mVel, &mParticles);
     else
-        gridToParticles(g, mVelBefore, mVel, mScene.liquid.flipRatio, &mParticles);
-    advectParticles(dt);
-    reseed();
-    report.particles = mParticles.size();
-    report.ms[kStageParticles] = msSince(t0);
+        gridToParticles(mScene.grid, mVelBefore, mVel, mScene.liquid.flipRatio, &mParticles);
+}
+
+void LiquidSolver::checkWrites(int frame, StageId stage, unsigned writes) const
+{
+    if (!(writes & kWritesParticles)) return;
     for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
         for (size_t p = 0; p < a->size(); ++p)
-            if (!std::isfinite((*a)[p])) {
-                char msg[200];
-                std::snprintf(msg, sizeof msg, "frame %d, stage particles: liquid particle %u holds a NaN or Inf", frame,
-                              mParticles.id[p]);
-                throw SimulationError(msg);
-            }
-    ++mStep;
-    return report;
+            if (!std::isfinite((*a)[p])) throw SimulationError(invalidParticleMessage(frame, stage, mParticles.id[p]));
 }
 
 double LiquidSolver::maxDivergence() const

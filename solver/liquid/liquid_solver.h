@@ -16,6 +16,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/mac_grid.h"
 #include "solver/liquid/liquid_particles.h"
+#include "solver/liquid/liquid_stages.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/gas_solver.h"
 #include "solver/step/pressure.h"
@@ -40,7 +41,7 @@ inline float volumeControlDivergence(double now, uint64_t particles, double* vol
 float liquidSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders,
                        double fastestParticle, int frame);
 
-class LiquidSolver : public GasSolver {
+class LiquidSolver : public GasSolver, private LiquidStageOps {
 public:
     // Seeds the scene's liquid regions (about particles_per_cell a cell, jittered, seeded).
     explicit LiquidSolver(const Scene& scene);
@@ -73,10 +74,21 @@ public:
     const FlagGrid& flags() const { return mFlags; }
 
 private:
-    void emitSources(int frame);
-    void advectParticles(float dt);
+    // The liquid stages (liquid_stages.h).
+    void sources(const StepContext& ctx) override;
+    void p2g(const StepContext& ctx) override;
+    void classify(const StepContext& ctx) override;
+    void extrapolate(const StepContext& ctx) override;
+    void gravity(const StepContext& ctx) override;
+    void surface(const StepContext& ctx) override;
+    void project(const StepContext& ctx) override;
+    void extrapolateProjected(const StepContext& ctx) override;
+    void g2p(const StepContext& ctx) override;
+    void advectParticles(const StepContext& ctx) override;
     // Keeps each cell's particle count within [ppc / 2, 2 ppc] in the liquid's interior.
-    void reseed();
+    void reseed(const StepContext& ctx) override;
+    void checkWrites(int frame, StageId stage, unsigned writes) const override;
+    void emitSources(int frame);
 
     Scene mScene;
     std::vector<std::unique_ptr<Collider>> mColliders;

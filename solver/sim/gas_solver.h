@@ -14,6 +14,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
 #include "solver/sim/scene.h"
+#include "solver/sim/stage.h"
 #include "solver/step/combustion.h"
 #include "solver/step/pressure.h"
 #include "solver/step/viscosity.h"
@@ -24,18 +25,6 @@ class EmberSystem;
 class Collider;
 struct LiquidParticles;
 
-enum Stage {
-    kStageSources = 0,
-    kStageAdvection,
-    kStageCombustion,
-    kStageForces,
-    kStageViscosity,
-    kStagePressure,
-    kStageParticles,
-    kStageCount
-};
-const char* stageName(int stage);
-
 struct SubstepReport {
     float dt = 0.f;                          // s
     float maxSpeed = 0.f;                    // m/s, the bound the substep was planned with
@@ -43,7 +32,7 @@ struct SubstepReport {
     SolveStats viscosity;
     CombustionReport combustion;
     size_t particles = 0;                    // embers alive after the substep
-    std::array<double, kStageCount> ms{};    // wall-clock milliseconds per stage
+    StageTimes ms;                           // wall-clock milliseconds per stage
 };
 
 // A checkpointed state (solver/sim/checkpoint.h); fuel and flame are empty without fire.

@@ -19,6 +19,7 @@
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
 #include "solver/sim/collider.h"
+#include "solver/sim/step_lists.h"
 #include "solver/liquid/liquid_solver.h"
 
 #ifndef STOKE_VERSION
@@ -219,7 +220,7 @@ std::string frameStatsJson(const FrameStats& s)
         j["particle_count"] = s.particleCount;
     }
     Json ms = Json::object();
-    for (int st = 0; st < kStageCount; ++st) ms[stageName(st)] = s.stageMs[size_t(st)];
+    for (StageId id : s.stages) ms[stageName(id)] = s.stageMs[id];
     j["stage_ms"] = ms;
     j["write_ms"] = s.writeMs;
     return j.dump();
@@ -275,6 +276,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     for (int frame = first; frame <= result.lastFrame; ++frame) {
         FrameStats st;
         st.frame = frame;
+        st.stages = sceneStages(scene);
         const double tEnd = double(frame) / fps;
         const double frameDt = 1.0 / fps;
         st.dtMinSeconds = frameDt;
@@ -306,7 +308,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             st.cfl = std::max(st.cfl, double(speed) * rep.dt / g.dx);
             st.pressureIterations = std::max(st.pressureIterations, rep.pressure.iterations);
             st.pressureResidual = std::max(st.pressureResidual, rep.pressure.relativeResidual);
-            for (int s = 0; s < kStageCount; ++s) st.stageMs[size_t(s)] += rep.ms[size_t(s)];
+            st.stageMs += rep.ms;
             st.fuelBurned += rep.combustion.fuelBurned;
             if (options.onProgress) {
                 ProgressEvent ev;

@@ -32,9 +32,10 @@ struct FrameStats {
     size_t emberCount = 0;                   // embers alive at the end of the frame
     uint64_t embersDropped = 0;              // embers not emitted over the run (max_particles reached)
     bool liquid = false;                     // a liquid scene: the two below are written
+    std::vector<StageId> stages;             // what stage_ms reports, in step order (step_lists.h)
     double liquidVolume = 0.0;               // m^3 inside the surface at the end of the frame
     size_t particleCount = 0;                // liquid particles at the end of the frame
-    std::array<double, kStageCount> stageMs{};  // summed over the frame's substeps
+    StageTimes stageMs;                      // summed over the frame's substeps
     double writeMs = 0.0;                    // cache, stats and checkpoint
     std::string cachePath;
 };

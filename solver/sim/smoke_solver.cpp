@@ -1,8 +1,7 @@
-// The smoke solver's step. Stage order follows Stam's stable fluids with sources first: add
-// sources, advect everything through the current velocity, add body forces, diffuse, project.
+// The CPU smoke and fire solver: the operations of the gas stage list (gas_stages.h) on dense
+// host arrays, with TBB.
 #include "solver/sim/smoke_solver.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -13,16 +12,10 @@
 #include "solver/core/parallel.h"
 #include "solver/core/volume_integral.h"
 #include "solver/sim/emitter.h"
+#include "solver/step/dissipation.h"
 
 namespace stoke {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0)
-{
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 double maxAbs(const Array3f& a)
 {
@@ -66,13 +59,6 @@ size_t firstInvalid(const Array3f& a, float lowest)
 
 }  // namespace
 
-const char* stageName(int stage)
-{
-    static const char* names[kStageCount] = {"sources",   "advection", "combustion", "forces",
-                                             "viscosity", "pressure",  "particles"};
-    return names[stage];
-}
-
 SmokeSolver::SmokeSolver(const Scene& scene)
     : mScene(scene),
       mColliders(makeColliders(scene)),
@@ -101,14 +87,7 @@ SmokeSolver::SmokeSolver(const Scene& scene)
 
 float SmokeSolver::speedBound(int frame) const
 {
-    double u = maxAbs(mVel.u), v = maxAbs(mVel.v), w = maxAbs(mVel.w);
-    double bound = std::sqrt(u * u + v * v + w * w);
-    for (const FaceBoundary& f : mScene.boundary.faces) bound = std::max(bound, double(length(f.velocity)));
-    for (const Source& s : mScene.sources)
-        if (s.velocity && frame >= s.startFrame && frame <= s.endFrame)
-            bound = std::max(bound, double(length(*s.velocity)));
-    bound = std::max(bound, colliderSpeedBound(mScene, mColliders, frame));
-    return float(bound);
+    return gasSpeedBound(mScene, mColliders, frame, maxAbs(mVel.u), maxAbs(mVel.v), maxAbs(mVel.w));
 }
 
 void SmokeSolver::updateColliders(double t0, double t1)
@@ -131,60 +110,21 @@ void SmokeSolver::updateColliders(double t0, double t1)
     enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
 }
 
-void SmokeSolver::checkFinite(int frame, int stage) const
+void SmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 {
     // Only the fields the stage writes: one that a stage leaves alone cannot turn bad in it, and
     // a scan of every field after every stage cost as much as the forces stage at 128^3.
-    unsigned written = 0;
-    switch (stage) {
-    case kStageSources: written = kCheckVelocity | kCheckDensity | kCheckTemperature | kCheckFuel; break;
-    case kStageAdvection:
-        written = kCheckVelocity | kCheckDensity | kCheckTemperature | kCheckFuel | kCheckFlame;
-        break;
-    case kStageCombustion: written = burns() ? kCheckDensity | kCheckTemperature | kCheckFuel | kCheckFlame : 0u; break;
-    case kStageForces: written = kCheckVelocity; break;
-    case kStageViscosity: written = mViscosity ? kCheckVelocity : 0u; break;
-    case kStagePressure: written = kCheckVelocity | kCheckPressure; break;
-    default: written = ~0u;
-    }
-    checkFields(frame, stage, written);
-}
-
-void SmokeSolver::checkFields(int frame, int stage, unsigned which) const
-{
-    constexpr float kAny = -std::numeric_limits<float>::infinity();
-    const struct {
-        const char* name;
-        const Array3f* a;
-        float lowest;  // a temperature below 0 K is as broken as a NaN
-        unsigned bit;
-    } fields[] = {{"vel.x", &mVel.u, kAny, kCheckVelocity},
-                  {"vel.y", &mVel.v, kAny, kCheckVelocity},
-                  {"vel.z", &mVel.w, kAny, kCheckVelocity},
-                  {"density", &mDensity, kAny, kCheckDensity},
-                  {"temperature", &mTemperature, 0.f, kCheckTemperature},
-                  {"pressure", &mPressure, kAny, kCheckPressure},
-                  {"fuel", &mFuel, kAny, kCheckFuel},
-                  {"flame", &mFlame, kAny, kCheckFlame}};
-    for (const auto& f : fields) {
-        if (!(which & f.bit)) continue;
-        const size_t bad = firstInvalid(*f.a, f.lowest);
+    const Array3f* fields[kGasFieldCount] = {&mVel.u,       &mVel.v,    &mVel.w, &mDensity,
+                                             &mTemperature, &mPressure, &mFuel,  &mFlame};
+    for (int f = 0; f < kGasFieldCount; ++f) {
+        if (!scansGasField(f, writes, burns())) continue;
+        const Array3f& a = *fields[f];
+        const size_t bad = firstInvalid(a, gasField(f).lowest);
         if (bad == std::numeric_limits<size_t>::max()) continue;
-        const int nx = f.a->nx(), ny = f.a->ny();
-        const int i = int(bad % size_t(nx)), j = int((bad / size_t(nx)) % size_t(ny)),
-                  k = int(bad / (size_t(nx) * size_t(ny)));
-        const float v = (*f.a)[bad];
-        char what[64];
-        if (std::isnan(v))
-            std::snprintf(what, sizeof what, "NaN");
-        else if (std::isinf(v))
-            std::snprintf(what, sizeof what, "Inf");
-        else
-            std::snprintf(what, sizeof what, "%.4g K, below 0 K,", double(v));
-        char msg[256];
-        std::snprintf(msg, sizeof msg, "frame %d, stage %s: field \"%s\" holds %s at sample (%d, %d, %d)", frame,
-                      stageName(stage), f.name, what, i, j, k);
-        throw SimulationError(msg);
+        const int nx = a.nx(), ny = a.ny();
+        throw SimulationError(invalidSampleMessage(frame, stage, gasField(f).name, a[bad], int(bad % size_t(nx)),
+                                                   int((bad / size_t(nx)) % size_t(ny)),
+                                                   int(bad / (size_t(nx) * size_t(ny)))));
     }
 }
 
@@ -192,96 +132,79 @@ SubstepReport SmokeSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
     report.dt = dt;
+    const StepContext ctx{dt, timeEnd, frame, &report};
+    runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
+    ++mStepIndex;
+    return report;
+}
+
+void SmokeSolver::sources(const StepContext& c)
+{
+    if (mCollidersMove) updateColliders(c.timeEnd - double(c.dt), c.timeEnd);
+    Array3f* fuel = burns() ? &mFuel : nullptr;
+    applySources(mScene, mScene.grid, c.frame, c.timeEnd, c.dt, &mDensity, &mTemperature, fuel, &mVel);
+    applyColliderEmission(mScene, mColliders, c.frame, c.dt, &mDensity, &mTemperature, fuel);
+}
+
+void SmokeSolver::advect(const StepContext& c)
+{
     const GasSettings& gas = mScene.gas;
-    const GridSpec& g = mScene.grid;
-
-    auto t0 = Clock::now();
-    if (mCollidersMove) updateColliders(timeEnd - double(dt), timeEnd);
-    applySources(mScene, g, frame, timeEnd, dt, &mDensity, &mTemperature, burns() ? &mFuel : nullptr, &mVel);
-    applyColliderEmission(mScene, mColliders, frame, dt, &mDensity, &mTemperature, burns() ? &mFuel : nullptr);
-    report.ms[kStageSources] = msSince(t0);
-    checkFinite(frame, kStageSources);
-
-    t0 = Clock::now();
     // Every scalar shares one backtrace; each is advected in place.
     if (burns())
-        mAdvector.advectScalars(gas.advection, mVel, dt, {&mDensity, &mTemperature, &mFuel, &mFlame},
+        mAdvector.advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature, &mFuel, &mFlame},
                                 {&mDensity, &mTemperature, &mFuel, &mFlame});
     else
-        mAdvector.advectScalars(gas.advection, mVel, dt, {&mDensity, &mTemperature}, {&mDensity, &mTemperature});
-    mAdvector.advectVelocity(gas.advection, mVel, dt, &mVelScratch);
+        mAdvector.advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature}, {&mDensity, &mTemperature});
+    mAdvector.advectVelocity(gas.advection, mVel, c.dt, &mVelScratch);
     mVel.swap(mVelScratch);
-    {
-        // Dissipation (exact decay over dt) and clearing the inside of solids, in one pass.
-        const float keepDensity = std::exp(-gas.dissipationDensity * dt);
-        const float keepHeat = std::exp(-gas.dissipationTemperature * dt);
-        const float ambient = gas.ambientTemperature;
-        const bool fire = burns();
-        parallelFor(g.nz, [&](int k) {
-            for (int j = 0; j < g.ny; ++j)
-                for (int i = 0; i < g.nx; ++i) {
-                    const size_t n = mDensity.index(i, j, k);
-                    const bool solid = isSolid(mFlags[n]);
-                    mDensity[n] = solid ? 0.f : mDensity[n] * keepDensity;
-                    mTemperature[n] = solid ? ambient : ambient + (mTemperature[n] - ambient) * keepHeat;
-                    if (fire && solid) mFuel[n] = mFlame[n] = 0.f;
-                }
-        });
-    }
-    report.ms[kStageAdvection] = msSince(t0);
-    checkFinite(frame, kStageAdvection);
+    dissipate(mScene.grid, mFlags, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
+              gas.ambientTemperature, &mDensity, &mTemperature, burns() ? &mFuel : nullptr,
+              burns() ? &mFlame : nullptr);
+}
 
-    t0 = Clock::now();
-    if (burns()) {
-        report.combustion = burnFuel(g, mFlags, mScene.fire, dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
-        coolGas(g, mScene.fire, gas.ambientTemperature, dt, &mTemperature);
-        // Embers are born where fuel burned this substep, at the gas's temperature there.
-        if (mEmbers) mEmbers->emit(mBurned, mTemperature, mVel, dt, mStepIndex);
-    }
-    report.ms[kStageCombustion] = msSince(t0);
-    checkFinite(frame, kStageCombustion);
+void SmokeSolver::combust(const StepContext& c)
+{
+    c.report->combustion =
+        burnFuel(mScene.grid, mFlags, mScene.fire, c.dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
+    coolGas(mScene.grid, mScene.fire, mScene.gas.ambientTemperature, c.dt, &mTemperature);
+    // Embers are born where fuel burned this substep, at the gas's temperature there.
+    if (mEmbers) mEmbers->emit(mBurned, mTemperature, mVel, c.dt, mStepIndex);
+}
 
-    t0 = Clock::now();
-    const Vec3 up = -normalize(mScene.gravity);
-    addBuoyancy(g, mFlags, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
-                gas.buoyancyTemperature, up, dt, &mVel);
+void SmokeSolver::forces(const StepContext& c)
+{
+    const GasSettings& gas = mScene.gas;
+    addBuoyancy(mScene.grid, mFlags, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
+                gas.buoyancyTemperature, up(), c.dt, &mVel);
     const float flameBoost = burns() ? mScene.fire.flameVorticity : 0.f;
-    if (gas.vorticity > 0.f || flameBoost > 0.f)
-    {
+    if (gas.vorticity > 0.f || flameBoost > 0.f) {
         // The velocity copy advection left behind is free until the next step: it lends its storage.
         const VorticityConfinement::Scratch scratch{mVelScratch.u.data(), mVelScratch.v.data(), mVelScratch.w.data(),
                                                     mScalarScratch.data()};
-        mConfinement.apply(mFlags, gas.vorticity, dt, &mVel, flameBoost > 0.f ? &mFlame : nullptr, flameBoost,
+        mConfinement.apply(mFlags, gas.vorticity, c.dt, &mVel, flameBoost > 0.f ? &mFlame : nullptr, flameBoost,
                            &scratch);
     }
-    report.ms[kStageForces] = msSince(t0);
-    checkFinite(frame, kStageForces);
+}
 
-    t0 = Clock::now();
-    if (mViscosity) {
-        enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
-        report.viscosity = mViscosity->diffuse(mFlags, mScene.boundary, gas.viscosity, dt, 1e-6, 200, &mVel);
-    }
-    report.ms[kStageViscosity] = msSince(t0);
-    checkFinite(frame, kStageViscosity);
+void SmokeSolver::diffuse(const StepContext& c)
+{
+    // Prescribed faces are set first, since the solve holds them fixed.
+    enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
+    c.report->viscosity = mViscosity->diffuse(mFlags, mScene.boundary, mScene.gas.viscosity, c.dt, 1e-6, 200, &mVel);
+}
 
-    t0 = Clock::now();
+void SmokeSolver::project(const StepContext& c)
+{
     const bool expands = burns() && mScene.fire.expansion > 0.f;
-    if (expands) expansionDivergence(g, mScene.fire, dt, &mBurned);
-    report.pressure = mPressureSolver.project(mScene.pressure, mFlags, mScene.boundary, mSolidVelocity, dt, &mVel,
-                                              &mPressure, expands ? &mBurned : nullptr);
-    report.ms[kStagePressure] = msSince(t0);
-    checkFinite(frame, kStagePressure);
+    if (expands) expansionDivergence(mScene.grid, mScene.fire, c.dt, &mBurned);
+    c.report->pressure = mPressureSolver.project(mScene.pressure, mFlags, mScene.boundary, mSolidVelocity, c.dt, &mVel,
+                                                 &mPressure, expands ? &mBurned : nullptr);
+}
 
-    // Particles ride the projected (divergence-free) velocity.
-    t0 = Clock::now();
-    if (mEmbers) {
-        mEmbers->advance(mVel, gas.ambientTemperature, up, dt);
-        report.particles = mEmbers->particles().size();
-    }
-    report.ms[kStageParticles] = msSince(t0);
-    ++mStepIndex;
-    return report;
+void SmokeSolver::moveEmbers(const StepContext& c)
+{
+    mEmbers->advance(mVel, mScene.gas.ambientTemperature, up(), c.dt);
+    c.report->particles = mEmbers->particles().size();
 }
 
 double SmokeSolver::maxDivergence() const

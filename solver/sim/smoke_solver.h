@@ -1,6 +1,6 @@
 // The gas solver: one operator-split step of the incompressible Euler / Navier-Stokes equations on a
-// MAC grid (Stam 1999; Fedkiw, Stam and Jensen 2001; Bridson, ch. 2), as a short list of named,
-// timed stages: sources, advection, forces, viscosity, pressure projection.
+// MAC grid (Stam 1999; Fedkiw, Stam and Jensen 2001; Bridson, ch. 2), run as the gas stage list
+// (gas_stages.h): sources, advection, combustion, forces, viscosity, pressure projection, embers.
 #pragma once
 
 #include <array>
@@ -13,6 +13,7 @@
 #include "solver/sim/collider.h"
 #include "solver/sim/embers.h"
 #include "solver/sim/gas_solver.h"
+#include "solver/sim/gas_stages.h"
 #include "solver/sim/scene.h"
 #include "solver/step/advection.h"
 #include "solver/step/combustion.h"
@@ -23,7 +24,7 @@
 namespace stoke {
 
 // The reference CPU backend (TBB).
-class SmokeSolver final : public GasSolver {
+class SmokeSolver final : public GasSolver, private GasStageOps {
 public:
     explicit SmokeSolver(const Scene& scene);
 
@@ -70,14 +71,16 @@ public:
     double totalFuel() const override;
 
 private:
-    // Throws SimulationError naming the frame, the stage, the field and the sample where a field
-    // the stage wrote holds a NaN, an Inf or (temperature) a value below 0 K.
-    void checkFinite(int frame, int stage) const;
-    enum : unsigned {
-        kCheckVelocity = 1, kCheckDensity = 2, kCheckTemperature = 4, kCheckPressure = 8, kCheckFuel = 16,
-        kCheckFlame = 32
-    };
-    void checkFields(int frame, int stage, unsigned which) const;
+    // The gas stages (gas_stages.h).
+    void sources(const StepContext& ctx) override;
+    void advect(const StepContext& ctx) override;
+    void combust(const StepContext& ctx) override;
+    void forces(const StepContext& ctx) override;
+    void diffuse(const StepContext& ctx) override;
+    void project(const StepContext& ctx) override;
+    void moveEmbers(const StepContext& ctx) override;
+    void checkWrites(int frame, StageId stage, unsigned writes) const override;
+    Vec3 up() const { return -normalize(mScene.gravity); }
     // Poses the moving colliders over the substep [t0, t1] (s): solid cells and solid face
     // velocities at t1, nothing left inside the solid, wall faces at the solid's velocity.
     void updateColliders(double t0Seconds, double t1Seconds);

@@ -304,4 +304,17 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
     }
 }
 
+void addGravity(const Vec3& gravity, float dt, MacVelocity* vel)
+{
+    for (int axis = 0; axis < 3; ++axis) {
+        const float dv = gravity[axis] * dt;
+        if (dv == 0.f) continue;
+        Array3f& c = vel->component(axis);
+        constexpr size_t kChunk = 65536;
+        parallelFor(int((c.size() + kChunk - 1) / kChunk), [&](int b) {
+            for (size_t n = size_t(b) * kChunk, e = std::min(c.size(), n + kChunk); n < e; ++n) c[n] += dv;
+        });
+    }
+}
+
 }  // namespace stoke

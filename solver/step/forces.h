@@ -16,6 +16,9 @@ void addBuoyancy(const GridSpec& grid, const FlagGrid& flags, const Array3f& den
                  const Array3f& temperatureK, float ambientK, float alpha, float beta, const Vec3& up,
                  float dt, MacVelocity* vel);
 
+// A uniform acceleration (m/s^2, e.g. gravity on a liquid) on every face: each component += g dt.
+void addGravity(const Vec3& gravity, float dt, MacVelocity* vel);
+
 // Scratch for vorticity confinement (cell-centred vorticity and its magnitude).
 class VorticityConfinement {
 public:
