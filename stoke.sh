@@ -10,7 +10,7 @@ ROOT=$(pwd)
 BUILD_DIR=${STOKE_BUILD_DIR:-$ROOT/build}
 JOBS=${STOKE_JOBS:-$(nproc 2>/dev/null || echo 2)}
 
-# The Debian packages the project builds and tests with (shared/TOOLCHAIN.md lists why each is here).
+# The Debian packages the project builds and tests with (docs/toolchain.md lists why each is here).
 PACKAGES=(
   build-essential cmake ccache pkg-config
   libtbb-dev libopenvdb-dev libopenvdb-tools libblosc-dev libboost-iostreams-dev

@@ -1,6 +1,6 @@
 # Finds the libraries stoke builds on (Debian 12 packages; stoke.sh installs them). The order matters:
 # OpenVDB's find module folder also holds its own FindTBB and FindOpenEXR, so the config packages are
-# found first and that folder is added to the module path only afterwards (shared/TOOLCHAIN.md).
+# found first and that folder is added to the module path only afterwards (docs/toolchain.md).
 find_package(Threads REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)

@@ -64,7 +64,7 @@ add_library(stoke_cl STATIC
   solver/cl/cl_smoke_solver.cpp
   solver/cl/cl_bench.cpp
   "${STOKE_KERNELS_CPP}")
-# CL/opencl.hpp fails with target 300 / minimum 120 (shared/TOOLCHAIN.md); 120/120 runs on every
+# CL/opencl.hpp fails with target 300 / minimum 120 (docs/toolchain.md); 120/120 runs on every
 # OpenCL 1.2+ driver, PoCL and the GPU vendors' alike.
 target_compile_definitions(stoke_cl PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS STOKE_HAVE_OPENCL=1)

@@ -8,7 +8,7 @@
  * bounds beside its forward value, since on a CPU device retracing costs far more than two more
  * fields to write and read.
  * Defines: STOKE_NX, STOKE_NY, STOKE_NZ (cells); STOKE_ROWS (1: one work-item per x-row, the fast
- * form on CPU devices, shared/TOOLCHAIN.md; 0: one per sample, for GPUs).
+ * form on CPU devices, docs/toolchain.md; 0: one per sample, for GPUs).
  * Layouts: -1 cell centred, 0/1/2 the u/v/w faces. */
 
 #define NX STOKE_NX

@@ -1,4 +1,4 @@
-/* Liquid particles binned by cell (solver/cl/cl_particle_bins.h): a counting sort whose result does
+/* Liquid particles binned by cell (solver/cl/cl_liquid_particles.h): a counting sort whose result does
  * not depend on the order the device runs work-items in. The counts are integer atomics (exact in
  * any order); a cell's particles land in its slots in any order and are then sorted by id, so the
  * sorted arrays are the same bytes on every run. The particles are one float buffer of STOKE_PF

@@ -1,5 +1,5 @@
 // What the OpenCL tests share: POCL_CACHE_DIR set before the first OpenCL call (PoCL finds no
-// device without a writable cache, shared/TOOLCHAIN.md), and the skip when no device exists.
+// device without a writable cache, docs/toolchain.md), and the skip when no device exists.
 #pragma once
 
 #include <gtest/gtest.h>

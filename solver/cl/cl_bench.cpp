@@ -30,7 +30,7 @@ ClTriadResult measureOpenClTriad(ClRuntime& rt, size_t elements, int repeats)
     ClProgram program(rt, {"triad.cl"}, ClDefines{});
     cl::Kernel k = program.kernel("stream_triad");
     // On a CPU device the arrays are host memory the kernel works in (CL_MEM_USE_HOST_PTR, page
-    // aligned): the fastest path on PoCL (shared/TOOLCHAIN.md). A GPU gets its own memory.
+    // aligned): the fastest path on PoCL (docs/toolchain.md). A GPU gets its own memory.
     const bool host = rt.rows();
     const size_t bytes = std::max<size_t>(elements, 1) * sizeof(float);
     auto alignedFloats = [&]() {

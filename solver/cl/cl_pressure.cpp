@@ -3,6 +3,7 @@
 // diagonal, poisson::StencilGrid's encoding and computeDiagonals) and the sealed regions are
 // derived from the flags on the host, again whenever the flags change (setFlags).
 #include "solver/cl/cl_pressure.h"
+#include "solver/step/conjugate_gradient.h"
 
 #include <algorithm>
 #include <array>
@@ -425,6 +426,38 @@ double ClPressure::trueResidual()
     return mReducer.dot(mR, mR, n);
 }
 
+// The device Poisson system for the one CG loop (solver/step/conjugate_gradient.h): each call a few
+// kernels and, for the dot products, one reduction read back.
+struct ClPressure::CgSystem {
+    ClPressure& m;
+    const ClGhostFluid* ghost;
+
+    size_t cells() const { return m.mGrid.cellCount(); }
+    std::array<double, 2> start()
+    {
+        const double bb = m.mReducer.dot(m.mB, m.mB, cells());
+        if (!std::isfinite(bb)) return {bb, 0.0};
+        return {bb, m.trueResidual()};
+    }
+    void resetSolution() { m.mX.fill(m.mRt, 0.0); }
+    double trueResidual() { return m.trueResidual(); }
+    double precondition() { return m.precondition(); }
+    void restartDirection() { m.mD.copyFrom(m.mRt, m.mZ); }
+    double applyOperator()
+    {
+        const GridSpec& g = m.mGrid;
+        launch(m.mRt, m.mApply, m.mRt.samples(g.nx, g.ny, g.nz), m.mD.get(), m.mLevels[0]->type.get(), m.mQ.get());
+        if (ghost) launch(m.mRt, m.mAddExtra, cl::NDRange(cells()), m.mQ.get(), m.mD.get(), ghost->extraDiagonal->get());
+        return m.mReducer.dot(m.mD, m.mQ, cells());
+    }
+    double update(double alpha)
+    {
+        launch(m.mRt, m.mUpdate, cl::NDRange(cells()), m.mX.get(), m.mR.get(), m.mD.get(), m.mQ.get(), float(alpha));
+        return m.mReducer.dot(m.mR, m.mR, cells());
+    }
+    void direction(float beta) { launch(m.mRt, m.mDirection, cl::NDRange(cells()), m.mD.get(), m.mZ.get(), beta); }
+};
+
 SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& flags, const ClMac& solid, float dt,
                                ClMac* vel, ClFloats* pressure, const ClFloats* target, const ClGhostFluid* ghost)
 {
@@ -448,64 +481,10 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
     const double toX = double(dt) / double(mGrid.dx);
     launch(mRt, mToX, cl::NDRange(n), pressure->get(), type.get(), float(toX), mX.get());
     removeMeansX();
-    const double bb = mReducer.dot(mB, mB, n);
-    if (!std::isfinite(bb)) throw SimulationError("pressure projection: the velocity field holds a NaN or an Inf");
-    double rr = trueResidual();
-    if (!std::isfinite(rr)) {
-        mX.fill(mRt, 0.0);
-        rr = trueResidual();
-    }
-    SolveStats stats;
-    const double bNorm = std::sqrt(bb);
-    if (bNorm == 0.0) {
-        mX.fill(mRt, 0.0);
-        stats.converged = true;
-    } else {
-        const double goal = settings.tolerance * bNorm;
-        double resNorm = std::sqrt(rr);
-        bool resIsTrue = true, restart = true;
-        double rz = 0.0;
-        int it = 0;
-        while (true) {
-            if (resIsTrue && resNorm <= goal) break;
-            if (it >= settings.maxIterations) break;
-            if (restart) {
-                rz = precondition();
-                mD.copyFrom(mRt, mZ);
-                restart = false;
-            }
-            launch(mRt, mApply, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mD.get(), type.get(), mQ.get());
-            if (ghost) launch(mRt, mAddExtra, cl::NDRange(n), mQ.get(), mD.get(), ghost->extraDiagonal->get());
-            const double dq = mReducer.dot(mD, mQ, n);
-            if (!(dq > 0.0) || !(rz > 0.0)) {
-                if (resIsTrue) break;
-                resNorm = std::sqrt(trueResidual());
-                resIsTrue = true;
-                restart = true;
-                continue;
-            }
-            const float alpha = float(rz / dq);
-            launch(mRt, mUpdate, cl::NDRange(n), mX.get(), mR.get(), mD.get(), mQ.get(), alpha);
-            const double rrRec = mReducer.dot(mR, mR, n);
-            ++it;
-            resIsTrue = false;
-            if (std::sqrt(rrRec) <= goal) {
-                resNorm = std::sqrt(trueResidual());
-                resIsTrue = true;
-                restart = true;
-                continue;
-            }
-            const double rzNew = precondition();
-            const float beta = float(rzNew / rz);
-            rz = rzNew;
-            launch(mRt, mDirection, cl::NDRange(n), mD.get(), mZ.get(), beta);
-        }
-        if (!resIsTrue) resNorm = std::sqrt(trueResidual());
-        removeMeansX();
-        stats.iterations = it;
-        stats.relativeResidual = resNorm / bNorm;
-        stats.converged = resNorm <= goal;
-    }
+    CgSystem system{*this, ghost};
+    const SolveStats stats =
+        solveConjugateGradient(system, settings.tolerance, settings.maxIterations, "pressure projection");
+    removeMeansX();
     for (int a = 0; a < 3; ++a) {
         const cl_int lowSet = mBoundary.isPrescribed(a, false), highSet = mBoundary.isPrescribed(a, true);
         if (ghost)

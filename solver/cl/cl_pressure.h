@@ -64,6 +64,7 @@ private:
     struct Level;
     // From mHostLevels[0]'s kinds: its diagonals, the coarse levels, the sealed regions; uploaded.
     void rebuildTopology();
+    struct CgSystem;  // the one CG loop's view of this solver (cl_pressure.cpp)
     double precondition();
     void vcycle();
     void removeMeans(ClFloats* a);

@@ -55,7 +55,7 @@ public:
     // Whether the device rounds float division and sqrt correctly (then the build asks for it).
     bool correctlyRoundedDivSqrt() const { return mCorrectDivSqrt; }
     // Whether stencil kernels run one work-item per x-row (CPU devices such as PoCL, where a
-    // work-item per sample costs 2 to 3 times more, shared/TOOLCHAIN.md) or one per sample
+    // work-item per sample costs 2 to 3 times more, docs/toolchain.md) or one per sample
     // (GPUs). Every program sees it as STOKE_ROWS; STOKE_CL_ROWS=0 or 1 overrides it.
     bool rows() const { return mRows; }
     // The global range of a kernel over a field of sx by sy by sz samples in this form.

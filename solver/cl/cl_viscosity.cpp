@@ -1,13 +1,17 @@
-// The device viscosity solve; see cl_viscosity.h. The CG loop is ViscositySolver's
-// (solver/step/viscosity.cpp) step for step: the same start (x0 = u_old, b from the first
-// residual), the same float vector updates and alpha, beta rounded to float from double ratios;
-// only the dot products are summed in another order (ClReducer's fixed tree).
+// The device viscosity solve; see cl_viscosity.h. The CG loop is the one both backends run
+// (solver/step/conjugate_gradient.h) over the same system as ViscositySolver's: the same start
+// (x0 = u_old, b from the first residual), the same float vector updates and alpha, beta rounded
+// to float from double ratios; only the dot products are summed in another order (ClReducer's
+// fixed tree).
 #include "solver/cl/cl_viscosity.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "solver/step/conjugate_gradient.h"
 
 namespace stoke {
 
@@ -77,7 +81,6 @@ SolveStats ClViscosity::solveComponent(int axis, const ClBytes& flags, float c, 
     const size_t n = faceCount(g, axis);
     const cl::NDRange faces = mRt.samples(g.nx + (axis == 0), g.ny + (axis == 1), g.nz + (axis == 2));
     const cl::NDRange flat(n);
-    SolveStats stats;
 
     // Links across the domain edge along d, side s: a ghost (weight 2, 2 c u_wall on the right-hand
     // side) for a no-slip wall or an inflow, zero gradient (weight 0) otherwise. Along the
@@ -93,32 +96,42 @@ SolveStats ClViscosity::solveComponent(int axis, const ClBytes& flags, float c, 
         }
     launch(mRt, mDiagonal[axis], faces, flags.get(), cl_int(mBoundary.isPrescribed(axis, false)),
            cl_int(mBoundary.isPrescribed(axis, true)), c, weight, mDiag.get());
-    launch(mRt, mInit[axis], faces, x->get(), mDiag.get(), c, weight, ghost, mR.get(), mP.get(), mAp.get());
-    const double bNorm = std::sqrt(mReducer.dot(mAp, mAp, n));
-    if (bNorm == 0.0) {
-        launch(mRt, mClearFree, flat, x->get(), mDiag.get());
-        stats.converged = true;
-        return stats;
-    }
-    double rr = mReducer.dot(mR, mR, n);
-    stats.relativeResidual = std::sqrt(rr) / bNorm;
-    stats.converged = stats.relativeResidual <= tolerance;
-    while (!stats.converged && stats.iterations < maxIterations) {
-        launch(mRt, mApply[axis], faces, mDiag.get(), mP.get(), c, mAp.get());
-        const double pAp = mReducer.dot(mP, mAp, n);
-        if (!(pAp > 0.0)) break;  // A is SPD, so only p = 0 (exact solution) or a NaN gets here
-        const float alpha = float(rr / pAp);
-        launch(mRt, mUpdate, flat, x->get(), mR.get(), mP.get(), mAp.get(), alpha);
-        const double rrNew = mReducer.dot(mR, mR, n);
-        ++stats.iterations;
-        stats.relativeResidual = std::sqrt(rrNew) / bNorm;
-        stats.converged = stats.relativeResidual <= tolerance;
-        if (stats.converged) break;
-        const float beta = float(rrNew / rr);
-        rr = rrNew;
-        launch(mRt, mDirection, flat, mP.get(), mR.get(), beta);
-    }
-    return stats;
+    // The one CG loop (solver/step/conjugate_gradient.h) as on the CPU (solver/step/viscosity.cpp):
+    // unpreconditioned, the recursive residual, b kept only for its norm.
+    struct System {
+        ClViscosity& m;
+        int axis;
+        ClFloats* x;
+        cl::NDRange faces, flat;
+        cl_float c;
+        cl_float8 weight, ghost;
+        size_t n;
+        double rr = 0.0;
+        std::array<double, 2> start()
+        {
+            launch(m.mRt, m.mInit[axis], faces, x->get(), m.mDiag.get(), c, weight, ghost, m.mR.get(), m.mP.get(),
+                   m.mAp.get());
+            const double bb = m.mReducer.dot(m.mAp, m.mAp, n);
+            rr = m.mReducer.dot(m.mR, m.mR, n);
+            return {bb, rr};
+        }
+        void resetSolution() { launch(m.mRt, m.mClearFree, flat, x->get(), m.mDiag.get()); }
+        double trueResidual() const { return rr; }
+        double precondition() const { return rr; }
+        void restartDirection() { m.mP.copyFrom(m.mRt, m.mR); }
+        double applyOperator()
+        {
+            launch(m.mRt, m.mApply[axis], faces, m.mDiag.get(), m.mP.get(), c, m.mAp.get());
+            return m.mReducer.dot(m.mP, m.mAp, n);
+        }
+        double update(double alpha)
+        {
+            launch(m.mRt, m.mUpdate, flat, x->get(), m.mR.get(), m.mP.get(), m.mAp.get(), float(alpha));
+            return rr = m.mReducer.dot(m.mR, m.mR, n);
+        }
+        void direction(float beta) { launch(m.mRt, m.mDirection, flat, m.mP.get(), m.mR.get(), beta); }
+    } system{*this, axis, x, faces, flat, c, weight, ghost, n};
+    return solveConjugateGradient(system, tolerance, maxIterations, "viscosity");
 }
 
 }  // namespace stoke

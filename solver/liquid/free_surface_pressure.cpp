@@ -1,8 +1,11 @@
 #include "solver/liquid/free_surface_pressure.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
+
+#include "solver/step/conjugate_gradient.h"
 
 namespace stoke {
 namespace {
@@ -45,7 +48,6 @@ SolveStats projectFreeSurface(const GridSpec& g, const FlagGrid& flags, const Ar
     // The matrix (scaled by h^2 / dt... as A p = h^2 / dt (target - div)): diagonal and the +x, +y,
     // +z couplings, dense over the grid (zero off the liquid).
     std::vector<double> diag(cells, 0.0), ax(cells, 0.0), ay(cells, 0.0), az(cells, 0.0), rhs(cells, 0.0);
-    double bnorm = 0.0;
     for (int k = 0; k < g.nz; ++k)
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
@@ -75,7 +77,6 @@ SolveStats projectFreeSurface(const GridSpec& g, const FlagGrid& flags, const Ar
                 div /= h;
                 const double want = target ? double((*target)[c]) : 0.0;
                 rhs[c] = h * h / dt * (want - div);
-                bnorm = std::max(bnorm, std::fabs(rhs[c]));
             }
 
     // MIC(0) over the liquid cells in index order.
@@ -122,8 +123,8 @@ SolveStats projectFreeSurface(const GridSpec& g, const FlagGrid& flags, const Ar
             (*y)[c] = s;
         }
     };
+    std::vector<double> q(cells, 0.0);
     auto applyPrecon = [&](const std::vector<double>& r, std::vector<double>* z) {
-        std::vector<double> q(cells, 0.0);
         for (size_t c = 0; c < cells; ++c) {
             if (diag[c] == 0.0) continue;
             const int i = int(c % size_t(g.nx)), j = int((c / sy) % size_t(g.ny)), k = int(c / sz);
@@ -152,37 +153,49 @@ SolveStats projectFreeSurface(const GridSpec& g, const FlagGrid& flags, const Ar
         return s;
     };
 
-    SolveStats stats;
-    std::vector<double> p(cells, 0.0), r = rhs, z(cells, 0.0), s(cells, 0.0), as(cells, 0.0);
-    if (bnorm > 0.0) {
-        applyPrecon(r, &z);
-        s = z;
-        double sigma = dotp(z, r);
-        const double tol = double(settings.tolerance) * bnorm;
-        for (int it = 1; it <= settings.maxIterations; ++it) {
-            applyA(s, &as);
-            const double alpha = sigma / dotp(s, as);
-            double rmax = 0.0;
-            for (size_t c = 0; c < cells; ++c) {
+    // The one CG loop (solver/step/conjugate_gradient.h) over double vectors, serial in cell order.
+    struct System {
+        decltype(applyA)& A;
+        decltype(applyPrecon)& M;
+        decltype(dotp)& dot;
+        const std::vector<double>& b;
+        std::vector<double> p, r, z, s, as;
+        std::array<double, 2> start() { return {dot(b, b), trueResidual()}; }
+        void resetSolution() { std::fill(p.begin(), p.end(), 0.0); }
+        double trueResidual()
+        {
+            A(p, &as);
+            for (size_t c = 0; c < r.size(); ++c) r[c] = b[c] - as[c];
+            return dot(r, r);
+        }
+        double precondition()
+        {
+            M(r, &z);
+            return dot(z, r);
+        }
+        void restartDirection() { s = z; }
+        double applyOperator()
+        {
+            A(s, &as);
+            return dot(s, as);
+        }
+        double update(double alpha)
+        {
+            for (size_t c = 0; c < p.size(); ++c) {
                 p[c] += alpha * s[c];
                 r[c] -= alpha * as[c];
-                rmax = std::max(rmax, std::fabs(r[c]));
             }
-            stats.iterations = it;
-            stats.relativeResidual = rmax / bnorm;
-            if (rmax <= tol) {
-                stats.converged = true;
-                break;
-            }
-            applyPrecon(r, &z);
-            const double sigmaNew = dotp(z, r);
-            const double beta = sigmaNew / sigma;
-            sigma = sigmaNew;
-            for (size_t c = 0; c < cells; ++c) s[c] = z[c] + beta * s[c];
+            return dot(r, r);
         }
-    } else {
-        stats.converged = true;
-    }
+        void direction(float beta)
+        {
+            for (size_t c = 0; c < s.size(); ++c) s[c] = z[c] + double(beta) * s[c];
+        }
+    } cg{applyA, applyPrecon, dotp, rhs, std::vector<double>(cells, 0.0), std::vector<double>(cells, 0.0),
+         std::vector<double>(cells, 0.0), std::vector<double>(cells, 0.0), std::vector<double>(cells, 0.0)};
+    const SolveStats stats =
+        solveConjugateGradient(cg, double(settings.tolerance), settings.maxIterations, "liquid pressure projection");
+    const std::vector<double>& p = cg.p;
     for (size_t c = 0; c < cells; ++c) (*pressure)[c] = float(p[c]);
 
     // u -= dt / h grad p on every face with liquid on a side and no solid; the air side's pressure

@@ -3,9 +3,10 @@
 // surface itself, found between a liquid cell and an air neighbour from the level set as the
 // fraction theta = phi_liquid / (phi_liquid - phi_air) of the way across, so the air's ghost
 // pressure is (theta - 1) / theta p_liquid. That makes the surface second order where the
-// voxelised (stair-step) version, p = 0 at the air cell's centre, is first order. Solved with
-// PCG and a MIC(0) preconditioner (Bridson, ch. 4) over the liquid cells, serially in cell order,
-// so the same inputs give the same bytes.
+// voxelised (stair-step) version, p = 0 at the air cell's centre, is first order. Solved by the one
+// CG loop (solver/step/conjugate_gradient.h: |b - A p|_2 <= tolerance |b|_2) with a MIC(0)
+// preconditioner (Bridson, ch. 4) over the liquid cells, serially in cell order, so the same
+// inputs give the same bytes.
 #pragma once
 
 #include "solver/core/array3.h"

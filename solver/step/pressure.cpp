@@ -17,10 +17,9 @@
 // mean-free on each such group.
 //
 // Precision: vectors are float, the solution x is double and every reduction is a double sum of
-// per-slice partials added in slice order. When the recursively updated residual reaches the
-// tolerance, the true residual b - L x is recomputed in double from the velocity; CG stops only if
-// that one meets the tolerance too, and restarts from it otherwise. The reported residual is
-// always the true one.
+// per-slice partials added in slice order. The CG loop is the one of conjugate_gradient.h: when
+// the recursively updated residual reaches the tolerance, the true residual b - L x is recomputed
+// here in double from the velocity; CG stops only if that one meets the tolerance too.
 //
 // Memory a fine cell: x (8 bytes), r, z, d, q (16), the cell byte (1) and the multigrid levels
 // (about 1.9): some 27 bytes, 6.7 floats; MIC(0), when used, adds a float. Everything is kept
@@ -34,6 +33,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/step/conjugate_gradient.h"
 #include "solver/step/multigrid.h"
 #include "solver/step/pcg_mic0.h"
 #include "solver/step/poisson_system.h"
@@ -405,6 +405,7 @@ struct PressureSolver::Impl {
     std::array<double, 2> residualFromVelocity(const MacVelocity& vel);
     double precondition(PressureSolverType type);
     double dot(const float* a, const float* b);
+    struct CgSystem;
     SolveStats solve(const PressureSettings& settings, const MacVelocity& vel);
     // The prescribed divergence (1/s) for this solve, or null; the rhs gains target * dx.
     const Array3f* target = nullptr;
@@ -578,90 +579,60 @@ double PressureSolver::Impl::precondition(PressureSolverType type)
     return rz;
 }
 
-SolveStats PressureSolver::Impl::solve(const PressureSettings& settings, const MacVelocity& vel)
-{
-    const size_t nxy = fine.sliceSize();
-    const int nz = fine.nz;
-    if (components.singularCount() > 0) {
-        componentMeans(
-            [&](size_t n, int i, int j, int k) {
-                return -((double(vel.u(i + 1, j, k)) - vel.u(i, j, k)) +
-                         (double(vel.v(i, j + 1, k)) - vel.v(i, j, k)) +
-                         (double(vel.w(i, j, k + 1)) - vel.w(i, j, k))) +
-                       targetFlux(n);
-            },
-            &meanB);
-        removeComponentMeans(x.data());
-    }
-    auto [bb, rr] = residualFromVelocity(vel);
-    if (!std::isfinite(bb))
-        throw SimulationError("pressure projection: the velocity field holds a NaN or an Inf");
-    if (!std::isfinite(rr)) {
-        // A non-finite initial guess (a pressure from a run that went wrong): start from zero.
-        std::fill(x.begin(), x.end(), 0.0);
-        rr = residualFromVelocity(vel)[1];
-    }
-    SolveStats stats;
-    const double bNorm = std::sqrt(bb);
-    if (bNorm == 0.0) {
-        std::fill(x.begin(), x.end(), 0.0);
-        stats.converged = true;
-        return stats;
-    }
-    const double target = settings.tolerance * bNorm;
-    double resNorm = std::sqrt(rr);  // the true residual whenever resIsTrue
-    bool resIsTrue = true, restart = true;
-    double rz = 0.0;
-    int it = 0;
-    while (true) {
-        if (resIsTrue && resNorm <= target) break;
-        if (it >= settings.maxIterations) break;
-        if (restart) {
-            rz = precondition(settings.solver);
-            std::copy(z.begin(), z.end(), d.begin());
-            restart = false;
+// The gas's Poisson system for the one CG loop (conjugate_gradient.h): float vectors, the solution
+// in double, b recomputed from the velocity for the true residual.
+struct PressureSolver::Impl::CgSystem {
+    Impl& m;
+    const MacVelocity& vel;
+    PressureSolverType type;
+
+    std::array<double, 2> start()
+    {
+        if (m.components.singularCount() > 0) {
+            m.componentMeans(
+                [&](size_t n, int i, int j, int k) {
+                    return -((double(vel.u(i + 1, j, k)) - vel.u(i, j, k)) +
+                             (double(vel.v(i, j + 1, k)) - vel.v(i, j, k)) +
+                             (double(vel.w(i, j, k + 1)) - vel.w(i, j, k))) +
+                           m.targetFlux(n);
+                },
+                &m.meanB);
+            m.removeComponentMeans(m.x.data());
         }
-        const double dq = applyStencil(fine, d.data(), q.data(), &reducer);
-        if (!(dq > 0.0) || !(rz > 0.0)) {
-            // Breakdown: rounding has left nothing this direction can reduce. Once, restart from
-            // the true residual; if that breaks down too, stop.
-            if (resIsTrue) break;
-            resNorm = std::sqrt(residualFromVelocity(vel)[1]);
-            resIsTrue = true;
-            restart = true;
-            continue;
-        }
-        const double alpha = rz / dq;
-        const double rrRec = reducer.sum(nz, [&](int k) {
+        return m.residualFromVelocity(vel);
+    }
+    void resetSolution() { std::fill(m.x.begin(), m.x.end(), 0.0); }
+    double trueResidual() { return m.residualFromVelocity(vel)[1]; }
+    double precondition() { return m.precondition(type); }
+    void restartDirection() { std::copy(m.z.begin(), m.z.end(), m.d.begin()); }
+    double applyOperator() { return applyStencil(m.fine, m.d.data(), m.q.data(), &m.reducer); }
+    double update(double alpha)
+    {
+        const size_t nxy = m.fine.sliceSize();
+        return m.reducer.sum(m.fine.nz, [&](int k) {
             const size_t b = size_t(k) * nxy;
             for (size_t n = b, e = b + nxy; n < e; ++n) {
-                x[n] += alpha * double(d[n]);
-                r[n] = float(double(r[n]) - alpha * double(q[n]));
+                m.x[n] += alpha * double(m.d[n]);
+                m.r[n] = float(double(m.r[n]) - alpha * double(m.q[n]));
             }
-            return rowDot(r.data() + b, r.data() + b, int(nxy));
-        });
-        ++it;
-        resIsTrue = false;
-        if (std::sqrt(rrRec) <= target) {
-            // Recompute the residual from b: float rounding in the recursion could hide a true
-            // residual above the tolerance. If it is, CG restarts from it.
-            resNorm = std::sqrt(residualFromVelocity(vel)[1]);
-            resIsTrue = true;
-            restart = true;
-            continue;
-        }
-        const double rzNew = precondition(settings.solver);
-        const float beta = float(rzNew / rz);
-        rz = rzNew;
-        parallelFor(nz, [&](int k) {
-            for (size_t n = size_t(k) * nxy, e = n + nxy; n < e; ++n) d[n] = z[n] + beta * d[n];
+            return rowDot(m.r.data() + b, m.r.data() + b, int(nxy));
         });
     }
-    if (!resIsTrue) resNorm = std::sqrt(residualFromVelocity(vel)[1]);
+    void direction(float beta)
+    {
+        const size_t nxy = m.fine.sliceSize();
+        parallelFor(m.fine.nz, [&](int k) {
+            for (size_t n = size_t(k) * nxy, e = n + nxy; n < e; ++n) m.d[n] = m.z[n] + beta * m.d[n];
+        });
+    }
+};
+
+SolveStats PressureSolver::Impl::solve(const PressureSettings& settings, const MacVelocity& vel)
+{
+    CgSystem system{*this, vel, settings.solver};
+    const SolveStats stats =
+        solveConjugateGradient(system, settings.tolerance, settings.maxIterations, "pressure projection");
     if (components.singularCount() > 0) removeComponentMeans(x.data());
-    stats.iterations = it;
-    stats.relativeResidual = resNorm / bNorm;
-    stats.converged = resNorm <= target;
     return stats;
 }
 

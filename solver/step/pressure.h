@@ -11,15 +11,10 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/step/conjugate_gradient.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
-
-struct SolveStats {
-    int iterations = 0;
-    double relativeResidual = 0.0;  // |b - A p| / |b| at the end (0 when b = 0)
-    bool converged = false;
-};
 
 class PressureSolver {
 public:

@@ -7,11 +7,13 @@
 #include "solver/step/viscosity.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "solver/core/parallel.h"
+#include "solver/step/conjugate_gradient.h"
 #include "solver/step/transport_faces.h"
 
 namespace stoke {
@@ -176,66 +178,79 @@ struct ComponentSystem {
     }
 };
 
-// diag: scratch for the diagonal of the free-face operator (0 on fixed faces).
-SolveStats solveComponent(const ComponentSystem& s, double tolerance, int maxIterations, float* x,
-                          float* r, float* p, float* ap, float* diag)
-{
-    const size_t slab = s.slabSamples();
-    SolveStats stats;
+// One component's solve for the one CG loop (conjugate_gradient.h), unpreconditioned (z is r).
+// The right-hand side is needed only for its norm, so it is not kept: the residual the loop
+// checks is the recursive one. diag: scratch for the diagonal of the free-face operator (0 on
+// fixed faces).
+struct ViscosityCg {
+    const ComponentSystem& s;
+    float *x, *r, *p, *ap, *diag;
+    double rr = 0.0;  // r . r, as the last update left it
 
-    // x0 = u_old. b = u_old + ghosts + c * (fixed neighbours), computed as r0 + A_ff x0 where
-    // A_ff only couples free faces: p holds the free part of x0 for that product.
-    parallelFor(s.sz, [&](int k) {
-        s.applySlice(x, k,
-                     [&](size_t n, bool fixed, float, float, float) { p[n] = fixed ? 0.f : x[n]; });
-    });
-    parallelFor(s.sz, [&](int k) {
-        s.applySlice(
-            p, k, [&](size_t n, bool fixed, float ax, float, float) { ap[n] = fixed ? 0.f : ax; });
-    });
-    const double bb = deterministicSum(s.sz, [&](int k) {
+    size_t slab() const { return s.slabSamples(); }
+    double sliceDot(const float* a, const float* b, int k) const
+    {
         double sum = 0.0;
-        s.applySlice(x, k, [&](size_t n, bool fixed, float ax, float ghost, float d) {
-            const float res = fixed ? 0.f : x[n] + ghost - ax;
-            const float b = fixed ? 0.f : res + ap[n];
-            r[n] = res;
-            p[n] = res;
-            diag[n] = d;
-            sum += double(b) * double(b);
-        });
-        return sum;
-    });
-    const double bNorm = std::sqrt(bb);
-    if (bNorm == 0.0) {
-        // b = 0: the solution is zero on every free face.
-        parallelFor(s.sz, [&](int k) {
-            const size_t begin = size_t(k) * slab, end = begin + slab;
-            for (size_t n = begin; n < end; ++n) x[n] = diag[n] != 0.f ? 0.f : x[n];
-        });
-        stats.converged = true;
-        return stats;
-    }
-    auto sliceDot = [&](const float* a, const float* b, int k) {
-        double sum = 0.0;
-        const size_t begin = size_t(k) * slab, end = begin + slab;
+        const size_t begin = size_t(k) * slab(), end = begin + slab();
         for (size_t n = begin; n < end; ++n) sum += double(a[n]) * double(b[n]);
         return sum;
-    };
-    double rr = deterministicSum(s.sz, [&](int k) { return sliceDot(r, r, k); });
-
-    stats.relativeResidual = std::sqrt(rr) / bNorm;
-    stats.converged = stats.relativeResidual <= tolerance;
-    while (!stats.converged && stats.iterations < maxIterations) {
-        const double pAp = deterministicSum(s.sz, [&](int k) {
+    }
+    std::array<double, 2> start()
+    {
+        // x0 = u_old. b = u_old + ghosts + c * (fixed neighbours), computed as r0 + A_ff x0 where
+        // A_ff only couples free faces: p holds the free part of x0 for that product.
+        parallelFor(s.sz, [&](int k) {
+            s.applySlice(x, k, [&](size_t n, bool fixed, float, float, float) { p[n] = fixed ? 0.f : x[n]; });
+        });
+        parallelFor(s.sz, [&](int k) {
+            s.applySlice(p, k, [&](size_t n, bool fixed, float ax, float, float) { ap[n] = fixed ? 0.f : ax; });
+        });
+        const double bb = deterministicSum(s.sz, [&](int k) {
+            double sum = 0.0;
+            s.applySlice(x, k, [&](size_t n, bool fixed, float ax, float ghost, float d) {
+                const float res = fixed ? 0.f : x[n] + ghost - ax;
+                const float b = fixed ? 0.f : res + ap[n];
+                r[n] = res;
+                p[n] = res;
+                diag[n] = d;
+                sum += double(b) * double(b);
+            });
+            return sum;
+        });
+        rr = deterministicSum(s.sz, [&](int k) { return sliceDot(r, r, k); });
+        return {bb, rr};
+    }
+    void resetSolution()
+    {
+        // The solution is zero on every free face.
+        parallelFor(s.sz, [&](int k) {
+            const size_t begin = size_t(k) * slab(), end = begin + slab();
+            for (size_t n = begin; n < end; ++n) x[n] = diag[n] != 0.f ? 0.f : x[n];
+        });
+    }
+    double trueResidual() const { return rr; }
+    double precondition() const { return rr; }
+    void restartDirection()
+    {
+        parallelFor(s.sz, [&](int k) {
+            const size_t begin = size_t(k) * slab(), end = begin + slab();
+            for (size_t n = begin; n < end; ++n) p[n] = r[n];
+        });
+    }
+    double applyOperator()
+    {
+        return deterministicSum(s.sz, [&](int k) {
             s.applyFreeSlice(diag, p, k, ap);
             return sliceDot(p, ap, k);
         });
-        if (!(pAp > 0.0)) break;  // A is SPD, so only p = 0 (exact solution) gets here
-        const float alpha = float(rr / pAp);
+    }
+    double update(double alphaD)
+    {
+        const float alpha = float(alphaD);
         // Fixed faces have p = ap = r = 0, so the updates below leave them as they are.
-        const double rrNew = deterministicSum(s.sz, [&](int k) {
+        rr = deterministicSum(s.sz, [&](int k) {
             double sum = 0.0;
-            const size_t begin = size_t(k) * slab, end = begin + slab;
+            const size_t begin = size_t(k) * slab(), end = begin + slab();
             for (size_t n = begin; n < end; ++n) {
                 x[n] += alpha * p[n];
                 r[n] -= alpha * ap[n];
@@ -243,19 +258,16 @@ SolveStats solveComponent(const ComponentSystem& s, double tolerance, int maxIte
             }
             return sum;
         });
-        ++stats.iterations;
-        stats.relativeResidual = std::sqrt(rrNew) / bNorm;
-        stats.converged = stats.relativeResidual <= tolerance;
-        if (stats.converged) break;
-        const float beta = float(rrNew / rr);
-        rr = rrNew;
+        return rr;
+    }
+    void direction(float beta)
+    {
         parallelFor(s.sz, [&](int k) {
-            const size_t begin = size_t(k) * slab, end = begin + slab;
+            const size_t begin = size_t(k) * slab(), end = begin + slab();
             for (size_t n = begin; n < end; ++n) p[n] = r[n] + beta * p[n];
         });
     }
-    return stats;
-}
+};
 
 // Unconverged is worse than converged, then more iterations, then a larger residual.
 bool worse(const SolveStats& a, const SolveStats& b)
@@ -304,9 +316,8 @@ SolveStats ViscositySolver::diffuse(const FlagGrid& flags, const DomainBoundary&
     bool first = true;
     for (int axis = 0; axis < 3; ++axis) {
         const ComponentSystem s(g, flags, boundary, axis, c);
-        const SolveStats st =
-            solveComponent(s, tolerance, maxIterations, vel->component(axis).data(), mR.data(),
-                           mP.data(), mAp.data(), mRhs.data());
+        ViscosityCg cg{s, vel->component(axis).data(), mR.data(), mP.data(), mAp.data(), mRhs.data()};
+        const SolveStats st = solveConjugateGradient(cg, tolerance, maxIterations, "viscosity");
         if (first || worse(st, worst)) worst = st;
         first = false;
     }
