@@ -27,14 +27,17 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_compile_options(-fno-math-errno)
 
 # --- solver modules: one library each, so that a change in one rebuilds only its dependents ----
-add_library(stoke_core INTERFACE)
-target_include_directories(stoke_core INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(stoke_core INTERFACE TBB::tbb)
+add_library(stoke_core STATIC
+  solver/core/shape.cpp)
+target_include_directories(stoke_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(stoke_core PUBLIC TBB::tbb)
 
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
   solver/sim/scene_loader.cpp)
-target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_json::nlohmann_json)
+# scene.h aggregates the settings each module keeps beside its code, so the scene links them all.
+target_link_libraries(stoke_scene PUBLIC stoke_core stoke_anim stoke_io stoke_pressure stoke_transport
+  PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp

@@ -14,7 +14,7 @@
 
 #include "solver/anim/clip_sampler.h"
 #include "solver/anim/skinning.h"
-#include "solver/anim/triangle_mesh.h"
+#include "solver/core/triangle_mesh.h"
 
 namespace stoke {
 

@@ -4,13 +4,10 @@
 // squad on rotation). Computed in double so that finite differences over a substep stay exact.
 #pragma once
 
-#include "solver/sim/scene.h"
+#include "solver/anim/collider_animation.h"
+#include "solver/core/vec3d.h"
 
 namespace stoke {
-
-struct Vec3d {
-    double x = 0.0, y = 0.0, z = 0.0;
-};
 
 struct Quaternion {
     double w = 1.0, x = 0.0, y = 0.0, z = 0.0;

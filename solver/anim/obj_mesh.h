@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "solver/anim/triangle_mesh.h"
+#include "solver/core/triangle_mesh.h"
 
 namespace stoke {
 

@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "solver/anim/triangle_mesh.h"
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
+#include "solver/core/triangle_mesh.h"
 
 namespace stoke {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/anim/triangle_mesh.h"
+#include "solver/core/triangle_mesh.h"
 #include "solver/core/vec3.h"
 
 namespace stoke {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "solver/io/frame_fields.h"
-#include "solver/sim/scene.h"
+#include "solver/io/output_settings.h"
 
 namespace stoke {
 

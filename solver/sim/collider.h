@@ -10,8 +10,8 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/triangle_mesh.h"
 #include "solver/anim/keyframes.h"
-#include "solver/anim/triangle_mesh.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {

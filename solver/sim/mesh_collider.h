@@ -8,7 +8,7 @@
 
 #include <memory>
 
-#include "solver/anim/triangle_mesh.h"
+#include "solver/core/triangle_mesh.h"
 #include "solver/sim/collider.h"
 
 namespace stoke {

@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "solver/anim/triangle_mesh.h"
 #include "solver/core/grid_spec.h"
+#include "solver/core/triangle_mesh.h"
 
 namespace stoke {
 

@@ -1,5 +1,7 @@
 // The scene: everything a run needs, in SI units, as read from a scene file (docs/scenes.md lists
-// every key with its unit and default). Loading and validation live in scene_loader.h.
+// every key with its unit and default). Loading and validation live in scene_loader.h. The settings
+// a lower layer reads live beside it (advection_scheme.h, pressure_settings.h, fire_settings.h,
+// collider_animation.h, output_settings.h, shape.h); the scene aggregates them.
 #pragma once
 
 #include <cstdint>
@@ -7,30 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "solver/anim/collider_animation.h"
 #include "solver/core/boundary.h"
 #include "solver/core/grid_spec.h"
+#include "solver/core/shape.h"
 #include "solver/core/vec3.h"
+#include "solver/io/output_settings.h"
+#include "solver/step/advection_scheme.h"
+#include "solver/step/fire_settings.h"
+#include "solver/step/pressure_settings.h"
 
 namespace stoke {
-
-enum class AdvectionScheme { SemiLagrangian, MacCormack };
-enum class PressureSolverType { Mgpcg, Pcg };
-enum class ShapeType { Sphere, Box, Capsule };
-enum class Compression { Blosc, Zip, None };
-
-// A primitive solid or emitter region in world space (m).
-struct Shape {
-    ShapeType type = ShapeType::Sphere;
-    Vec3 center;        // sphere
-    float radius = 0.f; // sphere, capsule, m
-    Vec3 min, max;      // box, m
-    Vec3 a, b;          // capsule: the end points of its axis, m
-
-    // Signed distance (m), negative inside.
-    float signedDistance(const Vec3& p) const;
-    // The axis-aligned bounding box, m.
-    void bounds(Vec3* lo, Vec3* hi) const;
-};
 
 struct SourceNoise {
     float amplitude = 0.f;  // 0..1: fraction by which the injected rates vary
@@ -52,22 +41,6 @@ struct Source {
     int startFrame = 1;                   // first frame the source is active (inclusive)
     int endFrame = 1 << 30;               // last frame the source is active (inclusive)
     SourceNoise noise;
-};
-
-// Keyframed rigid motion of a collider (docs/scenes.md, Colliders; sampled by keyframes.h).
-enum class Interpolation { Linear, Step, Smooth };
-
-// One key: the collider's shape, given in its own frame, is scaled, then rotated, then moved.
-struct TransformKey {
-    double timeSeconds = 0.0;
-    Vec3 translate;                           // m
-    double rotate[4] = {1.0, 0.0, 0.0, 0.0};  // unit quaternion w, x, y, z
-    Vec3 scale{1.f, 1.f, 1.f};                // factors > 0 per axis
-};
-
-struct ColliderAnimation {
-    Interpolation interpolation = Interpolation::Linear;
-    std::vector<TransformKey> keys;  // times strictly increasing; empty: a static collider
 };
 
 // A glTF clip driving a skinned collider: clip time = offset + speed * scene time (scene frame f
@@ -109,66 +82,12 @@ struct GasSettings {
     float dissipationTemperature = 0.f;   // 1/s: temperature relaxes to ambient as exp(-rate t)
 };
 
-enum class CoolingModel { Radiative, Newtonian };
-
-enum class ParticleIntegrator { Rk2, Rk3 };
-
-// Ember and spark particles (solver/sim/embers.h), scene keys under fire.embers.
-struct EmberSettings {
-    bool enabled = false;
-    float rate = 2000.f;          // particles per second per (kg-equivalent) unit of fuel burned:
-                                  // count = rate * burned, burned = fuel burned in the cell this
-                                  // substep * cell volume (m^3)
-    float lifetime = 2.f;         // s, mean; each particle's lifetime varies +-50% (seeded)
-    float drag = 4.f;             // 1/s: the slip velocity relaxes towards the fluid's at this rate
-    float buoyancy = 0.02f;       // m/s^2 per kelvin of the particle above ambient, along up
-    float coolingRate = 1.5f;     // 1/s: T relaxes to ambient as exp(-rate t)
-    float deathTemperatureK = 500.f;
-    float speedJitter = 0.3f;     // m/s: random initial slip (uniform in a ball of this radius)
-    ParticleIntegrator integrator = ParticleIntegrator::Rk3;
-    uint32_t seed = 1;
-    size_t maxParticles = 2'000'000;
-};
-
-
-// Combustion (Nguyen, Fedkiw and Jensen 2002; Bridson, ch. 9): fuel above the ignition temperature
-// burns at burnRate, releasing heat, flame, smoke and an expansion of the burning gas.
-struct FireSettings {
-    bool enabled = false;                 // the scene has a "fire" block
-    float ignitionTemperatureK = 550.f;   // K: fuel in hotter cells burns
-    float maxTemperatureK = 1900.f;       // K: heat release raises temperature at most to this
-    float burnRate = 4.f;                 // 1/s: fuel decays as exp(-rate t) while burning
-    float heatRelease = 1500.f;           // K per unit of fuel burned
-    float smokeYield = 0.5f;              // density per unit of fuel burned
-    float flameLifetime = 0.12f;          // s: flame fades as exp(-t / lifetime)
-    float expansion = 0.3f;               // m^3 of hot gas per unit of fuel burned (0: off)
-    CoolingModel cooling = CoolingModel::Radiative;
-    float coolingRate = 2.f;              // 1/s (radiative: at the maximum temperature)
-    float flameVorticity = 0.f;           // extra confinement strength where flame = 1
-    EmberSettings embers;                 // "embers" block present: enabled
-};
-
-struct PressureSettings {
-    PressureSolverType solver = PressureSolverType::Mgpcg;
-    double tolerance = 1e-5;              // relative residual |r| / |b|
-    int maxIterations = 200;
-};
-
 struct TimeSettings {
     float fps = 24.f;
     int startFrame = 1;
     int endFrame = 48;
     float cfl = 2.f;                      // largest CFL number a substep may take
     int maxSubsteps = 8;
-};
-
-struct OutputSettings {
-    std::string dir;                      // default: out/<scene name>, relative to the working dir
-    std::vector<std::string> fields;      // grids to cache; empty: all the scene produces
-    bool half = false;                    // store scalar grids as half float
-    Compression compression = Compression::Blosc;
-    bool colliderMeshes = false;          // write each mesh collider's posed surface per frame (DIR/mesh/)
-    bool liquidMesh = true;               // a liquid scene: its surface meshed per frame (DIR/mesh/)
 };
 
 // A FLIP liquid (docs/scenes.md, Liquid): particles on the MAC grid with a free surface.

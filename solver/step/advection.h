@@ -9,7 +9,7 @@
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
 #include "solver/core/vec3.h"
-#include "solver/sim/scene.h"
+#include "solver/step/advection_scheme.h"
 
 namespace stoke {
 

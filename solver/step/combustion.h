@@ -8,7 +8,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
-#include "solver/sim/scene.h"
+#include "solver/step/fire_settings.h"
 
 namespace stoke {
 

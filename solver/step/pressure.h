@@ -11,7 +11,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
-#include "solver/sim/scene.h"
+#include "solver/step/pressure_settings.h"
 
 namespace stoke {
 

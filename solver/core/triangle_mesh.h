@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "solver/anim/keyframes.h"
+#include "solver/core/vec3d.h"
 
 namespace stoke {
 
