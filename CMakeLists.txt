@@ -107,6 +107,7 @@ add_executable(stoke
   app/cmd_bench.cpp
   app/cmd_render.cpp
   app/progress.cpp
+  app/render_request.cpp
   app/backend.cpp
   app/bench.cpp
   app/bench_collider.cpp

@@ -30,7 +30,7 @@
 #include "app/farm/process.h"
 #include "app/farm/slurm.h"
 #include "app/farm/wedge.h"
-#include "render/render_job.h"
+#include "app/render_request.h"
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/vdb_cache.h"

@@ -19,6 +19,7 @@
 #include "app/backend.h"
 #include "app/commands.h"
 #include "app/progress.h"
+#include "app/render_request.h"
 #include "render/image_compare.h"
 #include "render/render_bench.h"
 #include "render/render_job.h"
@@ -135,7 +136,7 @@ int cmdRender(const RenderArgs& a)
     opt.onProgress = [&](const RenderProgress& p) { progress.update(p); };
     RenderJobResult r;
     try {
-        r = runRenderJob(scene, opt);
+        r = runRenderJob(sceneRenderRequest(scene), opt);
     } catch (...) {
         progress.finish();
         throw;

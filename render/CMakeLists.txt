@@ -20,6 +20,6 @@ add_library(stoke_render STATIC
   render_settings.cpp
   volume_grid.cpp)
 target_link_libraries(stoke_render
-  PUBLIC stoke_core stoke_scene
+  PUBLIC stoke_core
   PRIVATE OpenVDB::openvdb OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json stoke_io)
 target_compile_definitions(stoke_render PRIVATE STOKE_VERSION="${PROJECT_VERSION}")

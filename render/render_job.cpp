@@ -217,29 +217,15 @@ std::string makeFlipbook(const std::string& previewDir, const std::string& prefi
     return error;
 }
 
-RenderSettings sceneRenderSettings(const Scene& scene)
+RenderJobResult runRenderJob(const RenderRequest& request, const RenderJobOptions& o)
 {
-    RenderSettings settings = parseRenderSettings(scene.renderJson, scene.path);
-    EmissionSettings& em = settings.volume.emission;
-    if (scene.fire.enabled && !em.enabled) {
-        em.enabled = true;
-        em.field = EmissionField::Temperature;
-        em.blackbody = true;
-        em.intensity = kFireEmissionIntensity;
-    }
-    if (scene.liquid.enabled && !settings.lightsGiven) settings.lights.environment = liquidSceneEnvironment();
-    return settings;
-}
-
-RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
-{
-    RenderSettings settings = sceneRenderSettings(scene);
+    RenderSettings settings = request.settings;
     if (o.samples) settings.samples = *o.samples;
     if (o.resolution) {
         settings.camera.width = o.resolution->first;
         settings.camera.height = o.resolution->second;
     }
-    const std::string sceneDir = scene.output.dir.empty() ? "out/" + scene.name : scene.output.dir;
+    const std::string& sceneDir = request.outputDir;
     const std::string cacheDir = o.cacheDir.empty() ? sceneDir : o.cacheDir;
 
     RenderJobResult result;
@@ -265,19 +251,19 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
         }
     } else {
         const bool explicitRange = o.firstFrame.has_value();
-        const int a = o.firstFrame.value_or(scene.time.startFrame);
-        const int b = o.lastFrame.value_or(o.firstFrame ? *o.firstFrame : scene.time.endFrame);
+        const int a = o.firstFrame.value_or(request.startFrame);
+        const int b = o.lastFrame.value_or(o.firstFrame ? *o.firstFrame : request.endFrame);
         int firstFound = -1, lastFound = -1;
         for (int f = a; f <= b; ++f) {
-            if (fs::exists(cacheFramePath(cacheDir, scene.name, f))) {
+            if (fs::exists(cacheFramePath(cacheDir, request.name, f))) {
                 if (firstFound < 0) firstFound = f;
                 lastFound = f;
             }
         }
         if (firstFound < 0) {
-            throw IoError("no cache frames of scene '" + scene.name + "' in " + cacheDir + "/cache (looked for " +
-                          fs::path(cacheFramePath(cacheDir, scene.name, a)).filename().string() + " to " +
-                          fs::path(cacheFramePath(cacheDir, scene.name, b)).filename().string() +
+            throw IoError("no cache frames of scene '" + request.name + "' in " + cacheDir + "/cache (looked for " +
+                          fs::path(cacheFramePath(cacheDir, request.name, a)).filename().string() + " to " +
+                          fs::path(cacheFramePath(cacheDir, request.name, b)).filename().string() +
                           "); run `stoke sim` first or pass --cache");
         }
         // Without --frames the range is the frames found; a gap inside it is still an error.
@@ -285,12 +271,12 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
         for (int f = from; f <= to; ++f) {
             FrameTask t;
             t.frame = f;
-            t.input = cacheFramePath(cacheDir, scene.name, f);
-            t.stem = scene.name + "." + frameDigits(f);
+            t.input = cacheFramePath(cacheDir, request.name, f);
+            t.stem = request.name + "." + frameDigits(f);
             if (!fs::exists(t.input)) t.missing = t.input + ": missing cache frame " + std::to_string(f);
             tasks.push_back(t);
         }
-        moviePrefix = scene.name;
+        moviePrefix = request.name;
     }
 
     const std::string renderDir = result.outDir + "/render", previewDir = result.outDir + "/preview";
@@ -301,7 +287,7 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
     // so that it stays put from frame to frame.
     std::optional<Camera> camera;
     if (o.vdbFiles.empty() || settings.camera.position)
-        camera = makeCamera(settings.camera, scene.grid.origin, scene.grid.maxCorner(), scene.path);
+        camera = makeCamera(settings.camera, request.domainMin, request.domainMax, request.sceneFile);
 
     const int count = int(tasks.size());
     for (int n = 0; n < count; ++n) {
@@ -333,11 +319,11 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
         try {
             if (!t.missing.empty()) throw IoError(t.missing);
             if (!camera) {
-                Vec3 lo = scene.grid.origin, hi = scene.grid.maxCorner();
+                Vec3 lo = request.domainMin, hi = request.domainMax;
                 RenderSettings volumeSettings;
                 const VolumeGrid probe(t.input, frameRequest(t.input, settings, &volumeSettings));
                 probe.worldBounds(&lo, &hi);
-                camera = makeCamera(settings.camera, lo, hi, scene.path);
+                camera = makeCamera(settings.camera, lo, hi, request.sceneFile);
             }
             RenderProgress progress;
             progress.index = n;
@@ -351,7 +337,7 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
                 o.onProgress(p);
             });
             ExrMetadata meta;
-            meta.scene = scene.name;
+            meta.scene = request.name;
             meta.source = t.input;
             meta.frame = t.frame;
             meta.samples = settings.samples;
@@ -386,7 +372,7 @@ RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& o)
     const bool anyImage = std::any_of(result.frames.begin(), result.frames.end(), [](const FrameOutcome& f) { return f.ok; });
     if (o.movie && anyImage && !moviePrefix.empty()) {
         const std::string movie = previewDir + "/" + moviePrefix + ".mp4";
-        result.movieNote = makeFlipbook(previewDir, moviePrefix, double(scene.time.fps), movie);
+        result.movieNote = makeFlipbook(previewDir, moviePrefix, request.fps, movie);
         if (result.movieNote.empty()) result.moviePath = movie;
     } else if (o.movie && anyImage && tasks.size() > 1) {
         result.movieNote = "the files are not one numbered sequence, so no flipbook was made";

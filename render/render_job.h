@@ -15,7 +15,7 @@
 #include "render/film.h"
 #include "render/render_settings.h"
 #include "render/surface_shader.h"
-#include "solver/sim/scene.h"
+#include "solver/core/vec3.h"
 
 namespace stoke {
 
@@ -38,13 +38,25 @@ struct RenderProgress {
     const FrameOutcome* outcome = nullptr;  // FrameDone
 };
 
+// What the renderer needs to know of the scene it renders (app/render_request.h makes one from a
+// Scene): the renderer reads VDB files, never the solver's scene.
+struct RenderRequest {
+    std::string name;                // the cache's files are <name>.0001.vdb; the images' and flipbook's prefix
+    std::string sceneFile;           // names the scene in messages
+    std::string outputDir;           // the scene's output folder: the default cache and image folder
+    int startFrame = 1, endFrame = 1;  // the scene's frames, where the cache frames are looked for
+    double fps = 24.0;               // the flipbook's frame rate
+    Vec3 domainMin, domainMax;       // m: the world box the default camera frames
+    RenderSettings settings;         // the render block, with the scene's defaults (sceneRenderSettings)
+};
+
 struct RenderJobOptions {
-    std::string cacheDir;            // where `stoke sim --out` wrote; empty: the scene's output.dir
-    std::string outDir;              // empty: the cache folder (for vdbFiles: the scene's output.dir)
-    std::optional<int> firstFrame, lastFrame;  // --frames; default: the cache frames found in the scene's range
+    std::string cacheDir;            // where `stoke sim --out` wrote; empty: the request's outputDir
+    std::string outDir;              // empty: the cache folder (for vdbFiles: the request's outputDir)
+    std::optional<int> firstFrame, lastFrame;  // --frames; default: the cache frames found in the request's range
     std::optional<int> samples;      // --spp
     std::optional<std::pair<int, int>> resolution;  // --resolution WxH
-    std::vector<std::string> vdbFiles;  // --vdb: render these instead of the scene's cache
+    std::vector<std::string> vdbFiles;  // --vdb: render these instead of the request's cache
     bool movie = true;               // make the mp4 flipbook when ffmpeg is on PATH
     // Skip a frame whose EXR and PNG preview both exist (each is written atomically, so an existing
     // file is a whole one): a farm task that is run again redoes only what is missing.
@@ -61,18 +73,9 @@ struct RenderJobResult {
     std::string movieNote;           // why not, or ffmpeg's error
 };
 
-// The scene's render settings: its render block over the defaults, and for a scene with a fire
-// block whose render block has no volume.emission, blackbody emission from the temperature grid
-// (kFireEmissionIntensity), so that `stoke render` of a fire scene shows its flames; for a liquid
-// scene whose render block gives no lights, the liquid sky (liquidSceneEnvironment) in place of the
-// default one, so that the water has something to reflect and refract. Throws SceneError for a bad
-// render block.
-RenderSettings sceneRenderSettings(const Scene& scene);
-constexpr float kFireEmissionIntensity = 4.f;  // 1/m
-
-// Renders the frames. Throws SceneError for a bad render block and IoError when no frame exists at
-// all; per-frame failures are in the result.
-RenderJobResult runRenderJob(const Scene& scene, const RenderJobOptions& options);
+// Renders the frames. Throws SceneError for a bad camera and IoError when no frame exists at all;
+// per-frame failures are in the result.
+RenderJobResult runRenderJob(const RenderRequest& request, const RenderJobOptions& options);
 
 // The camera the settings ask for; a missing position frames the box [lo, hi] (see framingCamera).
 // Throws SceneError naming /render/camera.
