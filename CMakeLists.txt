@@ -113,7 +113,8 @@ add_executable(stoke
   app/bench_collider.cpp
   app/cmd_farm.cpp
   ${STOKE_FARM_SOURCES})
-target_link_libraries(stoke PRIVATE stoke_sim stoke_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(stoke PRIVATE stoke_core stoke_anim stoke_io stoke_scene stoke_sim stoke_render CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke PRIVATE STOKE_VERSION="${PROJECT_VERSION}" STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(stoke PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 

@@ -68,7 +68,7 @@ add_library(stoke_cl STATIC
 # OpenCL 1.2+ driver, PoCL and the GPU vendors' alike.
 target_compile_definitions(stoke_cl PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS STOKE_HAVE_OPENCL=1)
-target_link_libraries(stoke_cl PUBLIC stoke_sim OpenCL::OpenCL)
+target_link_libraries(stoke_cl PUBLIC stoke_core stoke_scene stoke_pressure stoke_transport stoke_sim OpenCL::OpenCL)
 
 # A tuning tool outside the default build: per-kernel device times (OpenCL profiling events) of
 # the standard smoke or fire step on both backends. `cmake --build B --target stoke_cl_profile`.
