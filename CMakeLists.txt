@@ -27,14 +27,17 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_compile_options(-fno-math-errno)
 
 # --- solver modules: one library each, so that a change in one rebuilds only its dependents ----
-add_library(stoke_core INTERFACE)
-target_include_directories(stoke_core INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(stoke_core INTERFACE TBB::tbb)
+add_library(stoke_core STATIC
+  solver/core/shape.cpp)
+target_include_directories(stoke_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(stoke_core PUBLIC TBB::tbb)
 
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
   solver/sim/scene_loader.cpp)
-target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_json::nlohmann_json)
+# scene.h aggregates the settings each module keeps beside its code, so the scene links them all.
+target_link_libraries(stoke_scene PUBLIC stoke_core stoke_anim stoke_io stoke_pressure stoke_transport
+  PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp
@@ -109,12 +112,14 @@ add_executable(stoke
   app/cmd_bench.cpp
   app/cmd_render.cpp
   app/progress.cpp
+  app/render_request.cpp
   app/backend.cpp
   app/bench.cpp
   app/bench_collider.cpp
   app/cmd_farm.cpp
   ${STOKE_FARM_SOURCES})
-target_link_libraries(stoke PRIVATE stoke_sim stoke_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(stoke PRIVATE stoke_core stoke_anim stoke_io stoke_scene stoke_sim stoke_render CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke PRIVATE STOKE_VERSION="${PROJECT_VERSION}" STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(stoke PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 

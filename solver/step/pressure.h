@@ -12,7 +12,7 @@
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
 #include "solver/step/conjugate_gradient.h"
-#include "solver/sim/scene.h"
+#include "solver/step/pressure_settings.h"
 
 namespace stoke {
 
