@@ -31,10 +31,16 @@ add_library(stoke_core INTERFACE)
 target_include_directories(stoke_core INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(stoke_core INTERFACE TBB::tbb)
 
+# The JSON reading layer of the files people write (the scene, its render block): its own library,
+# so that the renderer links it without the scene loader and neither pulls in OpenVDB with stoke_io.
+add_library(stoke_json STATIC
+  solver/io/json_reader.cpp)
+target_link_libraries(stoke_json PUBLIC stoke_core nlohmann_json::nlohmann_json)
+
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
   solver/sim/scene_loader.cpp)
-target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim nlohmann_json::nlohmann_json)
+target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim stoke_json nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp

@@ -21,5 +21,5 @@ add_library(stoke_render STATIC
   volume_grid.cpp)
 target_link_libraries(stoke_render
   PUBLIC stoke_core stoke_scene
-  PRIVATE OpenVDB::openvdb OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json stoke_io)
+  PRIVATE OpenVDB::openvdb OpenImageIO::OpenImageIO TBB::tbb nlohmann_json::nlohmann_json stoke_io stoke_json)
 target_compile_definitions(stoke_render PRIVATE STOKE_VERSION="${PROJECT_VERSION}")

@@ -1,7 +1,7 @@
-// Scene files: JSON (RFC 8259) read with nlohmann-json and validated key by key. Every message
-// names the file and the RFC 6901 JSON pointer of the offending value; unknown and duplicate keys
-// are errors, as pbrt-v4 reports parameters nothing read (paramdict.cpp). docs/scenes.md is the
-// reference for every key.
+// Scene files: JSON (RFC 8259) read through solver/io/json_reader.h and validated key by key.
+// Every message names the file and the RFC 6901 JSON pointer of the offending value; unknown and
+// duplicate keys are errors, as pbrt-v4 reports parameters nothing read (paramdict.cpp).
+// docs/scenes.md is the reference for every key.
 #include "solver/sim/scene_loader.h"
 
 #include <algorithm>
@@ -10,9 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <initializer_list>
 #include <limits>
-#include <set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +19,7 @@
 #include "solver/anim/mesh_file.h"
 #include "solver/anim/obj_mesh.h"
 #include "solver/core/errors.h"
+#include "solver/io/json_reader.h"
 
 namespace stoke {
 namespace {
@@ -31,334 +30,27 @@ constexpr int kMaxCellsPerAxis = 16384;
 constexpr double kMaxCells = 2147483647.0;  // cell indices and counts stay within a signed int
 constexpr double kCubicTolerance = 1e-4;    // relative spread of (max - min) / resolution
 
-// RFC 6901: "~" becomes "~0" and "/" becomes "~1".
-std::string escapeToken(const std::string& key)
+// Names end up in file names (DIR/cache/<name>.0001.vdb) and in logs.
+std::string readName(const JsonReader& r, const json& v, const std::string& ptr)
 {
-    std::string out;
-    out.reserve(key.size());
-    for (char c : key) {
-        if (c == '~') {
-            out += "~0";
-        } else if (c == '/') {
-            out += "~1";
-        } else {
-            out += c;
-        }
+    const char* phrase = "a non-empty name without '/', '\\' or control characters";
+    if (!v.is_string()) {
+        r.expected(ptr, phrase, v);
     }
-    return out;
-}
-
-std::string childPointer(const std::string& ptr, const std::string& key)
-{
-    return ptr + "/" + escapeToken(key);
-}
-
-std::string childPointer(const std::string& ptr, size_t index)
-{
-    return ptr + "/" + std::to_string(index);
-}
-
-// The offending value as JSON text, cut short so that a whole sub-object never floods a message.
-std::string dumpShort(const json& v)
-{
-    std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-    constexpr size_t kMaxChars = 80;
-    if (s.size() > kMaxChars) {
-        s = s.substr(0, kMaxChars - 3) + "...";
+    const std::string s = v.get<std::string>();
+    const bool bad = s.empty() || std::any_of(s.begin(), s.end(), [](char c) {
+        return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20;
+    });
+    if (bad) {
+        r.expected(ptr, phrase, v);
     }
     return s;
-}
-
-std::string formatNumber(double x)
-{
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    return buf;
-}
-
-std::string quotedList(std::initializer_list<const char*> names)
-{
-    std::string out;
-    for (const char* n : names) {
-        out += (out.empty() ? "\"" : ", \"") + std::string(n) + "\"";
-    }
-    return out;
-}
-
-class Reader {
-public:
-    explicit Reader(std::string file) : mFile(std::move(file)) {}
-    const std::string& file() const { return mFile; }
-
-    [[noreturn]] void fail(const std::string& ptr, const std::string& what) const
-    {
-        throw SceneError(mFile + ": " + (ptr.empty() ? std::string("/") : ptr) + ": " + what);
-    }
-    [[noreturn]] void expected(const std::string& ptr, const std::string& phrase,
-                               const json& got) const
-    {
-        fail(ptr, "expected " + phrase + ", got " + dumpShort(got));
-    }
-
-    // A number that fits a float and satisfies `ok`.
-    template <class Pred>
-    double number(const json& v, const std::string& ptr, const std::string& phrase, Pred ok) const
-    {
-        if (!v.is_number()) {
-            expected(ptr, phrase, v);
-        }
-        const double x = v.get<double>();
-        if (!std::isfinite(x) || std::fabs(x) > double(std::numeric_limits<float>::max()) ||
-            !ok(x)) {
-            expected(ptr, phrase, v);
-        }
-        return x;
-    }
-
-    long long integer(const json& v, const std::string& ptr, const std::string& phrase,
-                      long long lo, long long hi) const
-    {
-        if (!v.is_number_integer()) {
-            expected(ptr, phrase, v);
-        }
-        if (v.is_number_unsigned()) {
-            const auto u = v.get<unsigned long long>();
-            if (u > static_cast<unsigned long long>(hi)) {
-                expected(ptr, phrase, v);
-            }
-        }
-        const auto x = v.get<long long>();
-        if (x < lo || x > hi) {
-            expected(ptr, phrase, v);
-        }
-        return x;
-    }
-
-    Vec3 vec3(const json& v, const std::string& ptr, const char* unit) const
-    {
-        const std::string phrase = std::string("an array of 3 numbers (") + unit + ")";
-        if (!v.is_array() || v.size() != 3) {
-            expected(ptr, phrase, v);
-        }
-        Vec3 out;
-        for (int a = 0; a < 3; ++a) {
-            const json& e = v[size_t(a)];
-            if (!e.is_number()) {
-                expected(ptr, phrase, v);
-            }
-            const double x = e.get<double>();
-            if (!std::isfinite(x) || std::fabs(x) > double(std::numeric_limits<float>::max())) {
-                expected(ptr, phrase, v);
-            }
-            out[a] = float(x);
-        }
-        return out;
-    }
-
-    // Index of v among `names`.
-    int choice(const json& v, const std::string& ptr,
-               std::initializer_list<const char*> names) const
-    {
-        if (v.is_string()) {
-            int i = 0;
-            for (const char* n : names) {
-                if (v.get<std::string>() == n) {
-                    return i;
-                }
-                ++i;
-            }
-        }
-        expected(ptr, "one of " + quotedList(names), v);
-    }
-
-    bool boolean(const json& v, const std::string& ptr) const
-    {
-        if (!v.is_boolean()) {
-            expected(ptr, "true or false", v);
-        }
-        return v.get<bool>();
-    }
-
-    // Names end up in file names (DIR/cache/<name>.0001.vdb) and in logs.
-    std::string name(const json& v, const std::string& ptr) const
-    {
-        const char* phrase = "a non-empty name without '/', '\\' or control characters";
-        if (!v.is_string()) {
-            expected(ptr, phrase, v);
-        }
-        const std::string s = v.get<std::string>();
-        const bool bad = s.empty() || std::any_of(s.begin(), s.end(), [](char c) {
-            return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 0x20;
-        });
-        if (bad) {
-            expected(ptr, phrase, v);
-        }
-        return s;
-    }
-
-private:
-    std::string mFile;
-};
-
-// A JSON object at a pointer, whose keys are checked against an allowed list.
-class Obj {
-public:
-    Obj(const Reader& r, const json& v, std::string ptr, const char* phrase = "a JSON object")
-        : mR(r), mV(v), mPtr(std::move(ptr))
-    {
-        if (!v.is_object()) {
-            r.expected(mPtr, phrase, v);
-        }
-    }
-    Obj(const Reader& r, const json& v, std::string ptr, std::initializer_list<const char*> allowed,
-        const char* phrase = "a JSON object")
-        : Obj(r, v, std::move(ptr), phrase)
-    {
-        allowOnly(allowed);
-    }
-
-    void allowOnly(std::initializer_list<const char*> allowed) const
-    {
-        std::vector<std::string> keys(allowed.begin(), allowed.end());
-        std::sort(keys.begin(), keys.end());
-        for (auto it = mV.begin(); it != mV.end(); ++it) {
-            if (!std::binary_search(keys.begin(), keys.end(), it.key())) {
-                std::string list;
-                for (const std::string& k : keys) {
-                    list += (list.empty() ? "" : ", ") + k;
-                }
-                mR.fail(child(it.key()), "unknown key (expected one of: " + list + ")");
-            }
-        }
-    }
-
-    const json* find(const char* key) const
-    {
-        const auto it = mV.find(key);
-        return it == mV.end() ? nullptr : &*it;
-    }
-    bool has(const char* key) const { return find(key) != nullptr; }
-    const json& require(const char* key) const
-    {
-        const json* v = find(key);
-        if (!v) {
-            mR.fail(mPtr, std::string("missing required key \"") + key + "\"");
-        }
-        return *v;
-    }
-    std::string child(const std::string& key) const { return childPointer(mPtr, key); }
-    const std::string& ptr() const { return mPtr; }
-
-private:
-    const Reader& mR;
-    const json& mV;
-    std::string mPtr;
-};
-
-// Reads the optional key into `out` with `read(value, pointer)`.
-template <class T, class F>
-void readOptional(const Obj& o, const char* key, T* out, F&& read)
-{
-    if (const json* v = o.find(key)) {
-        *out = static_cast<T>(read(*v, o.child(key)));
-    }
-}
-
-// --- JSON text -------------------------------------------------------------------------------
-
-// nlohmann keeps the last of two equal keys; a scene file with both is a mistake, so the parser
-// callback tracks the pointer of the value being read and rejects the second one.
-class DuplicateKeyCheck {
-public:
-    explicit DuplicateKeyCheck(const Reader& r) : mR(r) {}
-
-    bool operator()(int /*depth*/, json::parse_event_t event, json& parsed)
-    {
-        switch (event) {
-        case json::parse_event_t::object_start:
-        case json::parse_event_t::array_start:
-            enterChild();
-            mStack.push_back(Level{event == json::parse_event_t::object_start, {}, {}, 0});
-            break;
-        case json::parse_event_t::key: {
-            Level& top = mStack.back();
-            const std::string key = parsed.get<std::string>();
-            if (!top.keys.insert(key).second) {
-                mR.fail(pointer() + "/" + escapeToken(key), "duplicate key");
-            }
-            top.label = escapeToken(key);
-            break;
-        }
-        case json::parse_event_t::value:
-            enterChild();
-            break;
-        case json::parse_event_t::object_end:
-        case json::parse_event_t::array_end:
-            mStack.pop_back();
-            break;
-        }
-        return true;
-    }
-
-private:
-    struct Level {
-        bool isObject;
-        std::set<std::string> keys;
-        std::string label;  // the pointer token of the child being read
-        size_t count;       // array elements seen so far
-    };
-
-    void enterChild()
-    {
-        if (!mStack.empty() && !mStack.back().isObject) {
-            mStack.back().label = std::to_string(mStack.back().count++);
-        }
-    }
-    std::string pointer() const
-    {
-        std::string p;
-        for (size_t i = 0; i + 1 < mStack.size(); ++i) {
-            p += "/" + mStack[i].label;
-        }
-        return p;
-    }
-
-    const Reader& mR;
-    std::vector<Level> mStack;
-};
-
-json parseJsonText(const Reader& r, const std::string& text, const std::string& path)
-{
-    try {
-        return json::parse(text, DuplicateKeyCheck(r), /*allow_exceptions=*/true);
-    } catch (const json::parse_error& e) {
-        // e.byte counts from 1 and points at the last character read.
-        const size_t offset = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-        const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + offset, '\n'));
-        const size_t lineStart = offset == 0 ? std::string::npos : text.rfind('\n', offset - 1);
-        const size_t column = lineStart == std::string::npos ? offset + 1 : offset - lineStart;
-        // Drop nlohmann's "[json.exception.parse_error.101] parse error at line 1, column 2: ".
-        std::string reason = e.what();
-        const size_t head = reason.find("parse error");
-        if (head != std::string::npos) {
-            const size_t colon = reason.find(": ", head);
-            if (colon != std::string::npos) {
-                reason = reason.substr(colon + 2);
-            }
-        }
-        constexpr size_t kMaxReason = 120;
-        if (reason.size() > kMaxReason) {
-            reason = reason.substr(0, kMaxReason - 3) + "...";
-        }
-        throw SceneError(path + ": invalid JSON at line " + std::to_string(line) + ", column " +
-                         std::to_string(column) + ": " + reason);
-    }
 }
 
 // --- sections --------------------------------------------------------------------------------
 
 // max > min on every axis; reported at the component of `max` that fails.
-void checkBoxOrder(const Reader& r, const Obj& o, const Vec3& lo, const Vec3& hi)
+void checkBoxOrder(const JsonReader& r, const JsonObject& o, const Vec3& lo, const Vec3& hi)
 {
     for (int a = 0; a < 3; ++a) {
         if (!(hi[a] > lo[a])) {
@@ -371,9 +63,9 @@ void checkBoxOrder(const Reader& r, const Obj& o, const Vec3& lo, const Vec3& hi
     }
 }
 
-Shape readShape(const Reader& r, const json& v, const std::string& ptr)
+Shape readShape(const JsonReader& r, const json& v, const std::string& ptr)
 {
-    const Obj o(r, v, ptr, "a shape object");
+    const JsonObject o(r, v, ptr, "a shape object");
     Shape s;
     const int type = r.choice(o.require("type"), o.child("type"), {"sphere", "box", "capsule"});
     s.type = type == 0 ? ShapeType::Sphere : (type == 1 ? ShapeType::Box : ShapeType::Capsule);
@@ -425,7 +117,7 @@ bool shapeMeetsBox(const Shape& s, const Vec3& lo, const Vec3& hi)
     return d2 <= double(s.radius) * double(s.radius);
 }
 
-void readDomainGrid(const Reader& r, const Obj& d, Scene* scene)
+void readDomainGrid(const JsonReader& r, const JsonObject& d, Scene* scene)
 {
     const Vec3 lo = r.vec3(d.require("min"), d.child("min"), "m");
     const Vec3 hi = r.vec3(d.require("max"), d.child("max"), "m");
@@ -493,9 +185,9 @@ void readDomainGrid(const Reader& r, const Obj& d, Scene* scene)
     g.nz = n[2];
 }
 
-FaceBoundary readFace(const Reader& r, const json& v, const std::string& ptr)
+FaceBoundary readFace(const JsonReader& r, const json& v, const std::string& ptr)
 {
-    const Obj o(r, v, ptr, "a boundary object");
+    const JsonObject o(r, v, ptr, "a boundary object");
     FaceBoundary f;
     const int type = r.choice(o.require("type"), o.child("type"), {"wall", "open", "inflow"});
     if (type == 0) {
@@ -517,13 +209,13 @@ FaceBoundary readFace(const Reader& r, const json& v, const std::string& ptr)
     return f;
 }
 
-void readBoundary(const Reader& r, const Obj& d, Scene* scene)
+void readBoundary(const JsonReader& r, const JsonObject& d, Scene* scene)
 {
     const json* bv = d.find("boundary");
     if (!bv) {
         return;  // every face a free-slip wall at rest (FaceBoundary's defaults)
     }
-    const Obj b(r, *bv, d.child("boundary"), {"default", "x-", "x+", "y-", "y+", "z-", "z+"});
+    const JsonObject b(r, *bv, d.child("boundary"), {"default", "x-", "x+", "y-", "y+", "z-", "z+"});
     // Where each face's settings came from, for messages about it.
     std::string source[6];
     const json* sourceJson[6] = {};
@@ -579,14 +271,14 @@ void readBoundary(const Reader& r, const Obj& d, Scene* scene)
     }
 }
 
-void readTime(const Reader& r, const Obj& root, TimeSettings* t)
+void readTime(const JsonReader& r, const JsonObject& root, TimeSettings* t)
 {
     const json* tv = root.find("time");
     if (!tv) {
         return;
     }
-    const Obj o(r, *tv, root.child("time"),
-                {"fps", "start_frame", "end_frame", "cfl", "max_substeps"});
+    const JsonObject o(r, *tv, root.child("time"),
+                       {"fps", "start_frame", "end_frame", "cfl", "max_substeps"});
     constexpr long long kMaxInt = std::numeric_limits<int>::max();
     readOptional(o, "fps", &t->fps, [&](const json& v, const std::string& p) {
         return r.number(v, p, "a number of frames per second > 0",
@@ -615,15 +307,15 @@ void readTime(const Reader& r, const Obj& root, TimeSettings* t)
     });
 }
 
-void readGas(const Reader& r, const Obj& root, GasSettings* gas)
+void readGas(const JsonReader& r, const JsonObject& root, GasSettings* gas)
 {
     const json* gv = root.find("gas");
     if (!gv) {
         return;
     }
-    const Obj o(r, *gv, root.child("gas"),
-                {"advection", "ambient_temperature", "buoyancy", "vorticity", "viscosity",
-                 "dissipation"});
+    const JsonObject o(r, *gv, root.child("gas"),
+                       {"advection", "ambient_temperature", "buoyancy", "vorticity", "viscosity",
+                        "dissipation"});
     const auto nonNegative = [](double x) { return x >= 0; };
     readOptional(o, "advection", &gas->advection, [&](const json& v, const std::string& p) {
         return r.choice(v, p, {"maccormack", "semi-lagrangian"}) == 0
@@ -636,7 +328,7 @@ void readGas(const Reader& r, const Obj& root, GasSettings* gas)
                                      [](double x) { return float(x) > 0.f; });
                  });
     if (const json* bv = o.find("buoyancy")) {
-        const Obj b(r, *bv, o.child("buoyancy"), {"density", "temperature"});
+        const JsonObject b(r, *bv, o.child("buoyancy"), {"density", "temperature"});
         readOptional(b, "density", &gas->buoyancyDensity, [&](const json& v, const std::string& p) {
             return r.number(v, p, "a number >= 0 (m/s^2 per unit density)", nonNegative);
         });
@@ -652,7 +344,7 @@ void readGas(const Reader& r, const Obj& root, GasSettings* gas)
         return r.number(v, p, "a kinematic viscosity >= 0 (m^2/s)", nonNegative);
     });
     if (const json* dv = o.find("dissipation")) {
-        const Obj d(r, *dv, o.child("dissipation"), {"density", "temperature"});
+        const JsonObject d(r, *dv, o.child("dissipation"), {"density", "temperature"});
         readOptional(d, "density", &gas->dissipationDensity,
                      [&](const json& v, const std::string& p) {
                          return r.number(v, p, "a rate >= 0 (1/s)", nonNegative);
@@ -664,13 +356,13 @@ void readGas(const Reader& r, const Obj& root, GasSettings* gas)
     }
 }
 
-void readPressure(const Reader& r, const Obj& root, PressureSettings* ps)
+void readPressure(const JsonReader& r, const JsonObject& root, PressureSettings* ps)
 {
     const json* pv = root.find("pressure");
     if (!pv) {
         return;
     }
-    const Obj o(r, *pv, root.child("pressure"), {"solver", "tolerance", "max_iterations"});
+    const JsonObject o(r, *pv, root.child("pressure"), {"solver", "tolerance", "max_iterations"});
     readOptional(o, "solver", &ps->solver, [&](const json& v, const std::string& p) {
         return r.choice(v, p, {"mgpcg", "pcg"}) == 0 ? PressureSolverType::Mgpcg
                                                      : PressureSolverType::Pcg;
@@ -685,9 +377,9 @@ void readPressure(const Reader& r, const Obj& root, PressureSettings* ps)
     });
 }
 
-SourceNoise readNoise(const Reader& r, const json& v, const std::string& ptr)
+SourceNoise readNoise(const JsonReader& r, const json& v, const std::string& ptr)
 {
-    const Obj o(r, v, ptr, {"amplitude", "scale", "speed", "seed"});
+    const JsonObject o(r, v, ptr, {"amplitude", "scale", "speed", "seed"});
     SourceNoise n;
     readOptional(o, "amplitude", &n.amplitude, [&](const json& x, const std::string& p) {
         return r.number(x, p, "a number in [0, 1] (fraction of the rates)",
@@ -706,14 +398,14 @@ SourceNoise readNoise(const Reader& r, const json& v, const std::string& ptr)
     return n;
 }
 
-void checkInsideDomain(const Reader& r, const Shape& s, const Scene& scene, const std::string& ptr)
+void checkInsideDomain(const JsonReader& r, const Shape& s, const Scene& scene, const std::string& ptr)
 {
     if (!shapeMeetsBox(s, scene.grid.origin, scene.grid.maxCorner())) {
         r.fail(ptr, "the shape lies entirely outside the domain");
     }
 }
 
-void checkUniqueName(const Reader& r, const std::vector<std::string>& names,
+void checkUniqueName(const JsonReader& r, const std::vector<std::string>& names,
                      const std::string& listPtr, size_t index, const std::string& ptr)
 {
     for (size_t i = 0; i < index; ++i) {
@@ -724,11 +416,11 @@ void checkUniqueName(const Reader& r, const std::vector<std::string>& names,
     }
 }
 
-void readEmbers(const Reader& r, const json& v, const std::string& ptr, EmberSettings* e)
+void readEmbers(const JsonReader& r, const json& v, const std::string& ptr, EmberSettings* e)
 {
-    const Obj o(r, v, ptr,
-                {"rate", "lifetime", "drag", "buoyancy", "cooling_rate", "death_temperature", "speed_jitter",
-                 "integrator", "seed", "max_particles"});
+    const JsonObject o(r, v, ptr,
+                       {"rate", "lifetime", "drag", "buoyancy", "cooling_rate", "death_temperature", "speed_jitter",
+                        "integrator", "seed", "max_particles"});
     e->enabled = true;
     const auto positive = [](double x) { return float(x) > 0.f; };
     const auto nonNegative = [](double x) { return x >= 0; };
@@ -765,9 +457,9 @@ void readEmbers(const Reader& r, const json& v, const std::string& ptr, EmberSet
     });
 }
 
-void readFrameRange(const Reader& r, const Obj& o, const Scene& scene, int* start, int* end);
+void readFrameRange(const JsonReader& r, const JsonObject& o, const Scene& scene, int* start, int* end);
 
-void readLiquid(const Reader& r, const Obj& root, Scene* scene)
+void readLiquid(const JsonReader& r, const JsonObject& root, Scene* scene)
 {
     const json* lv = root.find("liquid");
     if (!lv) {
@@ -775,8 +467,8 @@ void readLiquid(const Reader& r, const Obj& root, Scene* scene)
     }
     LiquidSettings& liq = scene->liquid;
     liq.enabled = true;
-    const Obj o(r, *lv, root.child("liquid"),
-                {"method", "flip_ratio", "particles_per_cell", "seed", "regions", "sources", "surface"});
+    const JsonObject o(r, *lv, root.child("liquid"),
+                       {"method", "flip_ratio", "particles_per_cell", "seed", "regions", "sources", "surface"});
     readOptional(o, "method", &liq.method, [&](const json& v, const std::string& p) {
         return r.choice(v, p, {"flip", "apic"}) == 0 ? LiquidMethod::Flip : LiquidMethod::Apic;
     });
@@ -808,10 +500,10 @@ void readLiquid(const Reader& r, const Obj& root, Scene* scene)
         std::vector<std::string> names;
         for (size_t i = 0; i < sv->size(); ++i) {
             const std::string ptr = childPointer(listPtr, i);
-            const Obj so(r, (*sv)[i], ptr, {"name", "shape", "velocity", "frames"}, "a liquid source object");
+            const JsonObject so(r, (*sv)[i], ptr, {"name", "shape", "velocity", "frames"}, "a liquid source object");
             LiquidSource src;
             src.name = "liquid_source" + std::to_string(i);
-            readOptional(so, "name", &src.name, [&](const json& v, const std::string& p) { return r.name(v, p); });
+            readOptional(so, "name", &src.name, [&](const json& v, const std::string& p) { return readName(r, v, p); });
             names.push_back(src.name);
             checkUniqueName(r, names, listPtr, i, so.child("name"));
             src.shape = readShape(r, so.require("shape"), so.child("shape"));
@@ -826,9 +518,10 @@ void readLiquid(const Reader& r, const Obj& root, Scene* scene)
         r.fail(root.child("liquid"), "a liquid needs at least one of \"regions\" or \"sources\"");
     }
     if (const json* fv = o.find("surface")) {
-        const Obj so(r, *fv, o.child("surface"), {"radius", "smoothing"});
+        const JsonObject so(r, *fv, o.child("surface"), {"radius", "smoothing"});
         readOptional(so, "radius", &liq.surfaceRadius, [&](const json& v, const std::string& p) {
-            return r.number(v, p, "a particle radius in cells, from 0.5 to 4", [](double x) { return x >= 0.5 && x <= 4; });
+            return r.number(v, p, "a particle radius in cells, from 0.5 to 4",
+                            [](double x) { return x >= 0.5 && x <= 4; });
         });
         readOptional(so, "smoothing", &liq.surfaceSmoothing, [&](const json& v, const std::string& p) {
             return int(r.integer(v, p, "a number of smoothing passes from 0 to 8", 0, 8));
@@ -839,16 +532,16 @@ void readLiquid(const Reader& r, const Obj& root, Scene* scene)
     }
 }
 
-void readFire(const Reader& r, const Obj& root, FireSettings* fire)
+void readFire(const JsonReader& r, const JsonObject& root, FireSettings* fire)
 {
     const json* fv = root.find("fire");
     if (!fv) {
         return;
     }
     fire->enabled = true;
-    const Obj o(r, *fv, root.child("fire"),
-                {"ignition_temperature", "max_temperature", "burn_rate", "heat_release", "smoke_yield",
-                 "flame_lifetime", "expansion", "cooling", "flame_vorticity", "embers"});
+    const JsonObject o(r, *fv, root.child("fire"),
+                       {"ignition_temperature", "max_temperature", "burn_rate", "heat_release", "smoke_yield",
+                        "flame_lifetime", "expansion", "cooling", "flame_vorticity", "embers"});
     const auto positive = [](double x) { return float(x) > 0.f; };
     const auto nonNegative = [](double x) { return x >= 0; };
     readOptional(o, "ignition_temperature", &fire->ignitionTemperatureK,
@@ -877,7 +570,7 @@ void readFire(const Reader& r, const Obj& root, FireSettings* fire)
         return r.number(v, p, "a number >= 0 (extra confinement strength in flames)", nonNegative);
     });
     if (const json* cv = o.find("cooling")) {
-        const Obj c(r, *cv, o.child("cooling"), {"model", "rate"});
+        const JsonObject c(r, *cv, o.child("cooling"), {"model", "rate"});
         readOptional(c, "model", &fire->cooling, [&](const json& v, const std::string& p) {
             return r.choice(v, p, {"radiative", "newtonian"}) == 0 ? CoolingModel::Radiative
                                                                     : CoolingModel::Newtonian;
@@ -895,7 +588,7 @@ void readFire(const Reader& r, const Obj& root, FireSettings* fire)
 
 // An emitter's optional "frames": [start, end]; without it, every frame of the run (frame 0
 // included when the run starts there).
-void readFrameRange(const Reader& r, const Obj& o, const Scene& scene, int* start, int* end)
+void readFrameRange(const JsonReader& r, const JsonObject& o, const Scene& scene, int* start, int* end)
 {
     const json* fv = o.find("frames");
     if (!fv) {
@@ -913,7 +606,7 @@ void readFrameRange(const Reader& r, const Obj& o, const Scene& scene, int* star
                          "an integer frame number >= start (" + std::to_string(*start) + ")", *start, kMaxInt));
 }
 
-void readSources(const Reader& r, const Obj& root, Scene* scene)
+void readSources(const JsonReader& r, const JsonObject& root, Scene* scene)
 {
     const json* sv = root.find("sources");
     if (!sv) {
@@ -926,14 +619,14 @@ void readSources(const Reader& r, const Obj& root, Scene* scene)
     std::vector<std::string> names;
     for (size_t i = 0; i < sv->size(); ++i) {
         const std::string ptr = childPointer(listPtr, i);
-        const Obj o(r, (*sv)[i], ptr,
-                    {"name", "shape", "emit", "density", "fuel", "temperature", "velocity", "frames",
-                     "noise"},
-                    "a source object");
+        const JsonObject o(r, (*sv)[i], ptr,
+                           {"name", "shape", "emit", "density", "fuel", "temperature", "velocity", "frames",
+                            "noise"},
+                           "a source object");
         Source s;
         s.name = "source" + std::to_string(i);
         readOptional(o, "name", &s.name, [&](const json& v, const std::string& p) {
-            return r.name(v, p);
+            return readName(r, v, p);
         });
         names.push_back(s.name);
         checkUniqueName(r, names, listPtr, i, o.child("name"));
@@ -970,11 +663,11 @@ void readSources(const Reader& r, const Obj& root, Scene* scene)
 }
 
 // A key's rotation: a quaternion [w, x, y, z] (normalised here) or {"axis": [x, y, z], "angle_deg": a}.
-void readKeyRotation(const Reader& r, const json& v, const std::string& ptr, TransformKey* key)
+void readKeyRotation(const JsonReader& r, const json& v, const std::string& ptr, TransformKey* key)
 {
     double q[4] = {1.0, 0.0, 0.0, 0.0};
     if (v.is_object()) {
-        const Obj o(r, v, ptr, {"axis", "angle_deg"});
+        const JsonObject o(r, v, ptr, {"axis", "angle_deg"});
         const Vec3 axis = r.vec3(o.require("axis"), o.child("axis"), "a direction");
         const double n = std::sqrt(double(dot(axis, axis)));
         if (!(n > 0.0)) {
@@ -1009,9 +702,9 @@ void readKeyRotation(const Reader& r, const json& v, const std::string& ptr, Tra
     std::copy(q, q + 4, key->rotate);
 }
 
-ColliderAnimation readAnimation(const Reader& r, const json& v, const std::string& ptr)
+ColliderAnimation readAnimation(const JsonReader& r, const json& v, const std::string& ptr)
 {
-    const Obj o(r, v, ptr, {"interpolation", "keys"}, "an animation object");
+    const JsonObject o(r, v, ptr, {"interpolation", "keys"}, "an animation object");
     ColliderAnimation anim;
     readOptional(o, "interpolation", &anim.interpolation, [&](const json& x, const std::string& p) {
         const int c = r.choice(x, p, {"linear", "step", "smooth"});
@@ -1023,7 +716,8 @@ ColliderAnimation readAnimation(const Reader& r, const json& v, const std::strin
         r.expected(keysPtr, "a non-empty array of key objects", kv);
     }
     for (size_t i = 0; i < kv.size(); ++i) {
-        const Obj k(r, kv[i], childPointer(keysPtr, i), {"time", "translate", "rotate", "scale"}, "a key object");
+        const JsonObject k(r, kv[i], childPointer(keysPtr, i), {"time", "translate", "rotate", "scale"},
+                           "a key object");
         TransformKey key;
         if (i == 0) {
             key.timeSeconds = r.number(k.require("time"), k.child("time"), "a time in seconds",
@@ -1081,9 +775,9 @@ Shape posedBounds(const Shape& s, const TransformKey& key)
 // colliders[].shape {"type": "mesh", "file": ...}: the file resolved against the scene's folder
 // and loaded once here, so that a missing or broken mesh, or a clip the file lacks, stops the run
 // before it starts with the file named.
-void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
+void readMeshCollider(const JsonReader& r, const JsonObject& o, ColliderSpec* c)
 {
-    const Obj shape(r, o.require("shape"), o.child("shape"), {"type", "file"}, "a shape object");
+    const JsonObject shape(r, o.require("shape"), o.child("shape"), {"type", "file"}, "a shape object");
     const json& fv = shape.require("file");
     const std::string fp = shape.child("file");
     if (!fv.is_string() || fv.get<std::string>().empty()) {
@@ -1117,9 +811,9 @@ void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
             return;
         }
         const std::string cp = o.child("clip");
-        const Obj clip(r, *cv, cp, {"name", "offset", "speed"}, "a clip object");
+        const JsonObject clip(r, *cv, cp, {"name", "offset", "speed"}, "a clip object");
         ClipSpec spec;
-        spec.name = r.name(clip.require("name"), clip.child("name"));
+        spec.name = readName(r, clip.require("name"), clip.child("name"));
         readOptional(clip, "offset", &spec.offsetSeconds, [&](const json& v, const std::string& p) {
             return r.number(v, p, "a time offset in seconds", [](double) { return true; });
         });
@@ -1146,9 +840,9 @@ void readMeshCollider(const Reader& r, const Obj& o, ColliderSpec* c)
     }
 }
 
-ColliderEmit readColliderEmit(const Reader& r, const json& v, const std::string& ptr, const Scene& scene)
+ColliderEmit readColliderEmit(const JsonReader& r, const json& v, const std::string& ptr, const Scene& scene)
 {
-    const Obj o(r, v, ptr, {"density", "fuel", "temperature", "frames"}, "an emit object");
+    const JsonObject o(r, v, ptr, {"density", "fuel", "temperature", "frames"}, "an emit object");
     if (!o.has("density") && !o.has("fuel") && !o.has("temperature")) {
         r.fail(ptr, "a collider's emit needs at least one of \"density\", \"fuel\", \"temperature\"");
     }
@@ -1167,7 +861,7 @@ ColliderEmit readColliderEmit(const Reader& r, const json& v, const std::string&
     return e;
 }
 
-void readColliders(const Reader& r, const Obj& root, Scene* scene)
+void readColliders(const JsonReader& r, const JsonObject& root, Scene* scene)
 {
     const json* cv = root.find("colliders");
     if (!cv) {
@@ -1180,11 +874,12 @@ void readColliders(const Reader& r, const Obj& root, Scene* scene)
     std::vector<std::string> names;
     for (size_t i = 0; i < cv->size(); ++i) {
         const std::string ptr = childPointer(listPtr, i);
-        const Obj o(r, (*cv)[i], ptr, {"name", "shape", "animation", "clip", "thickness", "emit"}, "a collider object");
+        const JsonObject o(r, (*cv)[i], ptr, {"name", "shape", "animation", "clip", "thickness", "emit"},
+                           "a collider object");
         ColliderSpec c;
         c.name = "collider" + std::to_string(i);
         readOptional(o, "name", &c.name, [&](const json& v, const std::string& p) {
-            return r.name(v, p);
+            return readName(r, v, p);
         });
         names.push_back(c.name);
         checkUniqueName(r, names, listPtr, i, o.child("name"));
@@ -1224,7 +919,7 @@ void readColliders(const Reader& r, const Obj& root, Scene* scene)
     }
 }
 
-void readOutput(const Reader& r, const Obj& root, Scene* scene)
+void readOutput(const JsonReader& r, const JsonObject& root, Scene* scene)
 {
     OutputSettings& out = scene->output;
     out.dir = "out/" + scene->name;
@@ -1233,7 +928,8 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
     if (!ov) {
         return;
     }
-    const Obj o(r, *ov, root.child("output"), {"dir", "fields", "half", "compression", "collider_meshes", "liquid_mesh"});
+    const JsonObject o(r, *ov, root.child("output"),
+                       {"dir", "fields", "half", "compression", "collider_meshes", "liquid_mesh"});
     if (const json* dv = o.find("dir")) {
         if (!dv->is_string() || dv->get<std::string>().empty()) {
             r.expected(o.child("dir"), "a non-empty directory path", *dv);
@@ -1285,12 +981,12 @@ void readOutput(const Reader& r, const Obj& root, Scene* scene)
 
 Scene parseScene(const std::string& jsonText, const std::string& path)
 {
-    const Reader r(path);
-    const json doc = parseJsonText(r, jsonText, path);
-    const Obj root(r, doc, "",
-                   {"name", "domain", "time", "gravity", "gas", "fire", "liquid", "pressure", "sources",
-                    "colliders", "output", "render"},
-                   "a JSON object (the scene)");
+    const JsonReader r(path);
+    const json doc = r.parse(jsonText);
+    const JsonObject root(r, doc, "",
+                          {"name", "domain", "time", "gravity", "gas", "fire", "liquid", "pressure", "sources",
+                           "colliders", "output", "render"},
+                          "a JSON object (the scene)");
     Scene scene;
     scene.path = path;
     scene.name = std::filesystem::path(path).stem().string();
@@ -1298,10 +994,10 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
         scene.name = "scene";
     }
     readOptional(root, "name", &scene.name,
-                 [&](const json& v, const std::string& p) { return r.name(v, p); });
+                 [&](const json& v, const std::string& p) { return readName(r, v, p); });
     readTime(r, root, &scene.time);
-    const Obj domain(r, root.require("domain"), root.child("domain"),
-                     {"min", "max", "voxel_size", "resolution", "boundary"});
+    const JsonObject domain(r, root.require("domain"), root.child("domain"),
+                            {"min", "max", "voxel_size", "resolution", "boundary"});
     readDomainGrid(r, domain, &scene);
     readBoundary(r, domain, &scene);
     if (const json* gv = root.find("gravity")) {
