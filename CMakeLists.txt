@@ -37,9 +37,21 @@ add_library(stoke_json STATIC
   solver/io/json_reader.cpp)
 target_link_libraries(stoke_json PUBLIC stoke_core nlohmann_json::nlohmann_json)
 
+# The scene loader: the top level in scene_loader.cpp, one scene_*.cpp file a block of the scene.
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
-  solver/sim/scene_loader.cpp)
+  solver/sim/scene_loader.cpp
+  solver/sim/scene_animation.cpp
+  solver/sim/scene_colliders.cpp
+  solver/sim/scene_domain.cpp
+  solver/sim/scene_fire.cpp
+  solver/sim/scene_gas.cpp
+  solver/sim/scene_liquid.cpp
+  solver/sim/scene_output.cpp
+  solver/sim/scene_pressure.cpp
+  solver/sim/scene_shapes.cpp
+  solver/sim/scene_sources.cpp
+  solver/sim/scene_time.cpp)
 target_link_libraries(stoke_scene PUBLIC stoke_core PRIVATE stoke_anim stoke_json nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC

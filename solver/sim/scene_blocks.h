@@ -1,0 +1,58 @@
+// Private to the scene loader (scene_loader.h): the reader of each block of a scene file, one
+// scene_*.cpp file a block, and the pieces several blocks share (names, frame ranges, shapes).
+// Messages follow scene_loader.h: the file, the JSON pointer, what was expected and what was given.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/io/json_reader.h"
+#include "solver/sim/scene.h"
+
+namespace stoke {
+namespace scene_blocks {
+
+using json = nlohmann::json;
+
+// --- the blocks of the scene object, each a no-op when its key is absent (domain is required) ---
+// Read in this order by parseScene: a block's checks may use what an earlier one read.
+void readTime(const JsonReader& r, const JsonObject& root, TimeSettings* t);           // scene_time.cpp
+void readDomain(const JsonReader& r, const JsonObject& root, Scene* scene);           // scene_domain.cpp
+void readGas(const JsonReader& r, const JsonObject& root, GasSettings* gas);           // scene_gas.cpp
+void readPressure(const JsonReader& r, const JsonObject& root, PressureSettings* ps);  // scene_pressure.cpp
+void readFire(const JsonReader& r, const JsonObject& root, FireSettings* fire);        // scene_fire.cpp
+void readLiquid(const JsonReader& r, const JsonObject& root, Scene* scene);           // scene_liquid.cpp
+void readSources(const JsonReader& r, const JsonObject& root, Scene* scene);          // scene_sources.cpp
+void readColliders(const JsonReader& r, const JsonObject& root, Scene* scene);        // scene_colliders.cpp
+void readOutput(const JsonReader& r, const JsonObject& root, Scene* scene);           // scene_output.cpp
+
+// --- shared by the blocks ---------------------------------------------------------------------
+
+// A scene, source or collider name. Names end up in file names (DIR/cache/<name>.0001.vdb) and in
+// logs. (scene_loader.cpp)
+std::string readName(const JsonReader& r, const json& v, const std::string& ptr);
+// names[index] differs from the names before it in the list at `listPtr`. (scene_loader.cpp)
+void checkUniqueName(const JsonReader& r, const std::vector<std::string>& names, const std::string& listPtr,
+                     size_t index, const std::string& ptr);
+
+// An emitter's optional "frames": [start, end]; without it, every frame of the run (frame 0
+// included when the run starts there). (scene_time.cpp)
+void readFrameRange(const JsonReader& r, const JsonObject& o, const Scene& scene, int* start, int* end);
+
+// max > min on every axis; reported at the component of `max` that fails. (scene_shapes.cpp)
+void checkBoxOrder(const JsonReader& r, const JsonObject& o, const Vec3& lo, const Vec3& hi);
+Shape readShape(const JsonReader& r, const json& v, const std::string& ptr);
+// Whether the shape reaches into the box [lo, hi] (closed sets).
+bool shapeMeetsBox(const Shape& s, const Vec3& lo, const Vec3& hi);
+// "the shape lies entirely outside the domain" at `ptr` unless it reaches into it.
+void checkInsideDomain(const JsonReader& r, const Shape& s, const Scene& scene, const std::string& ptr);
+
+// A collider's "animation" object. (scene_animation.cpp)
+ColliderAnimation readAnimation(const JsonReader& r, const json& v, const std::string& ptr);
+// The bounding box of the shape posed by `key` (translate + rotate (scale * p)).
+Shape posedBounds(const Shape& s, const TransformKey& key);
+
+}  // namespace scene_blocks
+}  // namespace stoke
