@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -33,9 +34,23 @@ void readOutput(const JsonReader& r, const JsonObject& root, Scene* scene);     
 // A scene, source or collider name. Names end up in file names (DIR/cache/<name>.0001.vdb) and in
 // logs. (scene_loader.cpp)
 std::string readName(const JsonReader& r, const json& v, const std::string& ptr);
-// names[index] differs from the names before it in the list at `listPtr`. (scene_loader.cpp)
-void checkUniqueName(const JsonReader& r, const std::vector<std::string>& names, const std::string& listPtr,
-                     size_t index, const std::string& ptr);
+// The names of the elements of a list of named objects (sources, colliders, a liquid's sources):
+// an element's "name", or the prefix and its index, unique in the list. (scene_loader.cpp)
+class UniqueNames {
+public:
+    UniqueNames(const JsonReader& r, std::string listPtr, std::string prefix)
+        : mR(r), mListPtr(std::move(listPtr)), mPrefix(std::move(prefix))
+    {
+    }
+    // The name of the element at `index` (elements read in order): "duplicate name" when an
+    // earlier element has it.
+    std::string read(const JsonObject& o, size_t index);
+
+private:
+    const JsonReader& mR;
+    std::string mListPtr, mPrefix;
+    std::vector<std::string> mNames;
+};
 
 // An emitter's optional "frames": [start, end]; without it, every frame of the run (frame 0
 // included when the run starts there). (scene_time.cpp)

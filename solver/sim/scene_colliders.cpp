@@ -119,18 +119,13 @@ void readColliders(const JsonReader& r, const JsonObject& root, Scene* scene)
     if (!cv->is_array()) {
         r.expected(listPtr, "an array of collider objects", *cv);
     }
-    std::vector<std::string> names;
+    UniqueNames names(r, listPtr, "collider");
     for (size_t i = 0; i < cv->size(); ++i) {
         const std::string ptr = childPointer(listPtr, i);
         const JsonObject o(r, (*cv)[i], ptr, {"name", "shape", "animation", "clip", "thickness", "emit"},
                            "a collider object");
         ColliderSpec c;
-        c.name = "collider" + std::to_string(i);
-        readOptional(o, "name", &c.name, [&](const json& v, const std::string& p) {
-            return readName(r, v, p);
-        });
-        names.push_back(c.name);
-        checkUniqueName(r, names, listPtr, i, o.child("name"));
+        c.name = names.read(o, i);
         const json& sv = o.require("shape");
         const bool mesh = sv.is_object() && sv.contains("type") && sv["type"] == "mesh";
         if (mesh) {

@@ -3,7 +3,6 @@
 #include "solver/sim/scene_blocks.h"
 
 #include <string>
-#include <vector>
 
 namespace stoke {
 namespace scene_blocks {
@@ -46,15 +45,12 @@ void readLiquid(const JsonReader& r, const JsonObject& root, Scene* scene)
         if (!sv->is_array()) {
             r.expected(listPtr, "an array of liquid source objects", *sv);
         }
-        std::vector<std::string> names;
+        UniqueNames names(r, listPtr, "liquid_source");
         for (size_t i = 0; i < sv->size(); ++i) {
             const std::string ptr = childPointer(listPtr, i);
             const JsonObject so(r, (*sv)[i], ptr, {"name", "shape", "velocity", "frames"}, "a liquid source object");
             LiquidSource src;
-            src.name = "liquid_source" + std::to_string(i);
-            readOptional(so, "name", &src.name, [&](const json& v, const std::string& p) { return readName(r, v, p); });
-            names.push_back(src.name);
-            checkUniqueName(r, names, listPtr, i, so.child("name"));
+            src.name = names.read(so, i);
             src.shape = readShape(r, so.require("shape"), so.child("shape"));
             checkInsideDomain(r, src.shape, *scene, so.child("shape"));
             readOptional(so, "velocity", &src.velocity,

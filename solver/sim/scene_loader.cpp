@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <string>
 
 #include "solver/core/errors.h"
 #include "solver/sim/scene_blocks.h"
@@ -33,15 +34,17 @@ std::string readName(const JsonReader& r, const json& v, const std::string& ptr)
     return s;
 }
 
-void checkUniqueName(const JsonReader& r, const std::vector<std::string>& names,
-                     const std::string& listPtr, size_t index, const std::string& ptr)
+std::string UniqueNames::read(const JsonObject& o, size_t index)
 {
-    for (size_t i = 0; i < index; ++i) {
-        if (names[i] == names[index]) {
-            r.fail(ptr, "duplicate name \"" + names[index] + "\" (also " +
-                            childPointer(listPtr, i) + ")");
+    std::string name = mPrefix + std::to_string(index);
+    readOptional(o, "name", &name, [&](const json& v, const std::string& p) { return readName(mR, v, p); });
+    for (size_t i = 0; i < mNames.size(); ++i) {
+        if (mNames[i] == name) {
+            mR.fail(o.child("name"), "duplicate name \"" + name + "\" (also " + childPointer(mListPtr, i) + ")");
         }
     }
+    mNames.push_back(name);
+    return name;
 }
 
 }  // namespace scene_blocks

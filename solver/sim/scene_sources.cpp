@@ -3,7 +3,6 @@
 #include "solver/sim/scene_blocks.h"
 
 #include <string>
-#include <vector>
 
 namespace stoke {
 namespace scene_blocks {
@@ -42,7 +41,7 @@ void readSources(const JsonReader& r, const JsonObject& root, Scene* scene)
     if (!sv->is_array()) {
         r.expected(listPtr, "an array of source objects", *sv);
     }
-    std::vector<std::string> names;
+    UniqueNames names(r, listPtr, "source");
     for (size_t i = 0; i < sv->size(); ++i) {
         const std::string ptr = childPointer(listPtr, i);
         const JsonObject o(r, (*sv)[i], ptr,
@@ -50,12 +49,7 @@ void readSources(const JsonReader& r, const JsonObject& root, Scene* scene)
                             "noise"},
                            "a source object");
         Source s;
-        s.name = "source" + std::to_string(i);
-        readOptional(o, "name", &s.name, [&](const json& v, const std::string& p) {
-            return readName(r, v, p);
-        });
-        names.push_back(s.name);
-        checkUniqueName(r, names, listPtr, i, o.child("name"));
+        s.name = names.read(o, i);
         s.shape = readShape(r, o.require("shape"), o.child("shape"));
         checkInsideDomain(r, s.shape, *scene, o.child("shape"));
         if (!o.has("density") && !o.has("fuel") && !o.has("temperature") && !o.has("velocity")) {
