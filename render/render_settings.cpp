@@ -1,4 +1,4 @@
-// Validation of the render block, key by key, through the scene loader's JSON reader
+// Validation of the render block, key by key, through the JSON reader the scene loader uses
 // (solver/io/json_reader.h) and so with its messages (RFC 6901 pointers below /render, unknown
 // keys rejected, values never clamped): docs/render.md, section "The render block".
 #include "render/render_settings.h"

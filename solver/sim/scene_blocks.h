@@ -17,8 +17,10 @@ namespace scene_blocks {
 
 using json = nlohmann::json;
 
-// --- the blocks of the scene object, each a no-op when its key is absent (domain is required) ---
-// Read in this order by parseScene: a block's checks may use what an earlier one read.
+// --- the blocks of the scene object ------------------------------------------------------------
+// Read in this order by parseScene: a block's checks may use what an earlier one read. A block
+// whose key is absent keeps scene.h's defaults ("domain" is required; output's defaults follow
+// the scene's name and fields).
 void readTime(const JsonReader& r, const JsonObject& root, TimeSettings* t);           // scene_time.cpp
 void readDomain(const JsonReader& r, const JsonObject& root, Scene* scene);           // scene_domain.cpp
 void readGas(const JsonReader& r, const JsonObject& root, GasSettings* gas);           // scene_gas.cpp
