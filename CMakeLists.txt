@@ -32,12 +32,30 @@ add_library(stoke_core STATIC
 target_include_directories(stoke_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(stoke_core PUBLIC TBB::tbb)
 
+# The JSON reading layer of the files people write (the scene, its render block): its own library,
+# so that the renderer links it without the scene loader and neither pulls in OpenVDB with stoke_io.
+add_library(stoke_json STATIC
+  solver/io/json_reader.cpp)
+target_link_libraries(stoke_json PUBLIC stoke_core nlohmann_json::nlohmann_json)
+
+# The scene loader: the top level in scene_loader.cpp, one scene_*.cpp file a block of the scene.
 add_library(stoke_scene STATIC
   solver/sim/scene.cpp
-  solver/sim/scene_loader.cpp)
+  solver/sim/scene_loader.cpp
+  solver/sim/scene_animation.cpp
+  solver/sim/scene_colliders.cpp
+  solver/sim/scene_domain.cpp
+  solver/sim/scene_fire.cpp
+  solver/sim/scene_gas.cpp
+  solver/sim/scene_liquid.cpp
+  solver/sim/scene_output.cpp
+  solver/sim/scene_pressure.cpp
+  solver/sim/scene_shapes.cpp
+  solver/sim/scene_sources.cpp
+  solver/sim/scene_time.cpp)
 # scene.h aggregates the settings each module keeps beside its code, so the scene links them all.
 target_link_libraries(stoke_scene PUBLIC stoke_core stoke_anim stoke_io stoke_pressure stoke_transport
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE stoke_json nlohmann_json::nlohmann_json)
 
 add_library(stoke_pressure STATIC
   solver/step/pressure.cpp
