@@ -67,6 +67,7 @@ add_library(stoke_transport STATIC
   solver/step/advection.cpp
   solver/step/combustion.cpp
   solver/step/dissipation.cpp
+  solver/step/tile_activity.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)
@@ -98,6 +99,7 @@ add_library(stoke_sim STATIC
   solver/sim/stage.cpp
   solver/sim/gas_stages.cpp
   solver/sim/step_lists.cpp
+  solver/sim/sparse_activity.cpp
   solver/sim/smoke_solver.cpp
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp

@@ -21,6 +21,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/core/process_memory.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/bench_scenes.h"
 #include "solver/sim/embers.h"
@@ -39,26 +40,6 @@ double median(std::vector<double> v)
     std::sort(v.begin(), v.end());
     const size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Peak resident memory (MB) since the last resetPeakRss(): /proc's VmHWM, which writing "5" to
-// clear_refs resets (Linux 4.0+), so that each run reports its own peak; getrusage's lifetime peak
-// where /proc is not there.
-void resetPeakRss()
-{
-    std::ofstream os("/proc/self/clear_refs");
-    os << "5";
-}
-
-double peakRssMb()
-{
-    std::ifstream is("/proc/self/status");
-    std::string line;
-    while (std::getline(is, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
 // A scene file's step resampled so that its longest axis has `res` cells.

@@ -15,7 +15,7 @@ endfunction()
 add_test(NAME layering COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh" "${PROJECT_SOURCE_DIR}")
 stoke_add_test(test_scene SOURCES test_scene.cpp LIBS stoke_scene)
 stoke_add_test(test_pressure SOURCES test_pressure.cpp LIBS stoke_pressure)
-stoke_add_test(test_transport SOURCES test_advection.cpp test_forces.cpp test_viscosity.cpp
+stoke_add_test(test_transport SOURCES test_advection.cpp test_forces.cpp test_viscosity.cpp test_tile_activity.cpp
   LIBS stoke_transport)
 stoke_add_test(test_io SOURCES test_vdb_cache.cpp LIBS stoke_io)
 stoke_add_test(test_sim SOURCES test_smoke_solver.cpp test_stages.cpp test_simulation.cpp test_cli.cpp test_combustion.cpp

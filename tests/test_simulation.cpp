@@ -98,7 +98,8 @@ TEST_F(SimulationTest, StatsLinesHaveEveryKey)
     ASSERT_EQ(2u, lines.size());
     for (const auto& j : lines) {
         for (const char* key : {"frame", "time_s", "substeps", "dt_s", "max_speed_m_s", "cfl", "pressure_iterations",
-                                "pressure_residual", "divergence_max", "total_density", "stage_ms"})
+                                "pressure_residual", "divergence_max", "total_density", "stage_ms", "active_tiles",
+                                "active_fraction", "peak_rss_mb"})
             EXPECT_TRUE(j.contains(key)) << key;
         for (const char* stage : {"sources", "advection", "combustion", "forces", "viscosity", "pressure",
                                   "particles"})
@@ -109,6 +110,27 @@ TEST_F(SimulationTest, StatsLinesHaveEveryKey)
         EXPECT_LE(j["substeps"].get<int>(), sc.time.maxSubsteps);
     }
     EXPECT_GT(lines[1]["total_density"].get<double>(), lines[0]["total_density"].get<double>());
+    EXPECT_GT(lines[1]["peak_rss_mb"].get<double>(), 1.0);
+}
+
+// The tiles a sparse run would keep active: at frame 1 the plume is the source and the smoke just
+// above it (8^3 tiles with one tile of padding), a fraction of the 40 x 60 x 40 box.
+TEST_F(SimulationTest, StatsCountTheActiveTilesOfASmallSource)
+{
+    Scene sc = test::smallPlume(40);
+    sc.sources[0].shape.radius = 0.05f;  // 2 cells
+    RunOptions o;
+    o.outDir = dir("tiles");
+    o.lastFrame = 1;
+    runSimulation(sc, o);
+    const auto lines = readStats(dir("tiles"));
+    ASSERT_EQ(1u, lines.size());
+    const size_t tiles = lines[0]["active_tiles"].get<size_t>();
+    const double fraction = lines[0]["active_fraction"].get<double>();
+    EXPECT_DOUBLE_EQ(double(tiles) / (5.0 * 8.0 * 5.0), fraction);
+    // The source's tile and its 26 neighbours at least, and far from the whole box.
+    EXPECT_GE(tiles, 27u);
+    EXPECT_LT(fraction, 0.5);
 }
 
 TEST_F(SimulationTest, ResumeRefusesAChangedScene)

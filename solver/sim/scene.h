@@ -18,6 +18,7 @@
 #include "solver/step/advection_scheme.h"
 #include "solver/step/fire_settings.h"
 #include "solver/step/pressure_settings.h"
+#include "solver/step/sparse_settings.h"
 
 namespace stoke {
 
@@ -124,6 +125,7 @@ struct Scene {
     FireSettings fire;
     LiquidSettings liquid;
     PressureSettings pressure;
+    SparseSettings sparse;                // the sparse domain's tiles and activity rules
     std::vector<Source> sources;
     std::vector<ColliderSpec> colliders;
     OutputSettings output;

@@ -13,12 +13,14 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/core/process_memory.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/level_set_mesh.h"
 #include "solver/io/obj_writer.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
 #include "solver/sim/collider.h"
+#include "solver/sim/sparse_activity.h"
 #include "solver/sim/step_lists.h"
 #include "solver/liquid/liquid_solver.h"
 
@@ -219,6 +221,11 @@ std::string frameStatsJson(const FrameStats& s)
         j["liquid_volume_m3"] = s.liquidVolume;
         j["particle_count"] = s.particleCount;
     }
+    if (s.tiles) {
+        j["active_tiles"] = s.activeTiles;
+        j["active_fraction"] = s.activeFraction;
+    }
+    j["peak_rss_mb"] = s.peakRssMb;
     Json ms = Json::object();
     for (StageId id : s.stages) ms[stageName(id)] = s.stageMs[id];
     j["stage_ms"] = ms;
@@ -334,6 +341,12 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             st.liquid = true;
             st.particleCount = lp->size();
             st.liquidVolume = solver.liquidVolume();
+        } else {
+            // What the sparse domain's rules make active (docs/scenes.md, domain.sparse).
+            const TileMask tiles = activeTiles(scene, solver, frame);
+            st.tiles = true;
+            st.activeTiles = tiles.activeCount();
+            st.activeFraction = tiles.activeFraction();
         }
 
         const auto w0 = Clock::now();
@@ -392,6 +405,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         st.writeMs = std::chrono::duration<double, std::milli>(Clock::now() - w0).count();
         // Stats before the checkpoint: a run killed between the two redoes this frame on resume
         // and rewrites its line, so the stats never hold a frame twice or miss one.
+        st.peakRssMb = peakRssMb();
         appendLine(statsPath, frameStatsJson(st));
         writeCheckpoint(ckptPath, {frame, t, settingsHash}, solver);
         result.lastCompleteFrame = frame;

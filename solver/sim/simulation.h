@@ -35,6 +35,10 @@ struct FrameStats {
     std::vector<StageId> stages;             // what stage_ms reports, in step order (step_lists.h)
     double liquidVolume = 0.0;               // m^3 inside the surface at the end of the frame
     size_t particleCount = 0;                // liquid particles at the end of the frame
+    bool tiles = false;                      // a gas scene: the two below are written
+    size_t activeTiles = 0;                  // tiles active under domain.sparse's rules at the frame's end
+    double activeFraction = 0.0;             // of all the box's tiles
+    double peakRssMb = 0.0;                  // the process's peak resident memory so far
     StageTimes stageMs;                      // summed over the frame's substeps
     double writeMs = 0.0;                    // cache, stats and checkpoint
     std::string cachePath;
