@@ -35,7 +35,7 @@ STOKE_INLINE void stoke_corners(__global const float* f, int sx, int sy, int sz,
 {
     const size_t ys = sy > 1 ? (size_t)sx : 0, zs = sz > 1 ? (size_t)sx * (size_t)sy : 0;
     const size_t xs = sx > 1 ? 1 : 0;
-    const size_t p00 = (size_t)c->i + (size_t)c->j * (size_t)sx + (size_t)c->k * (size_t)sx * (size_t)sy;
+    const size_t p00 = stoke_linear_index(c->i, c->j, c->k, sx, sy);
     const size_t p10 = p00 + ys, p01 = p00 + zs, p11 = p01 + ys;
     s[0] = f[p00];
     s[1] = f[p00 + xs];
@@ -94,9 +94,9 @@ STOKE_INLINE void stoke_velocity_at(__global const float* u, __global const floa
     *uz = stoke_blend(s, &c);
 }
 
-#define IU(a, b, c) ((size_t)(a) + (size_t)(NX + 1) * ((size_t)(b) + (size_t)NY * (size_t)(c)))
-#define IV(a, b, c) ((size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)(NY + 1) * (size_t)(c)))
-#define IW(a, b, c) ((size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)NY * (size_t)(c)))
+#define IU(a, b, c) stoke_face_index(0, (a), (b), (c), NX, NY)
+#define IV(a, b, c) stoke_face_index(1, (a), (b), (c), NX, NY)
+#define IW(a, b, c) stoke_face_index(2, (a), (b), (c), NX, NY)
 
 STOKE_INLINE float stoke_mean4(__global const float* f, size_t a, size_t b, size_t c, size_t d)
 {
@@ -149,7 +149,7 @@ STOKE_INLINE void stoke_departure(int layout, __global const float* u, __global 
     *gz = (float)k - s * mz;
 }
 
-#define STOKE_SIDX(SX, SY) ((size_t)i + (size_t)(SX) * ((size_t)j + (size_t)(SY) * (size_t)k))
+#define STOKE_SIDX(SX, SY) stoke_linear_index(i, j, k, (SX), (SY))
 
 #if STOKE_ROWS
 /* The row form: one work-item per x-row, 8 consecutive samples at a time in float8 lanes (the
@@ -210,7 +210,7 @@ STOKE_INLINE void v_pairs(__global const float* f, I8 p, int run, F8* lo, F8* hi
 STOKE_INLINE void v_corners(__global const float* f, int sx, int sy, int sz, const Corner8* c, F8 s[8])
 {
     const int ys = sy > 1 ? sx : 0, zs = sz > 1 ? sx * sy : 0, xs = sx > 1 ? 1 : 0;
-    const I8 p00 = c->i + c->j * sx + c->k * (sx * sy);
+    const I8 p00 = stoke_linear_index8(c->i, c->j, c->k, sx, sy);
     const I8 p10 = p00 + ys, p01 = p00 + zs, p11 = p01 + ys;
     if (xs) {
         /* p10, p01 and p11 are p00 shifted by constants: one test for all four rows. */
@@ -277,9 +277,9 @@ STOKE_INLINE void v_velocity_at(__global const float* u, __global const float* v
     *uz = v_blend(s, &c);
 }
 
-#define VU(a, b, c) ((a) + (NX + 1) * ((b) + NY * (c)))
-#define VV(a, b, c) ((a) + NX * ((b) + (NY + 1) * (c)))
-#define VW(a, b, c) ((a) + NX * ((b) + NY * (c)))
+#define VU(a, b, c) stoke_face_index8(0, (a), (b), (c), NX, NY)
+#define VV(a, b, c) stoke_face_index8(1, (a), (b), (c), NX, NY)
+#define VW(a, b, c) stoke_face_index8(2, (a), (b), (c), NX, NY)
 
 STOKE_INLINE F8 v_mean4(__global const float* f, I8 a, I8 b, I8 c, I8 d)
 {
@@ -354,7 +354,7 @@ STOKE_INLINE F8 v_hi8(const F8 q[8])
 
 #define STOKE_ROW_LOOP(SX, SY)                                                                        \
     const int j = get_global_id(0), k = get_global_id(1);                                             \
-    const size_t row = (size_t)(SX) * ((size_t)j + (size_t)(SY) * (size_t)k);                         \
+    const size_t row = stoke_linear_index(0, j, k, (SX), (SY));                                       \
     for (int i0 = 0; i0 < (SX); i0 += 8)
 
 #define STOKE_LANES(SX) const I8 i = min(i0 + LANES, (I8)((SX) - 1));

@@ -3,7 +3,7 @@
  * (FP_CONTRACT off). Per cell, one work-item per x-row on CPU devices (STOKE_EACH, common.cl).
  * Defines: STOKE_NX, STOKE_NY, STOKE_NZ. */
 
-#define CIDX ((size_t)i + (size_t)STOKE_NX * ((size_t)j + (size_t)STOKE_NY * (size_t)k))
+#define CIDX stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY)
 
 #if STOKE_ROWS
 /* The row forms for CPU devices: blocks of 8 cells as vectors, the branches as selects (each lane
@@ -13,7 +13,7 @@ inline float8 c8_min(float8 a, float8 b) { return select(a, b, b < a); } /* stok
 #define C8(p) vload8(0, (p) + row + i)
 #define C8_ROW                                                                                        \
     const int j = get_global_id(0), k = get_global_id(1);                                             \
-    const size_t row = (size_t)STOKE_NX * ((size_t)j + (size_t)STOKE_NY * (size_t)k);                 \
+    const size_t row = stoke_linear_index(0, j, k, STOKE_NX, STOKE_NY);                               \
     int i = 0;                                                                                        \
     for (; i + 8 <= STOKE_NX; i += 8)
 #endif

@@ -56,7 +56,7 @@ inline float ember_trilinear(__global const float* f, int sx, int sy, int sz, em
 {
     const ulong strideY = (ulong)sx, strideZ = (ulong)sx * (ulong)sy;
     const ulong xs = sx > 1 ? 1 : 0, ys = sy > 1 ? strideY : 0, zs = sz > 1 ? strideZ : 0;
-    __global const float* p00 = f + ((ulong)x.i + (ulong)y.i * strideY + (ulong)z.i * strideZ);
+    __global const float* p00 = f + stoke_linear_index(x.i, y.i, z.i, sx, sy);
     __global const float* p10 = p00 + ys;
     __global const float* p01 = p00 + zs;
     __global const float* p11 = p01 + ys;

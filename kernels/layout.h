@@ -33,6 +33,16 @@ STOKE_FN stoke_index_t stoke_face_index(int axis, int i, int j, int k, int nx, i
     return stoke_linear_index(i, j, k, nx + (axis == 0 ? 1 : 0), ny + (axis == 1 ? 1 : 0));
 }
 
+#ifdef __OPENCL_VERSION__
+/* The same two formulas for 8 lanes of 32-bit indices (the kernels' row forms, whose fields have
+ * fewer than 2^31 samples, checked on the host). */
+inline int8 stoke_linear_index8(int8 i, int8 j, int8 k, int nx, int ny) { return i + nx * (j + ny * k); }
+inline int8 stoke_face_index8(int axis, int8 i, int8 j, int8 k, int nx, int ny)
+{
+    return stoke_linear_index8(i, j, k, nx + (axis == 0 ? 1 : 0), ny + (axis == 1 ? 1 : 0));
+}
+#endif
+
 /* The pressure system's cell byte (solver/step/poisson_system.h, which the host asserts equal):
  * bits 0-2 the diagonal, then the kind. */
 #define STOKE_POISSON_DIAGONAL_BITS 7u

@@ -10,3 +10,18 @@ __kernel void layout_check(__global const int* ijk, __global ulong* out, int cou
     out[4 * n + 2] = (ulong)stoke_reduce_groups((ulong)(nx) * (ulong)(ny));
     out[4 * n + 3] = stoke_reduce_chunk((ulong)(nx) * (ulong)(ny));
 }
+
+/* The 8-lane forms at lanes (i - l, j - (l & 1), k - ((l >> 1) & 1)), clamped at 0: 8 cell indices
+ * then 8 face indices per case (fields of fewer than 2^31 samples). */
+__kernel void layout_lanes_check(__global const int* ijk, __global int* out, int count)
+{
+    const int n = get_global_id(0);
+    if (n >= count) return;
+    const int8 l = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    const int8 i = max((int8)ijk[6 * n] - l, (int8)0);
+    const int8 j = max((int8)ijk[6 * n + 1] - (l & 1), (int8)0);
+    const int8 k = max((int8)ijk[6 * n + 2] - ((l >> 1) & 1), (int8)0);
+    const int nx = ijk[6 * n + 3], ny = ijk[6 * n + 4], axis = ijk[6 * n + 5];
+    vstore8(stoke_linear_index8(i, j, k, nx, ny), 0, out + 16 * n);
+    vstore8(stoke_face_index8(axis, i, j, k, nx, ny), 0, out + 16 * n + 8);
+}

@@ -12,9 +12,9 @@
 /* 1 / (cells spanned), 0 for a single cell. */
 inline float stoke_span(int lo, int hi) { return hi > lo ? 1.f / (float)(hi - lo) : 0.f; }
 
-#define CU(a, b, c) u[(size_t)(a) + (size_t)(NX + 1) * ((size_t)(b) + (size_t)NY * (size_t)(c))]
-#define CV(a, b, c) v[(size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)(NY + 1) * (size_t)(c))]
-#define CW(a, b, c) w[(size_t)(a) + (size_t)NX * ((size_t)(b) + (size_t)NY * (size_t)(c))]
+#define CU(a, b, c) u[stoke_face_index(0, (a), (b), (c), NX, NY)]
+#define CV(a, b, c) v[stoke_face_index(1, (a), (b), (c), NX, NY)]
+#define CW(a, b, c) w[stoke_face_index(2, (a), (b), (c), NX, NY)]
 
 inline void stoke_curl_at(__global const float* u, __global const float* v, __global const float* w,
                           __global float* ox, __global float* oy, __global float* oz, __global float* om, float invDx,
@@ -79,12 +79,12 @@ __kernel void vorticity_curl(__global const float* u, __global const float* v, _
     const int km = max(k - 1, 0), kp = min(k + 1, NZ - 1);
     const float sy = stoke_span(jm, jp) * invDx, sz = stoke_span(km, kp) * invDx, sx = stoke_span(0, 2) * invDx;
     /* Row starts: u rows have NX + 1 samples, v rows belong to slices of NY + 1 rows. */
-    const size_t uJp = (size_t)(NX + 1) * ((size_t)jp + (size_t)NY * k), uJm = (size_t)(NX + 1) * ((size_t)jm + (size_t)NY * k);
-    const size_t uKp = (size_t)(NX + 1) * ((size_t)j + (size_t)NY * kp), uKm = (size_t)(NX + 1) * ((size_t)j + (size_t)NY * km);
-    const size_t vC = (size_t)NX * ((size_t)j + (size_t)(NY + 1) * k), vKp = (size_t)NX * ((size_t)j + (size_t)(NY + 1) * kp),
-                 vKm = (size_t)NX * ((size_t)j + (size_t)(NY + 1) * km);
-    const size_t wC = (size_t)NX * ((size_t)j + (size_t)NY * k), wJp = (size_t)NX * ((size_t)jp + (size_t)NY * k),
-                 wJm = (size_t)NX * ((size_t)jm + (size_t)NY * k);
+    const size_t uJp = stoke_face_index(0, 0, jp, k, NX, NY), uJm = stoke_face_index(0, 0, jm, k, NX, NY);
+    const size_t uKp = stoke_face_index(0, 0, j, kp, NX, NY), uKm = stoke_face_index(0, 0, j, km, NX, NY);
+    const size_t vC = stoke_face_index(1, 0, j, k, NX, NY), vKp = stoke_face_index(1, 0, j, kp, NX, NY),
+                 vKm = stoke_face_index(1, 0, j, km, NX, NY);
+    const size_t wC = stoke_face_index(2, 0, j, k, NX, NY), wJp = stoke_face_index(2, 0, jp, k, NX, NY),
+                 wJm = stoke_face_index(2, 0, jm, k, NX, NY);
     const size_t dv = NX, dw = (size_t)NX * NY, out = wC;
     int i = 0;
     if (NX > 0) stoke_curl_at(u, v, w, ox, oy, oz, om, invDx, i++, j, k);

@@ -1,10 +1,10 @@
 // The OpenCL runtime: devices are listed, bad device indices and broken kernels fail with clear
 // messages (the build log included), the embedded kernels are there, and the index math of
-// kernels/layout.h gives the same numbers on the device as on the host.
+// kernels/layout.h (and its 8-lane forms) gives the same numbers on the device as on the host.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
-
 #include <vector>
 
 #include "kernels/layout.h"
@@ -89,6 +89,30 @@ TEST(OpenClRuntime, LayoutIndexMathAgreesWithTheHost)
         EXPECT_EQ(out[size_t(4 * n + 1)], stoke_face_index(c[5], c[0], c[1], c[2], c[3], c[4])) << "case " << n;
         EXPECT_EQ(out[size_t(4 * n + 2)], cl_ulong(stoke_reduce_groups(size_t(c[3]) * size_t(c[4])))) << "case " << n;
         EXPECT_EQ(out[size_t(4 * n + 3)], cl_ulong(stoke_reduce_chunk(size_t(c[3]) * size_t(c[4])))) << "case " << n;
+    }
+    // The 8-lane forms of the row kernels, on the cases whose indices fit their 32-bit lanes.
+    std::vector<int> fit;
+    for (const auto& c : cases)
+        if (stoke_face_index(c[5], c[0], c[1], c[2], c[3], c[4]) < (size_t(1) << 31)) fit.insert(fit.end(), c, c + 6);
+    const int fitCount = int(fit.size() / 6);
+    ASSERT_GE(fitCount, 6);
+    ClBuffer<int> dFit(rt, fit.size());
+    dFit.upload(rt, fit.data());
+    ClBuffer<int> dLanes(rt, size_t(16 * fitCount));
+    cl::Kernel lanes = p.kernel("layout_lanes_check");
+    launch(rt, lanes, cl::NDRange(size_t(fitCount)), dFit.get(), dLanes.get(), cl_int(fitCount));
+    std::vector<int> got(size_t(16 * fitCount));
+    dLanes.download(rt, got.data());
+    for (int n = 0; n < fitCount; ++n) {
+        const int* c = &fit[size_t(6 * n)];
+        for (int l = 0; l < 8; ++l) {
+            const int i = std::max(c[0] - l, 0), j = std::max(c[1] - (l & 1), 0);
+            const int k = std::max(c[2] - ((l >> 1) & 1), 0);
+            EXPECT_EQ(size_t(got[size_t(16 * n + l)]), stoke_linear_index(i, j, k, c[3], c[4]))
+                << "case " << n << " lane " << l;
+            EXPECT_EQ(size_t(got[size_t(16 * n + 8 + l)]), stoke_face_index(c[5], i, j, k, c[3], c[4]))
+                << "case " << n << " lane " << l;
+        }
     }
 }
 

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "kernels/layout.h"
 #include "solver/core/parallel.h"
 #include "solver/step/transport_faces.h"
 
@@ -195,16 +196,10 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
         for (int j = 0; j < ny; ++j) {
             const int jm = std::max(j - 1, 0), jp = std::min(j + 1, ny - 1);
             const float sy = span(jm, jp) * invDx;
-            const size_t row = size_t(nx) * size_t(j) + sxy * size_t(k);
-            auto uRow = [&](int jj, int kk) {
-                return u + size_t(nx + 1) * (size_t(jj) + size_t(ny) * size_t(kk));
-            };
-            auto vRow = [&](int jj, int kk) {
-                return v + size_t(nx) * (size_t(jj) + size_t(ny + 1) * size_t(kk));
-            };
-            auto wRow = [&](int jj, int kk) {
-                return w + size_t(nx) * size_t(jj) + sxy * size_t(kk);
-            };
+            const size_t row = stoke_linear_index(0, j, k, nx, ny);
+            auto uRow = [&](int jj, int kk) { return u + stoke_face_index(0, 0, jj, kk, nx, ny); };
+            auto vRow = [&](int jj, int kk) { return v + stoke_face_index(1, 0, jj, kk, nx, ny); };
+            auto wRow = [&](int jj, int kk) { return w + stoke_face_index(2, 0, jj, kk, nx, ny); };
             const float *uJm = uRow(jm, k), *uJp = uRow(jp, k), *uKm = uRow(j, km),
                         *uKp = uRow(j, kp);
             const float *vC = vRow(j, k), *vKm = vRow(j, km), *vKp = vRow(j, kp);
@@ -257,12 +252,12 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
         for (int j = 0; j < ny; ++j) {
             const int jm = std::max(j - 1, 0), jp = std::min(j + 1, ny - 1);
             const float sy = span(jm, jp);
-            const size_t row = size_t(nx) * size_t(j) + sxy * size_t(k);
+            const size_t row = stoke_linear_index(0, j, k, nx, ny);
             const float* mC = mag + row;
-            const float* mYm = mag + size_t(nx) * size_t(jm) + sxy * size_t(k);
-            const float* mYp = mag + size_t(nx) * size_t(jp) + sxy * size_t(k);
-            const float* mZm = mag + size_t(nx) * size_t(j) + sxy * size_t(km);
-            const float* mZp = mag + size_t(nx) * size_t(j) + sxy * size_t(kp);
+            const float* mYm = mag + stoke_linear_index(0, jm, k, nx, ny);
+            const float* mYp = mag + stoke_linear_index(0, jp, k, nx, ny);
+            const float* mZm = mag + stoke_linear_index(0, j, km, nx, ny);
+            const float* mZp = mag + stoke_linear_index(0, j, kp, nx, ny);
             const uint8_t* fl = flag + row;
             float* __restrict ox = wx + row;
             float* __restrict oy = wy + row;

@@ -275,15 +275,9 @@ STOKE_INTERP_INLINE void velocityAtSampleV(const VelocityLattice& vel, int i, in
                                            VecF* ux, VecF* uy, VecF* uz)
 {
     const int nx = vel.v.nx, ny = vel.u.ny, nz = vel.u.nz;
-    auto pu = [&](int a, int b, int c) {
-        return vel.u.data + (size_t(a) + size_t(nx + 1) * (size_t(b) + size_t(ny) * size_t(c)));
-    };
-    auto pv = [&](int a, int b, int c) {
-        return vel.v.data + (size_t(a) + size_t(nx) * (size_t(b) + size_t(ny + 1) * size_t(c)));
-    };
-    auto pw = [&](int a, int b, int c) {
-        return vel.w.data + (size_t(a) + size_t(nx) * (size_t(b) + size_t(ny) * size_t(c)));
-    };
+    auto pu = [&](int a, int b, int c) { return vel.u.data + stoke_face_index(0, a, b, c, nx, ny); };
+    auto pv = [&](int a, int b, int c) { return vel.v.data + stoke_face_index(1, a, b, c, nx, ny); };
+    auto pw = [&](int a, int b, int c) { return vel.w.data + stoke_face_index(2, a, b, c, nx, ny); };
     const VecF half = splat(0.5f);
     auto mean2 = [&](const float* a, const float* b) { return lerpV(loadV(a), loadV(b), half); };
     auto mean4 = [&](const float* a, const float* b, const float* c, const float* d) {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstddef>
 
+#include "kernels/layout.h"
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
 
@@ -86,7 +87,7 @@ struct Corners {
     STOKE_INTERP_INLINE Corners(const Lattice& f, const Bracket& x, const Bracket& y,
                                 const Bracket& z)
     {
-        p00 = f.data + (size_t(x.i) + size_t(y.i) * f.y.stride + size_t(z.i) * f.z.stride);
+        p00 = f.data + stoke_linear_index(x.i, y.i, z.i, f.nx, f.ny);
         p10 = p00 + f.y.step;
         p01 = p00 + f.z.step;
         p11 = p01 + f.y.step;
@@ -172,10 +173,9 @@ STOKE_INTERP_INLINE float trilinear(const RingLattice& f, const Bracket& x, cons
                                     const Bracket& z)
 {
     const Lattice& s = f.shape;
-    const size_t row = size_t(x.i) + size_t(y.i) * s.y.stride;
     const int z1 = z.i + (s.z.step != 0 ? 1 : 0);
-    const float* p00 = s.data + row + size_t(z.i & f.slotMask) * f.slab;
-    const float* p01 = s.data + row + size_t(z1 & f.slotMask) * f.slab;
+    const float* p00 = s.data + stoke_linear_index(x.i, y.i, z.i & f.slotMask, s.nx, s.ny);
+    const float* p01 = s.data + stoke_linear_index(x.i, y.i, z1 & f.slotMask, s.nx, s.ny);
     const float* p10 = p00 + s.y.step;
     const float* p11 = p01 + s.y.step;
     const size_t sx = kUnitX ? 1 : s.x.step;
@@ -198,15 +198,9 @@ STOKE_INTERP_INLINE void velocityAtSample(const VelocityLattice& vel, int i, int
     const float* u = vel.u.data;
     const float* v = vel.v.data;
     const float* w = vel.w.data;
-    auto iu = [&](int a, int b, int c) {
-        return size_t(a) + size_t(nx + 1) * (size_t(b) + size_t(ny) * size_t(c));
-    };
-    auto iv = [&](int a, int b, int c) {
-        return size_t(a) + size_t(nx) * (size_t(b) + size_t(ny + 1) * size_t(c));
-    };
-    auto iw = [&](int a, int b, int c) {
-        return size_t(a) + size_t(nx) * (size_t(b) + size_t(ny) * size_t(c));
-    };
+    auto iu = [&](int a, int b, int c) { return stoke_face_index(0, a, b, c, nx, ny); };
+    auto iv = [&](int a, int b, int c) { return stoke_face_index(1, a, b, c, nx, ny); };
+    auto iw = [&](int a, int b, int c) { return stoke_face_index(2, a, b, c, nx, ny); };
     auto mean4 = [](const float* f, size_t a, size_t b, size_t c, size_t d) {
         return lerp(lerp(f[a], f[b], 0.5f), lerp(f[c], f[d], 0.5f), 0.5f);
     };
