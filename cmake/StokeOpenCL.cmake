@@ -10,13 +10,15 @@ if(NOT OpenCL_FOUND)
 endif()
 set(STOKE_HAVE_OPENCL ON)
 
-# Every embedded file, explicitly (STYLE.md: no globbed sources). layout.h is shared with the host.
+# Every embedded file, explicitly (STYLE.md: no globbed sources). The .h files are shared with the
+# host (STYLE.md, "A formula once").
 set(STOKE_KERNEL_FILES
   kernels/layout.h
   kernels/common.cl
   kernels/layout_check.cl
   kernels/reduce.cl
   kernels/random.h
+  kernels/noise.h
   kernels/shape.cl
   kernels/sources.cl
   kernels/particle_bins.cl

@@ -2,25 +2,8 @@
  * compaction of solver/sim/embers.cpp with the same counter-based random numbers and the same
  * IEEE operations in the same order (cbrt, sin and cos are the device's, a few ulp from the
  * host's libm: a velocity jitter, not a count or an id, depends on them). Structure of arrays:
- * px py pz vx vy vz temperatureK age lifetime id. */
-
-/* ---- counter-based random numbers (SplitMix64's finaliser), as embers.cpp ---- */
-inline ulong ember_mix64(ulong z)
-{
-    z += 0x9e3779b97f4a7c15ul;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ul;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebul;
-    return z ^ (z >> 31);
-}
-inline ulong ember_cell_key(uint seed, ulong step, ulong cell)
-{
-    return ember_mix64(ember_mix64(ember_mix64((ulong)seed) ^ step) ^ cell);
-}
-inline float ember_uniform01(ulong key, ulong draw)
-{
-    return (float)(ember_mix64(key ^ ember_mix64(draw)) >> 40) * (1.f / 16777216.f);
-}
-#define EMBER_DRAWS_PER_PARTICLE 8
+ * px py pz vx vy vz temperatureK age lifetime id. The random numbers are random.h's, which comes
+ * first. */
 
 /* The integer count of a cell: floor(expected + u), expected = rate dx^3 burned, in double
  * (stoke_xreal) as on the host. */
@@ -29,7 +12,7 @@ inline ulong ember_cell_count(uint seed, ulong step, ulong cell, float b, float 
     if (!(b > 0.f)) return 0;
     const stoke_xreal perUnit = (stoke_xreal)rate * (stoke_xreal)dx * (stoke_xreal)dx * (stoke_xreal)dx;
     const stoke_xreal expected = perUnit * (stoke_xreal)b;
-    const stoke_xreal u = (stoke_xreal)ember_uniform01(ember_cell_key(seed, step, cell), 0);
+    const stoke_xreal u = (stoke_xreal)stoke_ember_uniform(stoke_ember_cell_key(seed, step, cell), 0);
     const stoke_xreal c = floor(expected + u);
     return c < (stoke_xreal)cap ? (ulong)c : cap;
 }
@@ -125,16 +108,16 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
             const ulong cell = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
             const ulong count = ember_cell_count(seed, step, cell, burned[cell], rate, STOKE_DX, cap);
             if (count == 0) continue;
-            const ulong key = ember_cell_key(seed, step, cell);
+            const ulong key = stoke_ember_cell_key(seed, step, cell);
             for (ulong m = 0; m < count && out < kept; ++m, ++out) {
-                const ulong d0 = 1 + EMBER_DRAWS_PER_PARTICLE * m;
-                const float x = STOKE_OX + ((float)i + ember_uniform01(key, d0)) * STOKE_DX;
-                const float y = STOKE_OY + ((float)j + ember_uniform01(key, d0 + 1)) * STOKE_DX;
-                const float z = STOKE_OZ + ((float)k + ember_uniform01(key, d0 + 2)) * STOKE_DX;
-                const float cz = 2.f * ember_uniform01(key, d0 + 3) - 1.f;
-                const float phi = 6.2831853f * ember_uniform01(key, d0 + 4);
+                const ulong d0 = 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * m;
+                const float x = STOKE_OX + ((float)i + stoke_ember_uniform(key, d0)) * STOKE_DX;
+                const float y = STOKE_OY + ((float)j + stoke_ember_uniform(key, d0 + 1)) * STOKE_DX;
+                const float z = STOKE_OZ + ((float)k + stoke_ember_uniform(key, d0 + 2)) * STOKE_DX;
+                const float cz = 2.f * stoke_ember_uniform(key, d0 + 3) - 1.f;
+                const float phi = 6.2831853f * stoke_ember_uniform(key, d0 + 4);
                 const float sz = sqrt(stoke_max(0.f, 1.f - cz * cz));
-                const float r = jitter * cbrt(ember_uniform01(key, d0 + 5));
+                const float r = jitter * cbrt(stoke_ember_uniform(key, d0 + 5));
                 const float3 u = ember_sample(EMBER_VEL, x, y, z);
                 const ulong n = base + out;
                 ppx[n] = x;
@@ -145,7 +128,7 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
                 pvz[n] = u.z + r * cz;
                 ptk[n] = temperature[cell];
                 page[n] = 0.f;
-                plife[n] = meanLife * (0.5f + ember_uniform01(key, d0 + 6));
+                plife[n] = meanLife * (0.5f + stoke_ember_uniform(key, d0 + 6));
                 pid[n] = firstId + (uint)out;
             }
             if (out >= kept) return;

@@ -9,10 +9,15 @@
 
 #ifdef __OPENCL_VERSION__
 typedef ulong stoke_index_t;
+typedef uint stoke_u32;
+typedef ulong stoke_u64;
 #define STOKE_FN inline
 #else
 #include <stddef.h>
+#include <stdint.h>
 typedef size_t stoke_index_t;
+typedef uint32_t stoke_u32;
+typedef uint64_t stoke_u64;
 #define STOKE_FN static inline
 #endif
 

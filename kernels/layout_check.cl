@@ -1,4 +1,5 @@
-/* Evaluates the shared index math on the device, for the test that host and kernels agree. */
+/* Evaluates the shared headers on the device (layout.h, noise.h, random.h, which come first), for
+ * the tests that host and kernels agree (tests/test_opencl_runtime.cpp). */
 __kernel void layout_check(__global const int* ijk, __global ulong* out, int count)
 {
     const int n = get_global_id(0);
@@ -24,4 +25,30 @@ __kernel void layout_lanes_check(__global const int* ijk, __global int* out, int
     const int nx = ijk[6 * n + 3], ny = ijk[6 * n + 4], axis = ijk[6 * n + 5];
     vstore8(stoke_linear_index8(i, j, k, nx, ny), 0, out + 16 * n);
     vstore8(stoke_face_index8(axis, i, j, k, nx, ny), 0, out + 16 * n + 8);
+}
+
+/* Value noise at (x, y, z, t) = p[4 n ..], seed[n]: the noise's bits and the hash of the point's
+ * floors. */
+__kernel void noise_check(__global const float* p, __global const uint* seed, __global uint* out, int count)
+{
+    const int n = get_global_id(0);
+    if (n >= count) return;
+    const float x = p[4 * n], y = p[4 * n + 1], z = p[4 * n + 2], t = p[4 * n + 3];
+    out[2 * n] = as_uint(stoke_value_noise(x, y, z, t, seed[n]));
+    out[2 * n + 1] = stoke_hash4((int)floor(x), (int)floor(y), (int)floor(z), (int)floor(t), seed[n]);
+}
+
+/* random.h for (seed, step, cell, draw) = in[4 n ..]: mix64(cell), the embers' cell key, the bits
+ * of their draw, and the bits of the liquid's uniform of the low words (cell, draw, seed). */
+__kernel void random_check(__global const ulong* in, __global ulong* out, int count)
+{
+    const int n = get_global_id(0);
+    if (n >= count) return;
+    const uint seed = (uint)in[4 * n];
+    const ulong step = in[4 * n + 1], cell = in[4 * n + 2], draw = in[4 * n + 3];
+    const ulong key = stoke_ember_cell_key(seed, step, cell);
+    out[4 * n] = stoke_mix64(cell);
+    out[4 * n + 1] = key;
+    out[4 * n + 2] = as_uint(stoke_ember_uniform(key, draw));
+    out[4 * n + 3] = as_uint(stoke_uniform((uint)cell, (uint)draw, seed));
 }

@@ -1,9 +1,8 @@
 /* Sources (solver/sim/emitter.cpp on the device): inside a source's shape, with a one-voxel soft
  * edge, density and fuel grow by rate dt, temperature rises to at least the source's, and faces are
- * blended towards the source velocity; value noise (a hashed lattice value blended by a quintic
- * fade, Perlin) varies the rates. The same hash, the same float operations in the same order.
- * Signed distances are in double where the device has it, as on the host.
- * One launch per source over the index box of its cells (offset lo). */
+ * blended towards the source velocity; value noise (kernels/noise.h, the host's) varies the rates.
+ * Signed distances are in double where the device has it, as on the host. noise.h and shape.cl
+ * come first. One launch per source over the index box of its cells (offset lo). */
 
 typedef struct {
     float cx, cy, cz, radius;       /* sphere; radius also the capsule's */
@@ -15,52 +14,6 @@ typedef struct {
     int type, surface, hasTemperature, hasFuel;
     uint seed, pad2, pad3, pad4;
 } StokeSource;
-
-inline uint stoke_hash4(int x, int y, int z, int w, uint seed)
-{
-    uint h = seed * 0x9E3779B9u;
-    const int c[4] = {x, y, z, w};
-    for (int d = 0; d < 4; ++d) {
-        h ^= (uint)c[d] + 0x7F4A7C15u + (h << 6) + (h >> 2);
-        h ^= h >> 16;
-        h *= 0x7FEB352Du;
-        h ^= h >> 15;
-        h *= 0x846CA68Bu;
-        h ^= h >> 16;
-    }
-    return h;
-}
-
-inline float stoke_lattice(int x, int y, int z, int w, uint seed)
-{
-    return (float)(stoke_hash4(x, y, z, w, seed) >> 8) * (2.f / 16777215.f) - 1.f;
-}
-
-inline float stoke_fade(float t) { return t * t * t * (t * (t * 6.f - 15.f) + 10.f); }
-
-inline float stoke_value_noise(float px, float py, float pz, float t, uint seed)
-{
-    const float c[4] = {px, py, pz, t};
-    int base[4];
-    float f[4];
-    for (int d = 0; d < 4; ++d) {
-        const float fl = floor(c[d]);
-        base[d] = (int)fl;
-        f[d] = stoke_fade(c[d] - fl);
-    }
-    float sum = 0.f;
-    for (int corner = 0; corner < 16; ++corner) {
-        float w = 1.f;
-        int q[4];
-        for (int d = 0; d < 4; ++d) {
-            const int bit = (corner >> d) & 1;
-            q[d] = base[d] + bit;
-            w *= bit ? f[d] : 1.f - f[d];
-        }
-        sum += w * stoke_lattice(q[0], q[1], q[2], q[3], seed);
-    }
-    return sum;
-}
 
 /* Shape::signedDistance (kernels/shape.cl) of the source's shape. */
 inline float stoke_signed_distance(__constant const StokeSource* s, float px, float py, float pz)

@@ -1,13 +1,20 @@
 // The OpenCL runtime: devices are listed, bad device indices and broken kernels fail with clear
-// messages (the build log included), the embedded kernels are there, and the index math of
-// kernels/layout.h (and its 8-lane forms) gives the same numbers on the device as on the host.
+// messages (the build log included), the embedded kernels are there, and the C99 headers host and
+// kernels share give the same results on the device as on the host: the index math of
+// kernels/layout.h, and the value noise of kernels/noise.h and the random numbers of
+// kernels/random.h (bit for bit).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "kernels/layout.h"
+#include "kernels/noise.h"
+#include "kernels/random.h"
 #include "solver/cl/cl_kernel_sources.h"
 #include "solver/cl/cl_reduce.h"
 #include "solver/cl/cl_runtime.h"
@@ -18,7 +25,7 @@ namespace {
 
 TEST(OpenClRuntime, EveryKernelFileIsEmbedded)
 {
-    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "shape.cl", "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
+    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "noise.h", "shape.cl", "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
                           "vorticity.cl", "divergence.cl", "pressure.cl", "multigrid.cl", "projection.cl", "triad.cl",
                           "combustion.cl", "embers.cl", "viscosity.cl"})
         EXPECT_NE(findKernelSource(f), nullptr) << f;
@@ -64,11 +71,24 @@ TEST(OpenClRuntime, BuildFailureCarriesTheBuildLog)
     }
 }
 
+// The program of the shared headers' device checks.
+ClProgram sharedHeaderChecks(ClRuntime& rt)
+{
+    return ClProgram(rt, {"random.h", "noise.h", "layout_check.cl"}, {});
+}
+
+uint32_t floatBits(float f)
+{
+    uint32_t b;
+    std::memcpy(&b, &f, sizeof b);
+    return b;
+}
+
 TEST(OpenClRuntime, LayoutIndexMathAgreesWithTheHost)
 {
     STOKE_REQUIRE_OPENCL();
     ClRuntime rt(0);
-    ClProgram p(rt, {"layout_check.cl"}, {});
+    ClProgram p = sharedHeaderChecks(rt);
     cl::Kernel k = p.kernel("layout_check");
     // (i, j, k, nx, ny, axis), including the last samples of large face arrays.
     std::vector<int> in;
@@ -114,6 +134,91 @@ TEST(OpenClRuntime, LayoutIndexMathAgreesWithTheHost)
                 << "case " << n << " lane " << l;
         }
     }
+}
+
+// The sources' value noise gives the host's bits on the device: the same IEEE operations in the
+// same order (floor is exact, no division, FP_CONTRACT off), so no tolerance. The points: lattice
+// points, both signs, fractions near 0 and 1, large coordinates, and a scatter.
+TEST(OpenClRuntime, ValueNoiseGivesTheHostsBits)
+{
+    STOKE_REQUIRE_OPENCL();
+    // (x, y, z, t) a point.
+    std::vector<float> pts = {
+        0.f,     0.f,      0.f,      0.f,
+        0.5f,    0.5f,     0.5f,     0.f,
+        -1.25f,  3.75f,    2.5f,     0.3f,
+        2.f,     3.f,      4.f,      5.f,
+        -0.01f,  0.999f,   -7.5f,    1e-3f,
+        1000.3f, -2000.7f, 12345.6f, 7.1f,
+        -0.5f,   -0.5f,    -0.5f,    -0.5f,
+    };
+    std::vector<uint32_t> seeds = {0, 1, 11, 7, 0xFFFFFFFFu, 3, 12345};
+    for (uint32_t n = 0; n < 57; ++n) {
+        for (uint32_t d = 0; d < 4; ++d) pts.push_back(40.f * stoke_uniform(n, d, 99) - 20.f);
+        seeds.push_back(n * 2654435761u);
+    }
+    const int count = int(seeds.size());
+    ASSERT_EQ(pts.size(), 4 * seeds.size());
+    ClRuntime rt(0);
+    ClProgram p = sharedHeaderChecks(rt);
+    cl::Kernel k = p.kernel("noise_check");
+    ClFloats dPts(rt, pts.size());
+    dPts.upload(rt, pts.data());
+    ClBuffer<uint32_t> dSeeds(rt, seeds.size()), dOut(rt, 2 * seeds.size());
+    dSeeds.upload(rt, seeds.data());
+    launch(rt, k, cl::NDRange(size_t(count)), dPts.get(), dSeeds.get(), dOut.get(), cl_int(count));
+    std::vector<uint32_t> got(2 * seeds.size());
+    dOut.download(rt, got.data());
+    for (int n = 0; n < count; ++n) {
+        const float* q = &pts[size_t(4 * n)];
+        const uint32_t s = seeds[size_t(n)];
+        const float v = stoke_value_noise(q[0], q[1], q[2], q[3], s);
+        EXPECT_EQ(got[size_t(2 * n)], floatBits(v)) << "point " << n << ": host " << v;
+        const int f[4] = {int(std::floor(q[0])), int(std::floor(q[1])), int(std::floor(q[2])), int(std::floor(q[3]))};
+        EXPECT_EQ(got[size_t(2 * n + 1)], stoke_hash4(f[0], f[1], f[2], f[3], s)) << "point " << n;
+        EXPECT_GE(v, -1.f);
+        EXPECT_LE(v, 1.f);
+    }
+}
+
+// random.h gives the host's numbers on the device: the embers' SplitMix64 keys and draws and the
+// liquid's uniform, integers exactly and the floats as bits (an integer's top 24 bits times 2^-24).
+TEST(OpenClRuntime, RandomNumbersGiveTheHostsBits)
+{
+    STOKE_REQUIRE_OPENCL();
+    // (seed, step, cell, draw) a case.
+    std::vector<cl_ulong> in = {
+        0,           0,                  0,          0,
+        1,           0,                  0,          1,
+        7,           3,                  262143,     17,
+        0xFFFFFFFFu, ~0ull,              ~0ull,      8 * 1000 + 7,
+        42,          123456789012345ull, 1ull << 40, 1ull << 63,
+    };
+    for (cl_ulong n = 0; n < 60; ++n) {
+        const cl_ulong m = stoke_mix64(n);
+        in.insert(in.end(), {m & 0xFFFFFFFFu, m >> 20, stoke_mix64(m), 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * n + n % 8});
+    }
+    const int count = int(in.size() / 4);
+    ClRuntime rt(0);
+    ClProgram p = sharedHeaderChecks(rt);
+    cl::Kernel k = p.kernel("random_check");
+    ClBuffer<cl_ulong> dIn(rt, in.size()), dOut(rt, in.size());
+    dIn.upload(rt, in.data());
+    launch(rt, k, cl::NDRange(size_t(count)), dIn.get(), dOut.get(), cl_int(count));
+    std::vector<cl_ulong> got(in.size());
+    dOut.download(rt, got.data());
+    for (int n = 0; n < count; ++n) {
+        const cl_ulong* c = &in[size_t(4 * n)];
+        const uint32_t seed = uint32_t(c[0]);
+        const uint64_t key = stoke_ember_cell_key(seed, c[1], c[2]);
+        EXPECT_EQ(got[size_t(4 * n)], stoke_mix64(c[2])) << "case " << n;
+        EXPECT_EQ(got[size_t(4 * n + 1)], key) << "case " << n;
+        EXPECT_EQ(got[size_t(4 * n + 2)], floatBits(stoke_ember_uniform(key, c[3]))) << "case " << n;
+        EXPECT_EQ(got[size_t(4 * n + 3)], floatBits(stoke_uniform(uint32_t(c[2]), uint32_t(c[3]), seed)))
+            << "case " << n;
+    }
+    // SplitMix64's finaliser of 0 (Steele, Lea and Flood's reference generator's first output).
+    EXPECT_EQ(stoke_mix64(0), 0xe220a8397b1dcdafull);
 }
 
 TEST(OpenClRuntime, ReductionsAreExactOnIntegersAndRepeatable)

@@ -34,7 +34,7 @@ ClEmbers::ClEmbers(ClRuntime& rt, const GridSpec& grid, const EmberSettings& set
         .set("STOKE_OZ", floatDefine(grid.origin.z))
         .set("STOKE_EMBER_CHUNK", (long long)kChunk)
         .set("STOKE_EMBER_RK3", settings.integrator == ParticleIntegrator::Rk3 ? 1 : 0);
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"embers.cl"}, d);
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"random.h", "embers.cl"}, d);
     mCount = mProgram->kernel("ember_count");
     mPrefix = mProgram->kernel("ember_prefix");
     mEmit = mProgram->kernel("ember_emit");

@@ -37,7 +37,8 @@ void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 
 ClSources::ClSources(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
 {
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"shape.cl", "sources.cl"}, gridDefines(grid));
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"noise.h", "shape.cl", "sources.cl"},
+                                           gridDefines(grid));
     mCells = mProgram->kernel("source_cells");
     mFaces = mProgram->kernel("source_faces");
     mParams = ClBuffer<uint8_t>(rt, sizeof(SourceParams));

@@ -4,7 +4,7 @@
 // "Runge-Kutta methods with minimum error bounds"), the fluid velocity frozen over the substep and
 // sampled trilinearly on its MAC faces (the sampler of advection.cpp, inlined). Temperature relaxes
 // exactly, T(t) = T_a + (T_0 - T_a) exp(-c t), so the stages see it at their own times. Random
-// numbers are a counter-based hash (SplitMix64's finaliser, Steele, Lea and Flood 2014) of seed,
+// numbers are a counter-based hash (SplitMix64's finaliser, kernels/random.h) of seed,
 // substep, cell and draw: no generator state, so any thread count and any resume draw the same.
 #include "solver/sim/embers.h"
 
@@ -16,6 +16,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "kernels/random.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/step/advection.h"
@@ -50,31 +51,6 @@ namespace {
 constexpr size_t kChunk = 4096;
 
 size_t chunkCount(size_t n) { return (n + kChunk - 1) / kChunk; }
-
-// ---- counter-based random numbers -------------------------------------------------------------
-
-inline uint64_t mix64(uint64_t z)
-{
-    z += 0x9e3779b97f4a7c15ull;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
-// The key of one cell in one substep; draws are numbered within it.
-inline uint64_t cellKey(uint32_t seed, uint64_t stepIndex, uint64_t cell)
-{
-    return mix64(mix64(mix64(uint64_t(seed)) ^ stepIndex) ^ cell);
-}
-
-// Uniform in [0, 1): the top 24 bits, so every value is exact in float.
-inline float uniform01(uint64_t key, uint64_t draw)
-{
-    return float(mix64(key ^ mix64(draw)) >> 40) * (1.f / 16777216.f);
-}
-
-// Draw numbers: 0 is the cell's count; particle n of the cell uses 1 + 8n + d.
-constexpr uint64_t kDrawsPerParticle = 8;
 
 // ---- velocity sampling -----------------------------------------------------------------------------
 //
@@ -347,7 +323,7 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
     auto cellCount = [&](size_t cell, float b) -> size_t {
         if (!(b > 0.f)) return 0;  // NaN burns nothing
         const double expected = perUnit * double(b);
-        const double u = double(uniform01(cellKey(seed, stepIndex, cell), 0));
+        const double u = double(stoke_ember_uniform(stoke_ember_cell_key(seed, stepIndex, cell), 0));
         return size_t(std::min(std::floor(expected + u), cap));
     };
 
@@ -386,10 +362,10 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
                 const size_t cell = stoke_linear_index(i, j, k, nx, ny);
                 const size_t count = cellCount(cell, b[inSlice]);
                 if (count == 0) continue;
-                const uint64_t key = cellKey(seed, stepIndex, cell);
+                const uint64_t key = stoke_ember_cell_key(seed, stepIndex, cell);
                 for (size_t m = 0; m < count && out < kept; ++m, ++out) {
                     auto draw = [&](uint64_t d) {
-                        return uniform01(key, 1 + kDrawsPerParticle * uint64_t(m) + d);
+                        return stoke_ember_uniform(key, 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * uint64_t(m) + d);
                     };
                     const float x = g.origin.x + (float(i) + draw(0)) * dx;
                     const float y = g.origin.y + (float(j) + draw(1)) * dx;

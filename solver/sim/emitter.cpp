@@ -1,37 +1,16 @@
 // Emitters for the smoke solver. Value noise after Perlin's lattice-noise construction (a hashed
 // value at each integer lattice point, blended with a quintic fade), so that noise is smooth and
-// repeatable bit for bit.
+// repeatable bit for bit; written once for both backends in kernels/noise.h.
 #include "solver/sim/emitter.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/noise.h"
 #include "solver/core/parallel.h"
 
 namespace stoke {
 namespace {
-
-uint32_t hash4(int32_t x, int32_t y, int32_t z, int32_t w, uint32_t seed)
-{
-    // A 32-bit integer mix (Wellons' "lowbias32" finaliser) over the coordinates.
-    uint32_t h = seed * 0x9E3779B9u;
-    for (int32_t c : {x, y, z, w}) {
-        h ^= uint32_t(c) + 0x7F4A7C15u + (h << 6) + (h >> 2);
-        h ^= h >> 16;
-        h *= 0x7FEB352Du;
-        h ^= h >> 15;
-        h *= 0x846CA68Bu;
-        h ^= h >> 16;
-    }
-    return h;
-}
-
-float lattice(int32_t x, int32_t y, int32_t z, int32_t w, uint32_t seed)
-{
-    return float(hash4(x, y, z, w, seed) >> 8) * (2.f / 16777215.f) - 1.f;
-}
-
-float fade(float t) { return t * t * t * (t * (t * 6.f - 15.f) + 10.f); }
 
 // Index box of the cells within one voxel of the shape's bounds.
 void shapeCellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
@@ -63,29 +42,7 @@ float emitCoverage(const Source& src, const Vec3& p, float dx)
 
 }  // namespace
 
-float valueNoise(const Vec3& p, float t, uint32_t seed)
-{
-    const float c[4] = {p.x, p.y, p.z, t};
-    int32_t base[4];
-    float f[4];
-    for (int d = 0; d < 4; ++d) {
-        const float fl = std::floor(c[d]);
-        base[d] = int32_t(fl);
-        f[d] = fade(c[d] - fl);
-    }
-    float sum = 0.f;
-    for (int corner = 0; corner < 16; ++corner) {
-        float w = 1.f;
-        int32_t q[4];
-        for (int d = 0; d < 4; ++d) {
-            const int bit = (corner >> d) & 1;
-            q[d] = base[d] + bit;
-            w *= bit ? f[d] : 1.f - f[d];
-        }
-        sum += w * lattice(q[0], q[1], q[2], q[3], seed);
-    }
-    return sum;
-}
+float valueNoise(const Vec3& p, float t, uint32_t seed) { return stoke_value_noise(p.x, p.y, p.z, t, seed); }
 
 void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
                   Array3f* density, Array3f* temperatureK, Array3f* fuel, MacVelocity* vel)
