@@ -19,6 +19,7 @@ set(STOKE_KERNEL_FILES
   kernels/reduce.cl
   kernels/random.h
   kernels/noise.h
+  kernels/params.h
   kernels/shape.cl
   kernels/sources.cl
   kernels/particle_bins.cl

@@ -2,8 +2,8 @@
  * compaction of solver/sim/embers.cpp with the same counter-based random numbers and the same
  * IEEE operations in the same order (cbrt, sin and cos are the device's, a few ulp from the
  * host's libm: a velocity jitter, not a count or an id, depends on them). Structure of arrays:
- * px py pz vx vy vz temperatureK age lifetime id. The random numbers are random.h's, which comes
- * first. */
+ * px py pz vx vy vz temperatureK age lifetime id. The random numbers are random.h's, the
+ * substep's constants StokeEmberSubstep (params.h); both come first. */
 
 /* The integer count of a cell: floor(expected + u), expected = rate dx^3 burned, in double
  * (stoke_xreal) as on the host. */
@@ -137,23 +137,19 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
 
 /* ---- advance ---- */
 
-/* The substep's constants (solver/cl/cl_embers.cpp fills them as embers.cpp's StepConstants). */
-enum { EC_H, EC_H2, EC_H3, EC_W1, EC_W2, EC_W3, EC_DRAG, EC_BX, EC_BY, EC_BZ, EC_AMBIENT, EC_DECAY_HALF,
-       EC_DECAY34, EC_DECAY_FULL, EC_DEATH, EC_MINX, EC_MINY, EC_MINZ, EC_MAXX, EC_MAXY, EC_MAXZ, EC_COUNT };
-
 typedef struct {
     float x, y, z, sx, sy, sz;
 } ember_state;
 
-inline ember_state ember_rate(__constant const float* c, ember_state s, float3 u, float dT)
+inline ember_state ember_rate(__constant const StokeEmberSubstep* c, ember_state s, float3 u, float dT)
 {
     ember_state r;
     r.x = u.x + s.sx;
     r.y = u.y + s.sy;
     r.z = u.z + s.sz;
-    r.sx = c[EC_BX] * dT - c[EC_DRAG] * s.sx;
-    r.sy = c[EC_BY] * dT - c[EC_DRAG] * s.sy;
-    r.sz = c[EC_BZ] * dT - c[EC_DRAG] * s.sz;
+    r.sx = c->bx * dT - c->drag * s.sx;
+    r.sy = c->by * dT - c->drag * s.sy;
+    r.sz = c->bz * dT - c->drag * s.sz;
     return r;
 }
 
@@ -171,7 +167,7 @@ inline ember_state ember_stage(ember_state a, float h, ember_state k)
 
 /* One substep of the chunk [c STOKE_EMBER_CHUNK, ..) of n particles; alive[m] marks the survivors,
  * count[c] is their number. STOKE_EMBER_RK3 picks Ralston's RK3, else the midpoint rule. */
-__kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant const float* c,
+__kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant const StokeEmberSubstep* c,
                             __global uchar* alive, __global ulong* count)
 {
     const ulong chunk = get_global_id(0);
@@ -184,7 +180,7 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         s0.x = ppx[m];
         s0.y = ppy[m];
         s0.z = ppz[m];
-        const float dT0 = ptk[m] - c[EC_AMBIENT];
+        const float dT0 = ptk[m] - c->ambientK;
         float3 u = ember_sample(EMBER_VEL, s0.x, s0.y, s0.z);
         s0.sx = pvx[m] - u.x;
         s0.sy = pvy[m] - u.y;
@@ -192,13 +188,13 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         const ember_state k1 = ember_rate(c, s0, u, dT0);
         ember_state s1;
 #if STOKE_EMBER_RK3
-        ember_state a = ember_stage(s0, c[EC_H2], k1);
+        ember_state a = ember_stage(s0, c->h2, k1);
         u = ember_sample(EMBER_VEL, a.x, a.y, a.z);
-        const ember_state k2 = ember_rate(c, a, u, dT0 * c[EC_DECAY_HALF]);
-        a = ember_stage(s0, c[EC_H3], k2);
+        const ember_state k2 = ember_rate(c, a, u, dT0 * c->decayHalf);
+        a = ember_stage(s0, c->h3, k2);
         u = ember_sample(EMBER_VEL, a.x, a.y, a.z);
-        const ember_state k3 = ember_rate(c, a, u, dT0 * c[EC_DECAY34]);
-        const float w1 = c[EC_W1], w2 = c[EC_W2], w3 = c[EC_W3];
+        const ember_state k3 = ember_rate(c, a, u, dT0 * c->decay34);
+        const float w1 = c->w1, w2 = c->w2, w3 = c->w3;
         s1.x = s0.x + (w1 * k1.x + w2 * k2.x + w3 * k3.x);
         s1.y = s0.y + (w1 * k1.y + w2 * k2.y + w3 * k3.y);
         s1.z = s0.z + (w1 * k1.z + w2 * k2.z + w3 * k3.z);
@@ -206,13 +202,13 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         s1.sy = s0.sy + (w1 * k1.sy + w2 * k2.sy + w3 * k3.sy);
         s1.sz = s0.sz + (w1 * k1.sz + w2 * k2.sz + w3 * k3.sz);
 #else
-        const ember_state mid = ember_stage(s0, c[EC_H2], k1);
+        const ember_state mid = ember_stage(s0, c->h2, k1);
         u = ember_sample(EMBER_VEL, mid.x, mid.y, mid.z);
-        s1 = ember_stage(s0, c[EC_H], ember_rate(c, mid, u, dT0 * c[EC_DECAY_HALF]));
+        s1 = ember_stage(s0, c->h, ember_rate(c, mid, u, dT0 * c->decayHalf));
 #endif
         u = ember_sample(EMBER_VEL, s1.x, s1.y, s1.z);
-        const float tk = c[EC_AMBIENT] + dT0 * c[EC_DECAY_FULL];
-        const float age = page[m] + c[EC_H];
+        const float tk = c->ambientK + dT0 * c->decayFull;
+        const float age = page[m] + c->h;
         ppx[m] = s1.x;
         ppy[m] = s1.y;
         ppz[m] = s1.z;
@@ -222,8 +218,8 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         ptk[m] = tk;
         page[m] = age;
         /* Conjunctions of ordered comparisons: a NaN anywhere kills the particle. */
-        const bool keep = s1.x >= c[EC_MINX] && s1.x <= c[EC_MAXX] && s1.y >= c[EC_MINY] && s1.y <= c[EC_MAXY] &&
-                          s1.z >= c[EC_MINZ] && s1.z <= c[EC_MAXZ] && tk >= c[EC_DEATH] && age <= plife[m];
+        const bool keep = s1.x >= c->minX && s1.x <= c->maxX && s1.y >= c->minY && s1.y <= c->maxY &&
+                          s1.z >= c->minZ && s1.z <= c->maxZ && tk >= c->deathK && age <= plife[m];
         alive[m] = keep ? 1 : 0;
         survivors += keep ? 1 : 0;
     }

@@ -5,15 +5,11 @@
  * grid-to-particle (FLIP or APIC), the RK2 advance with the walls and the static colliders, and
  * the emission and reseeding of particles with the CPU's hashes and ids. Particles are one float
  * buffer of STOKE_PF arrays of `cap` floats: px py pz vx vy vz, then APIC's c[9].
- * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; random.h and shape.cl come first. */
+ * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; params.h (StokeLiquidGrid,
+ * StokeShape), random.h and shape.cl come first. */
 
 #define STOKE_GONE 0xFFFFFFFFu
 #define STOKE_NCELLS (STOKE_NX * STOKE_NY * STOKE_NZ)
-
-/* The grid: origin (m) and voxel size (m), and each component's sample counts. */
-typedef struct {
-    float ox, oy, oz, h;
-} StokeLiquidGrid;
 
 /* The samples along axis a of velocity component `axis` (0, 1, 2), or of a cell-centred field with
  * axis STOKE_CELL_LATTICE, which no axis equals. */

@@ -1,5 +1,5 @@
-/* Evaluates the shared headers on the device (layout.h, noise.h, random.h, which come first), for
- * the tests that host and kernels agree (tests/test_opencl_runtime.cpp). */
+/* Evaluates the shared headers on the device (layout.h, params.h, noise.h, random.h, which come
+ * first), for the tests that host and kernels agree (tests/test_opencl_runtime.cpp). */
 __kernel void layout_check(__global const int* ijk, __global ulong* out, int count)
 {
     const int n = get_global_id(0);
@@ -25,6 +25,22 @@ __kernel void layout_lanes_check(__global const int* ijk, __global int* out, int
     const int nx = ijk[6 * n + 3], ny = ijk[6 * n + 4], axis = ijk[6 * n + 5];
     vstore8(stoke_linear_index8(i, j, k, nx, ny), 0, out + 16 * n);
     vstore8(stoke_face_index8(axis, i, j, k, nx, ny), 0, out + 16 * n + 8);
+}
+
+/* sizeof of each parameter block, then the offset of each field, in params.h's order. */
+__kernel void params_layout(__global ulong* out)
+{
+    int n = 0;
+#define STOKE_WRITE_SIZE(T) out[n++] = sizeof(T);
+#define STOKE_WRITE_OFFSET(T, f)                                                                      \
+    {                                                                                                 \
+        T probe;                                                                                      \
+        out[n++] = (ulong)((__private char*)&probe.f - (__private char*)&probe);                      \
+    }
+    STOKE_PARAM_BLOCKS(STOKE_WRITE_SIZE)
+    STOKE_PARAM_FIELDS(STOKE_WRITE_OFFSET)
+#undef STOKE_WRITE_SIZE
+#undef STOKE_WRITE_OFFSET
 }
 
 /* Value noise at (x, y, z, t) = p[4 n ..], seed[n]: the noise's bits and the hash of the point's

@@ -3,7 +3,7 @@
  * by cell, particle_bins.cl) for the Zhu-Bridson distance, deep cells are set inside, a few 7-point
  * smoothing passes; then the volume's Heaviside per cell, the ghost-fluid terms of the pressure
  * solve, and the volume control's prescribed divergence.
- * Defines: STOKE_NX, STOKE_NY, STOKE_NZ; flip.cl (StokeLiquidGrid) comes first. */
+ * Defines: STOKE_NX, STOKE_NY, STOKE_NZ; flip.cl comes first. */
 
 #ifdef STOKE_HAS_FP64
 typedef double stoke_sum_t;

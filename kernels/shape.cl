@@ -1,14 +1,7 @@
 /* The scene's analytic shapes on the device: Shape::signedDistance (solver/sim/scene.cpp) with the
  * same operations, in double where the device has it as on the host, so a point gets the float
  * nearest its exact distance on both. Used by the sources and by the liquid's emitters and static
- * colliders. The host's block is ShapeParams (solver/cl/cl_shape.h). */
-
-typedef struct {
-    float cx, cy, cz, radius;     /* sphere; radius also the capsule's */
-    float minx, miny, minz, pad0; /* box; the capsule's end point a */
-    float maxx, maxy, maxz, pad1; /* box; the capsule's end point b */
-    int type, pad2, pad3, pad4;   /* 0 sphere, 1 box, 2 capsule */
-} StokeShape;
+ * colliders. The shape's block is StokeShape (kernels/params.h, which comes first). */
 
 #ifdef STOKE_HAS_FP64
 typedef double stoke_real;

@@ -1,25 +1,14 @@
 /* Sources (solver/sim/emitter.cpp on the device): inside a source's shape, with a one-voxel soft
  * edge, density and fuel grow by rate dt, temperature rises to at least the source's, and faces are
  * blended towards the source velocity; value noise (kernels/noise.h, the host's) varies the rates.
- * Signed distances are in double where the device has it, as on the host. noise.h and shape.cl
- * come first. One launch per source over the index box of its cells (offset lo). */
-
-typedef struct {
-    float cx, cy, cz, radius;       /* sphere; radius also the capsule's */
-    float minx, miny, minz, pad0;   /* box; the capsule's end point a */
-    float maxx, maxy, maxz, pad1;   /* box; the capsule's end point b */
-    float ox, oy, oz, dx;           /* the grid: origin (m), voxel size (m) */
-    float density, fuel, temperature, ambient; /* rates * dt come from the host as below */
-    float amplitude, scale, noiseTime, dt;
-    int type, surface, hasTemperature, hasFuel;
-    uint seed, pad2, pad3, pad4;
-} StokeSource;
+ * Signed distances are in double where the device has it, as on the host. The source's block is
+ * StokeSource (kernels/params.h); params.h, noise.h and shape.cl come first.
+ * One launch per source over the index box of its cells (offset lo). */
 
 /* Shape::signedDistance (kernels/shape.cl) of the source's shape. */
 inline float stoke_signed_distance(__constant const StokeSource* s, float px, float py, float pz)
 {
-    const StokeShape shape = {s->cx,   s->cy,   s->cz,   s->radius, s->minx, s->miny, s->minz, 0.f,
-                              s->maxx, s->maxy, s->maxz, 0.f,       s->type, 0,       0,       0};
+    const StokeShape shape = s->shape;
     return stoke_shape_distance(&shape, px, py, pz);
 }
 

@@ -1,19 +1,22 @@
 // The OpenCL runtime: devices are listed, bad device indices and broken kernels fail with clear
 // messages (the build log included), the embedded kernels are there, and the C99 headers host and
 // kernels share give the same results on the device as on the host: the index math of
-// kernels/layout.h, and the value noise of kernels/noise.h and the random numbers of
-// kernels/random.h (bit for bit).
+// kernels/layout.h, the parameter blocks of kernels/params.h (sizes and field offsets), the value
+// noise of kernels/noise.h and the random numbers of kernels/random.h (bit for bit).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "kernels/layout.h"
 #include "kernels/noise.h"
+#include "kernels/params.h"
 #include "kernels/random.h"
 #include "solver/cl/cl_kernel_sources.h"
 #include "solver/cl/cl_reduce.h"
@@ -25,7 +28,8 @@ namespace {
 
 TEST(OpenClRuntime, EveryKernelFileIsEmbedded)
 {
-    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "noise.h", "shape.cl", "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
+    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "noise.h", "params.h", "shape.cl",
+                          "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
                           "vorticity.cl", "divergence.cl", "pressure.cl", "multigrid.cl", "projection.cl", "triad.cl",
                           "combustion.cl", "embers.cl", "viscosity.cl"})
         EXPECT_NE(findKernelSource(f), nullptr) << f;
@@ -74,7 +78,7 @@ TEST(OpenClRuntime, BuildFailureCarriesTheBuildLog)
 // The program of the shared headers' device checks.
 ClProgram sharedHeaderChecks(ClRuntime& rt)
 {
-    return ClProgram(rt, {"random.h", "noise.h", "layout_check.cl"}, {});
+    return ClProgram(rt, {"random.h", "noise.h", "params.h", "layout_check.cl"}, {});
 }
 
 uint32_t floatBits(float f)
@@ -134,6 +138,38 @@ TEST(OpenClRuntime, LayoutIndexMathAgreesWithTheHost)
                 << "case " << n << " lane " << l;
         }
     }
+}
+
+// Every block a kernel takes has the host's size and field offsets on the device, and the fields
+// the check lists cover each block (a field left out of STOKE_PARAM_FIELDS would go unchecked).
+TEST(OpenClRuntime, ParameterBlocksHaveTheHostLayout)
+{
+    STOKE_REQUIRE_OPENCL();
+    std::vector<std::string> what;
+    std::vector<cl_ulong> want;
+    std::map<std::string, size_t> sizes, fieldBytes;
+#define STOKE_HOST_SIZE(T)                 \
+    what.push_back("sizeof(" #T ")");      \
+    want.push_back(sizeof(T));             \
+    sizes[#T] = sizeof(T);
+#define STOKE_HOST_OFFSET(T, f)                       \
+    what.push_back("offsetof(" #T ", " #f ")");       \
+    want.push_back(offsetof(T, f));                   \
+    fieldBytes[#T] += sizeof(static_cast<T*>(nullptr)->f);
+    STOKE_PARAM_BLOCKS(STOKE_HOST_SIZE)
+    STOKE_PARAM_FIELDS(STOKE_HOST_OFFSET)
+#undef STOKE_HOST_SIZE
+#undef STOKE_HOST_OFFSET
+    EXPECT_EQ(sizes, fieldBytes) << "a block has fields that STOKE_PARAM_FIELDS leaves out, or padding";
+
+    ClRuntime rt(0);
+    ClProgram p = sharedHeaderChecks(rt);
+    cl::Kernel k = p.kernel("params_layout");
+    ClBuffer<cl_ulong> dOut(rt, want.size());
+    launch(rt, k, cl::NDRange(1), dOut.get());
+    std::vector<cl_ulong> got(want.size());
+    dOut.download(rt, got.data());
+    for (size_t n = 0; n < want.size(); ++n) EXPECT_EQ(got[n], want[n]) << what[n] << " on " << rt.info().name;
 }
 
 // The sources' value noise gives the host's bits on the device: the same IEEE operations in the

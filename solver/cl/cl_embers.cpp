@@ -1,5 +1,5 @@
-// Device embers; see cl_embers.h. The constants of a substep are computed here exactly as
-// EmberSystem::advance computes them (solver/sim/embers.cpp), so both integrate the same numbers.
+// Device embers; see cl_embers.h. A substep's constants are EmberSystem::advance's (emberSubstep),
+// so both backends integrate the same numbers.
 #include "solver/cl/cl_embers.h"
 
 #include <algorithm>
@@ -10,9 +10,6 @@ namespace stoke {
 namespace {
 constexpr size_t kChunk = 64;  // particles per work-item of the advance and the compaction
 constexpr size_t kGroup = 8;   // work-items per work-group of those two (fixed: see advance())
-// The substep constants' slots (kernels/embers.cl, EC_*).
-enum { kH, kH2, kH3, kW1, kW2, kW3, kDrag, kBx, kBy, kBz, kAmbient, kDecayHalf, kDecay34, kDecayFull, kDeath,
-       kMinX, kMinY, kMinZ, kMaxX, kMaxY, kMaxZ, kConstantCount };
 
 std::string floatDefine(float v)
 {
@@ -34,7 +31,7 @@ ClEmbers::ClEmbers(ClRuntime& rt, const GridSpec& grid, const EmberSettings& set
         .set("STOKE_OZ", floatDefine(grid.origin.z))
         .set("STOKE_EMBER_CHUNK", (long long)kChunk)
         .set("STOKE_EMBER_RK3", settings.integrator == ParticleIntegrator::Rk3 ? 1 : 0);
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"random.h", "embers.cl"}, d);
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"random.h", "params.h", "embers.cl"}, d);
     mCount = mProgram->kernel("ember_count");
     mPrefix = mProgram->kernel("ember_prefix");
     mEmit = mProgram->kernel("ember_emit");
@@ -43,7 +40,7 @@ ClEmbers::ClEmbers(ClRuntime& rt, const GridSpec& grid, const EmberSettings& set
     mSliceCount = ClBuffer<cl_ulong>(rt, size_t(grid.nz));
     mSliceOffset = ClBuffer<cl_ulong>(rt, size_t(grid.nz));
     mTotal = ClBuffer<cl_ulong>(rt, 1);
-    mConstants = ClFloats(rt, kConstantCount);
+    mConstants = ClBytes(rt, sizeof(StokeEmberSubstep));
     reserve(1024);
 }
 
@@ -119,31 +116,8 @@ void ClEmbers::advance(const ClMac& vel, float ambientK, const Vec3& up, float d
 {
     if (mSize == 0) return;
     const EmberSettings& s = mSettings;
-    float c[kConstantCount];
-    c[kH] = dt;
-    c[kH2] = 0.5f * dt;
-    c[kH3] = 0.75f * dt;
-    c[kW1] = (2.f / 9.f) * dt;
-    c[kW2] = (3.f / 9.f) * dt;
-    c[kW3] = (4.f / 9.f) * dt;
-    c[kDrag] = s.drag;
-    const Vec3 dir = normalize(up);
-    c[kBx] = s.buoyancy * dir.x;
-    c[kBy] = s.buoyancy * dir.y;
-    c[kBz] = s.buoyancy * dir.z;
-    c[kAmbient] = ambientK;
-    c[kDecayHalf] = float(std::exp(-double(s.coolingRate) * 0.5 * double(dt)));
-    c[kDecay34] = float(std::exp(-double(s.coolingRate) * 0.75 * double(dt)));
-    c[kDecayFull] = float(std::exp(-double(s.coolingRate) * double(dt)));
-    c[kDeath] = s.deathTemperatureK;
-    const Vec3 hi = mGrid.maxCorner();
-    c[kMinX] = mGrid.origin.x;
-    c[kMinY] = mGrid.origin.y;
-    c[kMinZ] = mGrid.origin.z;
-    c[kMaxX] = hi.x;
-    c[kMaxY] = hi.y;
-    c[kMaxZ] = hi.z;
-    mRt.queue().enqueueWriteBuffer(mConstants.get(), CL_FALSE, 0, sizeof c, c);
+    const StokeEmberSubstep c = emberSubstep(s, mGrid, ambientK, up, dt);
+    mRt.queue().enqueueWriteBuffer(mConstants.get(), CL_FALSE, 0, sizeof c, &c);
 
     const size_t chunks = (mSize + kChunk - 1) / kChunk;
     bind(mAdvance, 0, mA);

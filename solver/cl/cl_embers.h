@@ -45,7 +45,7 @@ private:
     size_t mCapacity = 0, mSize = 0;
     ClBuffer<cl_ulong> mSliceCount, mSliceOffset, mChunkCount, mChunkOffset, mTotal;
     ClBytes mAlive;
-    ClFloats mConstants;
+    ClBytes mConstants;  // the substep's StokeEmberSubstep
     uint32_t mNextId = 0;
     uint64_t mDropped = 0;
 };

@@ -23,16 +23,12 @@
 namespace stoke {
 namespace {
 
-// StokeLiquidGrid in kernels/flip.cl.
-struct LiquidGridArg {
-    float ox, oy, oz, h;
-};
-LiquidGridArg gridArg(const GridSpec& g) { return {g.origin.x, g.origin.y, g.origin.z, g.dx}; }
+StokeLiquidGrid gridArg(const GridSpec& g) { return {g.origin.x, g.origin.y, g.origin.z, g.dx}; }
 
-ClBytes shapeBuffer(ClRuntime& rt, const std::vector<ShapeParams>& shapes)
+ClBytes shapeBuffer(ClRuntime& rt, const std::vector<StokeShape>& shapes)
 {
-    ClBytes b(rt, std::max<size_t>(1, shapes.size()) * sizeof(ShapeParams));
-    if (!shapes.empty()) rt.queue().enqueueWriteBuffer(b.get(), CL_TRUE, 0, shapes.size() * sizeof(ShapeParams), shapes.data());
+    ClBytes b(rt, std::max<size_t>(1, shapes.size()) * sizeof(StokeShape));
+    if (!shapes.empty()) rt.queue().enqueueWriteBuffer(b.get(), CL_TRUE, 0, shapes.size() * sizeof(StokeShape), shapes.data());
     return b;
 }
 
@@ -60,7 +56,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
     mColliders = makeColliders(scene);
     // Primitives, static or keyframed, are measured exactly on the device (their local shape and
     // pose); mesh colliders, static or skinned, through their distance sampled at cell centres.
-    std::vector<ShapeParams> colliderShapes;
+    std::vector<StokeShape> colliderShapes;
     for (const auto& c : mColliders) {
         mCollidersMove = mCollidersMove || c->moves();
         RigidPose pose;
@@ -113,7 +109,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         ClDefines d = gridDefines(g);
         d.set("STOKE_PF", mParticles->floats()).set("STOKE_APIC", apic ? 1 : 0);
         mProgram = std::make_unique<ClProgram>(
-            *mRt, std::vector<std::string>{"random.h", "shape.cl", "flip.cl", "liquid_surface.cl"}, d);
+            *mRt, std::vector<std::string>{"params.h", "random.h", "shape.cl", "flip.cl", "liquid_surface.cl"}, d);
         const char* axes = "uvw";
         for (int a = 0; a < 3; ++a) {
             const std::string s(1, axes[a]);
@@ -220,7 +216,7 @@ float ClLiquidSolver::speedBound(int frame) const
 void ClLiquidSolver::emitSources(int frame)
 {
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga = gridArg(g);
+    const StokeLiquidGrid ga = gridArg(g);
     const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
     ClLiquidParticles& P = *mParticles;
     for (size_t s = 0; s < mScene.liquid.sources.size(); ++s) {
@@ -268,7 +264,7 @@ void ClLiquidSolver::extrapolateFaces(ClMac* vel)
 void ClLiquidSolver::p2g(const StepContext&)
 {
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga = gridArg(g);
+    const StokeLiquidGrid ga = gridArg(g);
     ClLiquidParticles& P = *mParticles;
     if (!mBinsValid) P.sort(std::numeric_limits<uint32_t>::max());
     mBinsValid = true;
@@ -296,7 +292,7 @@ double ClLiquidSolver::buildSurface()
 {
     // buildLiquidSurface with a band of one cell (what the free surface and the volume read).
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga = gridArg(g);
+    const StokeLiquidGrid ga = gridArg(g);
     const float band = g.dx;
     const SurfaceKernel sk = surfaceKernel(g, mScene.liquid.surfaceRadius, band);
     ClLiquidParticles& P = *mParticles;
@@ -315,7 +311,7 @@ void ClLiquidSolver::reseed(const StepContext&)
     // LiquidSolver::reseed: crowded cells keep their lowest 2 ppc ids (the sort's cap), sparse deep
     // cells are topped up to ppc at the grid's velocity, with ids in cell order.
     const GridSpec& g = mScene.grid;
-    const LiquidGridArg ga = gridArg(g);
+    const StokeLiquidGrid ga = gridArg(g);
     const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
     ClLiquidParticles& P = *mParticles;
     const size_t before = P.size();

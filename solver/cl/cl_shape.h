@@ -1,24 +1,15 @@
-// The host's block for StokeShape (kernels/shape.cl): a scene shape the device measures distances to.
+// A scene shape as the device measures distances to it (StokeShape, kernels/params.h; kernels/shape.cl).
 #pragma once
 
-#include <cstdint>
-
+#include "kernels/params.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
 
-struct ShapeParams {
-    float cx, cy, cz, radius;
-    float minx, miny, minz, pad0;
-    float maxx, maxy, maxz, pad1;
-    int32_t type, pad2, pad3, pad4;
-};
-static_assert(sizeof(ShapeParams) == 64, "ShapeParams must match StokeShape in kernels/shape.cl");
-
-// The box's corners, or a capsule's end points in min/max (as StokeSource carries them).
-inline ShapeParams shapeParams(const Shape& s)
+// The box's corners, or a capsule's end points in min/max.
+inline StokeShape shapeParams(const Shape& s)
 {
-    ShapeParams p{};
+    StokeShape p{};
     p.type = s.type == ShapeType::Sphere ? 0 : (s.type == ShapeType::Box ? 1 : 2);
     p.cx = s.center.x;
     p.cy = s.center.y;

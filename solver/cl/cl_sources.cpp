@@ -1,25 +1,12 @@
-// Device sources; see cl_sources.h. The parameter block mirrors StokeSource in kernels/sources.cl.
+// Device sources; see cl_sources.h. The parameter block is StokeSource (kernels/params.h).
 #include "solver/cl/cl_sources.h"
 #include "solver/cl/cl_shape.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace stoke {
 namespace {
-
-struct SourceParams {
-    float cx, cy, cz, radius;
-    float minx, miny, minz, pad0;
-    float maxx, maxy, maxz, pad1;
-    float ox, oy, oz, dx;
-    float density, fuel, temperature, ambient;
-    float amplitude, scale, noiseTime, dt;
-    int32_t type, surface, hasTemperature, hasFuel;
-    uint32_t seed, pad2, pad3, pad4;
-};
-static_assert(sizeof(SourceParams) == 128, "SourceParams must match StokeSource in kernels/sources.cl");
 
 // The index box of cells within one voxel of the shape's bounds (as the CPU emitter's).
 void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
@@ -37,11 +24,11 @@ void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 
 ClSources::ClSources(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
 {
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"noise.h", "shape.cl", "sources.cl"},
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"params.h", "noise.h", "shape.cl", "sources.cl"},
                                            gridDefines(grid));
     mCells = mProgram->kernel("source_cells");
     mFaces = mProgram->kernel("source_faces");
-    mParams = ClBuffer<uint8_t>(rt, sizeof(SourceParams));
+    mParams = ClBuffer<uint8_t>(rt, sizeof(StokeSource));
 }
 
 void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float dt, ClFloats* density,
@@ -53,11 +40,8 @@ void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float d
         int lo[3], hi[3];
         cellBounds(src.shape, g, lo, hi);
         if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
-        SourceParams p{};
-        // The shape's twelve floats lead both blocks (StokeSource and StokeShape).
-        const ShapeParams shape = shapeParams(src.shape);
-        std::memcpy(&p, &shape, 12 * sizeof(float));
-        p.type = shape.type;
+        StokeSource p{};
+        p.shape = shapeParams(src.shape);
         p.ox = g.origin.x;
         p.oy = g.origin.y;
         p.oz = g.origin.z;

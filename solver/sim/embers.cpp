@@ -170,18 +170,6 @@ void requireVelocity(const GridSpec& g, const MacVelocity& vel)
 
 // The constants of one substep, the same for every particle, computed once so both lane types
 // use the same values.
-struct StepConstants {
-    float h = 0.f;                       // dt, s
-    float h2 = 0.f, h3 = 0.f;            // the stage offsets h/2 and 3h/4
-    float w1 = 0.f, w2 = 0.f, w3 = 0.f;  // Ralston's weights times h: 2h/9, 3h/9, 4h/9
-    float drag = 0.f;                    // 1/s
-    float bx = 0.f, by = 0.f, bz = 0.f;  // buoyancy * up, m/s^2 per kelvin
-    float ambientK = 0.f;
-    float decayHalf = 1.f, decay34 = 1.f, decayFull = 1.f;  // exp(-c t) at t = h/2, 3h/4, h
-    float deathK = 0.f;
-    float minX = 0.f, minY = 0.f, minZ = 0.f, maxX = 0.f, maxY = 0.f, maxZ = 0.f;
-};
-
 namespace lanes4 {
 #define STOKE_EMBERS_LANES 4
 #include "solver/sim/embers_lanes.h"
@@ -397,18 +385,9 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
     mNextId = firstId + uint32_t(kept);
 }
 
-void EmberSystem::advance(const MacVelocity& vel, float ambientK, const Vec3& up, float dt)
+StokeEmberSubstep emberSubstep(const EmberSettings& s, const GridSpec& g, float ambientK, const Vec3& up, float dt)
 {
-    const GridSpec& g = mGrid;
-    requireVelocity(g, vel);
-    if (!mParticles.consistent()) {
-        throw std::invalid_argument("embers: the particle arrays have different lengths.");
-    }
-    const size_t n = mParticles.size();
-    if (n == 0) return;
-
-    const EmberSettings& s = mSettings;
-    StepConstants c;
+    StokeEmberSubstep c;
     c.h = dt;
     c.h2 = 0.5f * dt;
     c.h3 = 0.75f * dt;
@@ -432,6 +411,21 @@ void EmberSystem::advance(const MacVelocity& vel, float ambientK, const Vec3& up
     c.maxX = hi.x;
     c.maxY = hi.y;
     c.maxZ = hi.z;
+    return c;
+}
+
+void EmberSystem::advance(const MacVelocity& vel, float ambientK, const Vec3& up, float dt)
+{
+    const GridSpec& g = mGrid;
+    requireVelocity(g, vel);
+    if (!mParticles.consistent()) {
+        throw std::invalid_argument("embers: the particle arrays have different lengths.");
+    }
+    const size_t n = mParticles.size();
+    if (n == 0) return;
+
+    const EmberSettings& s = mSettings;
+    const StokeEmberSubstep c = emberSubstep(s, g, ambientK, up, dt);
 
     const VelocitySampler sample(g, vel);
     const size_t chunks = chunkCount(n);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/params.h"
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
@@ -92,6 +93,11 @@ private:
     uint32_t mNextId = 0;
     uint64_t mDropped = 0;
 };
+
+// The constants of one substep of dt (s) at the ambient temperature ambientK (K), buoyancy along
+// `up`, as both backends' advance reads them (StokeEmberSubstep, kernels/params.h).
+StokeEmberSubstep emberSubstep(const EmberSettings& settings, const GridSpec& grid, float ambientK, const Vec3& up,
+                               float dt);
 
 // The particles as the `embers` points grid of a frame cache, with attributes v (m/s),
 // temperature (K), age (s) and id. The field points into `particles`, which must outlive it.

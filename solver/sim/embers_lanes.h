@@ -9,7 +9,7 @@
 // and, for AVX2, under `#pragma GCC target("avx2")` (as advection.cpp does with interp_simd.h), so
 // it has no include guard and includes nothing itself: the includer provides <immintrin.h>,
 // <cstring>, <algorithm>, STOKE_EMBERS_INLINE, Lattice, LatticeAxis, Bracket, bracket(), trilinear(), VelocitySampler,
-// StepConstants and ParticleSoA. The vector path needs lattices with nx >= 2 (a bracket's two x
+// StokeEmberSubstep and ParticleSoA. The vector path needs lattices with nx >= 2 (a bracket's two x
 // samples load as one 64-bit pair) and fewer than 2^31 samples (32-bit lane indices).
 
 #ifndef STOKE_EMBERS_LANES
@@ -187,7 +187,7 @@ struct LaneConstants {
     T h, h2, h3, w1, w2, w3, drag, bx, by, bz, ambientK, decayHalf, decay34, decayFull;
     T minX, minY, minZ, maxX, maxY, maxZ, deathK;
 
-    explicit LaneConstants(const StepConstants& c)
+    explicit LaneConstants(const StokeEmberSubstep& c)
     {
         T* tag = nullptr;
         h = splat(c.h, tag);
@@ -349,7 +349,7 @@ STOKE_EMBERS_INLINE int stepParticles(ParticleSoA& p, size_t n, uint8_t* alive,
 // marks the survivors in alive and returns their count.
 template <ParticleIntegrator kScheme>
 size_t advanceRange(ParticleSoA& p, uint8_t* alive, size_t begin, size_t end,
-                    const VelocitySampler& sample, const StepConstants& c, bool vector)
+                    const VelocitySampler& sample, const StokeEmberSubstep& c, bool vector)
 {
     size_t n = begin, survivors = 0;
     if (vector && end - begin >= size_t(kLanes)) {
