@@ -2,25 +2,8 @@
  * compaction of solver/sim/embers.cpp with the same counter-based random numbers and the same
  * IEEE operations in the same order (cbrt, sin and cos are the device's, a few ulp from the
  * host's libm: a velocity jitter, not a count or an id, depends on them). Structure of arrays:
- * px py pz vx vy vz temperatureK age lifetime id. */
-
-/* ---- counter-based random numbers (SplitMix64's finaliser), as embers.cpp ---- */
-inline ulong ember_mix64(ulong z)
-{
-    z += 0x9e3779b97f4a7c15ul;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ul;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebul;
-    return z ^ (z >> 31);
-}
-inline ulong ember_cell_key(uint seed, ulong step, ulong cell)
-{
-    return ember_mix64(ember_mix64(ember_mix64((ulong)seed) ^ step) ^ cell);
-}
-inline float ember_uniform01(ulong key, ulong draw)
-{
-    return (float)(ember_mix64(key ^ ember_mix64(draw)) >> 40) * (1.f / 16777216.f);
-}
-#define EMBER_DRAWS_PER_PARTICLE 8
+ * px py pz vx vy vz temperatureK age lifetime id. The random numbers are random.h's, the
+ * substep's constants StokeEmberSubstep (params.h); both come first. */
 
 /* The integer count of a cell: floor(expected + u), expected = rate dx^3 burned, in double
  * (stoke_xreal) as on the host. */
@@ -29,7 +12,7 @@ inline ulong ember_cell_count(uint seed, ulong step, ulong cell, float b, float 
     if (!(b > 0.f)) return 0;
     const stoke_xreal perUnit = (stoke_xreal)rate * (stoke_xreal)dx * (stoke_xreal)dx * (stoke_xreal)dx;
     const stoke_xreal expected = perUnit * (stoke_xreal)b;
-    const stoke_xreal u = (stoke_xreal)ember_uniform01(ember_cell_key(seed, step, cell), 0);
+    const stoke_xreal u = (stoke_xreal)stoke_ember_uniform(stoke_ember_cell_key(seed, step, cell), 0);
     const stoke_xreal c = floor(expected + u);
     return c < (stoke_xreal)cap ? (ulong)c : cap;
 }
@@ -56,7 +39,7 @@ inline float ember_trilinear(__global const float* f, int sx, int sy, int sz, em
 {
     const ulong strideY = (ulong)sx, strideZ = (ulong)sx * (ulong)sy;
     const ulong xs = sx > 1 ? 1 : 0, ys = sy > 1 ? strideY : 0, zs = sz > 1 ? strideZ : 0;
-    __global const float* p00 = f + ((ulong)x.i + (ulong)y.i * strideY + (ulong)z.i * strideZ);
+    __global const float* p00 = f + stoke_linear_index(x.i, y.i, z.i, sx, sy);
     __global const float* p10 = p00 + ys;
     __global const float* p01 = p00 + zs;
     __global const float* p11 = p01 + ys;
@@ -125,16 +108,16 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
             const ulong cell = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
             const ulong count = ember_cell_count(seed, step, cell, burned[cell], rate, STOKE_DX, cap);
             if (count == 0) continue;
-            const ulong key = ember_cell_key(seed, step, cell);
+            const ulong key = stoke_ember_cell_key(seed, step, cell);
             for (ulong m = 0; m < count && out < kept; ++m, ++out) {
-                const ulong d0 = 1 + EMBER_DRAWS_PER_PARTICLE * m;
-                const float x = STOKE_OX + ((float)i + ember_uniform01(key, d0)) * STOKE_DX;
-                const float y = STOKE_OY + ((float)j + ember_uniform01(key, d0 + 1)) * STOKE_DX;
-                const float z = STOKE_OZ + ((float)k + ember_uniform01(key, d0 + 2)) * STOKE_DX;
-                const float cz = 2.f * ember_uniform01(key, d0 + 3) - 1.f;
-                const float phi = 6.2831853f * ember_uniform01(key, d0 + 4);
+                const ulong d0 = 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * m;
+                const float x = STOKE_OX + ((float)i + stoke_ember_uniform(key, d0)) * STOKE_DX;
+                const float y = STOKE_OY + ((float)j + stoke_ember_uniform(key, d0 + 1)) * STOKE_DX;
+                const float z = STOKE_OZ + ((float)k + stoke_ember_uniform(key, d0 + 2)) * STOKE_DX;
+                const float cz = 2.f * stoke_ember_uniform(key, d0 + 3) - 1.f;
+                const float phi = 6.2831853f * stoke_ember_uniform(key, d0 + 4);
                 const float sz = sqrt(stoke_max(0.f, 1.f - cz * cz));
-                const float r = jitter * cbrt(ember_uniform01(key, d0 + 5));
+                const float r = jitter * cbrt(stoke_ember_uniform(key, d0 + 5));
                 const float3 u = ember_sample(EMBER_VEL, x, y, z);
                 const ulong n = base + out;
                 ppx[n] = x;
@@ -145,7 +128,7 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
                 pvz[n] = u.z + r * cz;
                 ptk[n] = temperature[cell];
                 page[n] = 0.f;
-                plife[n] = meanLife * (0.5f + ember_uniform01(key, d0 + 6));
+                plife[n] = meanLife * (0.5f + stoke_ember_uniform(key, d0 + 6));
                 pid[n] = firstId + (uint)out;
             }
             if (out >= kept) return;
@@ -154,23 +137,19 @@ __kernel void ember_emit(__global const float* burned, __global const float* tem
 
 /* ---- advance ---- */
 
-/* The substep's constants (solver/cl/cl_embers.cpp fills them as embers.cpp's StepConstants). */
-enum { EC_H, EC_H2, EC_H3, EC_W1, EC_W2, EC_W3, EC_DRAG, EC_BX, EC_BY, EC_BZ, EC_AMBIENT, EC_DECAY_HALF,
-       EC_DECAY34, EC_DECAY_FULL, EC_DEATH, EC_MINX, EC_MINY, EC_MINZ, EC_MAXX, EC_MAXY, EC_MAXZ, EC_COUNT };
-
 typedef struct {
     float x, y, z, sx, sy, sz;
 } ember_state;
 
-inline ember_state ember_rate(__constant const float* c, ember_state s, float3 u, float dT)
+inline ember_state ember_rate(__constant const StokeEmberSubstep* c, ember_state s, float3 u, float dT)
 {
     ember_state r;
     r.x = u.x + s.sx;
     r.y = u.y + s.sy;
     r.z = u.z + s.sz;
-    r.sx = c[EC_BX] * dT - c[EC_DRAG] * s.sx;
-    r.sy = c[EC_BY] * dT - c[EC_DRAG] * s.sy;
-    r.sz = c[EC_BZ] * dT - c[EC_DRAG] * s.sz;
+    r.sx = c->bx * dT - c->drag * s.sx;
+    r.sy = c->by * dT - c->drag * s.sy;
+    r.sz = c->bz * dT - c->drag * s.sz;
     return r;
 }
 
@@ -188,7 +167,7 @@ inline ember_state ember_stage(ember_state a, float h, ember_state k)
 
 /* One substep of the chunk [c STOKE_EMBER_CHUNK, ..) of n particles; alive[m] marks the survivors,
  * count[c] is their number. STOKE_EMBER_RK3 picks Ralston's RK3, else the midpoint rule. */
-__kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant const float* c,
+__kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant const StokeEmberSubstep* c,
                             __global uchar* alive, __global ulong* count)
 {
     const ulong chunk = get_global_id(0);
@@ -201,7 +180,7 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         s0.x = ppx[m];
         s0.y = ppy[m];
         s0.z = ppz[m];
-        const float dT0 = ptk[m] - c[EC_AMBIENT];
+        const float dT0 = ptk[m] - c->ambientK;
         float3 u = ember_sample(EMBER_VEL, s0.x, s0.y, s0.z);
         s0.sx = pvx[m] - u.x;
         s0.sy = pvy[m] - u.y;
@@ -209,13 +188,13 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         const ember_state k1 = ember_rate(c, s0, u, dT0);
         ember_state s1;
 #if STOKE_EMBER_RK3
-        ember_state a = ember_stage(s0, c[EC_H2], k1);
+        ember_state a = ember_stage(s0, c->h2, k1);
         u = ember_sample(EMBER_VEL, a.x, a.y, a.z);
-        const ember_state k2 = ember_rate(c, a, u, dT0 * c[EC_DECAY_HALF]);
-        a = ember_stage(s0, c[EC_H3], k2);
+        const ember_state k2 = ember_rate(c, a, u, dT0 * c->decayHalf);
+        a = ember_stage(s0, c->h3, k2);
         u = ember_sample(EMBER_VEL, a.x, a.y, a.z);
-        const ember_state k3 = ember_rate(c, a, u, dT0 * c[EC_DECAY34]);
-        const float w1 = c[EC_W1], w2 = c[EC_W2], w3 = c[EC_W3];
+        const ember_state k3 = ember_rate(c, a, u, dT0 * c->decay34);
+        const float w1 = c->w1, w2 = c->w2, w3 = c->w3;
         s1.x = s0.x + (w1 * k1.x + w2 * k2.x + w3 * k3.x);
         s1.y = s0.y + (w1 * k1.y + w2 * k2.y + w3 * k3.y);
         s1.z = s0.z + (w1 * k1.z + w2 * k2.z + w3 * k3.z);
@@ -223,13 +202,13 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         s1.sy = s0.sy + (w1 * k1.sy + w2 * k2.sy + w3 * k3.sy);
         s1.sz = s0.sz + (w1 * k1.sz + w2 * k2.sz + w3 * k3.sz);
 #else
-        const ember_state mid = ember_stage(s0, c[EC_H2], k1);
+        const ember_state mid = ember_stage(s0, c->h2, k1);
         u = ember_sample(EMBER_VEL, mid.x, mid.y, mid.z);
-        s1 = ember_stage(s0, c[EC_H], ember_rate(c, mid, u, dT0 * c[EC_DECAY_HALF]));
+        s1 = ember_stage(s0, c->h, ember_rate(c, mid, u, dT0 * c->decayHalf));
 #endif
         u = ember_sample(EMBER_VEL, s1.x, s1.y, s1.z);
-        const float tk = c[EC_AMBIENT] + dT0 * c[EC_DECAY_FULL];
-        const float age = page[m] + c[EC_H];
+        const float tk = c->ambientK + dT0 * c->decayFull;
+        const float age = page[m] + c->h;
         ppx[m] = s1.x;
         ppy[m] = s1.y;
         ppz[m] = s1.z;
@@ -239,8 +218,8 @@ __kernel void ember_advance(EMBER_SOA(p), ulong n, EMBER_VEL_ARGS, __constant co
         ptk[m] = tk;
         page[m] = age;
         /* Conjunctions of ordered comparisons: a NaN anywhere kills the particle. */
-        const bool keep = s1.x >= c[EC_MINX] && s1.x <= c[EC_MAXX] && s1.y >= c[EC_MINY] && s1.y <= c[EC_MAXY] &&
-                          s1.z >= c[EC_MINZ] && s1.z <= c[EC_MAXZ] && tk >= c[EC_DEATH] && age <= plife[m];
+        const bool keep = s1.x >= c->minX && s1.x <= c->maxX && s1.y >= c->minY && s1.y <= c->maxY &&
+                          s1.z >= c->minZ && s1.z <= c->maxZ && tk >= c->deathK && age <= plife[m];
         alive[m] = keep ? 1 : 0;
         survivors += keep ? 1 : 0;
     }

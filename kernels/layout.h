@@ -9,10 +9,15 @@
 
 #ifdef __OPENCL_VERSION__
 typedef ulong stoke_index_t;
+typedef uint stoke_u32;
+typedef ulong stoke_u64;
 #define STOKE_FN inline
 #else
 #include <stddef.h>
+#include <stdint.h>
 typedef size_t stoke_index_t;
+typedef uint32_t stoke_u32;
+typedef uint64_t stoke_u64;
 #define STOKE_FN static inline
 #endif
 
@@ -32,6 +37,16 @@ STOKE_FN stoke_index_t stoke_face_index(int axis, int i, int j, int k, int nx, i
 {
     return stoke_linear_index(i, j, k, nx + (axis == 0 ? 1 : 0), ny + (axis == 1 ? 1 : 0));
 }
+
+#ifdef __OPENCL_VERSION__
+/* The same two formulas for 8 lanes of 32-bit indices (the kernels' row forms, whose fields have
+ * fewer than 2^31 samples, checked on the host). */
+inline int8 stoke_linear_index8(int8 i, int8 j, int8 k, int nx, int ny) { return i + nx * (j + ny * k); }
+inline int8 stoke_face_index8(int axis, int8 i, int8 j, int8 k, int nx, int ny)
+{
+    return stoke_linear_index8(i, j, k, nx + (axis == 0 ? 1 : 0), ny + (axis == 1 ? 1 : 0));
+}
+#endif
 
 /* The pressure system's cell byte (solver/step/poisson_system.h, which the host asserts equal):
  * bits 0-2 the diagonal, then the kind. */
