@@ -20,7 +20,7 @@ set(STOKE_KERNEL_FILES
   kernels/random.h
   kernels/noise.h
   kernels/params.h
-  kernels/shape.cl
+  kernels/shape_distance.h
   kernels/sources.cl
   kernels/particle_bins.cl
   kernels/flip.cl

@@ -6,7 +6,15 @@
  * the emission and reseeding of particles with the CPU's hashes and ids. Particles are one float
  * buffer of STOKE_PF arrays of `cap` floats: px py pz vx vy vz, then APIC's c[9].
  * Defines: STOKE_NX, STOKE_NY, STOKE_NZ, STOKE_PF, STOKE_APIC; params.h (StokeLiquidGrid,
- * StokeShape), random.h and shape.cl come first. */
+ * StokeShape), random.h and shape_distance.h come first. */
+
+/* The collider poses and the particles' positions in double where the device has it, as the host's
+ * KeyframedCollider and RK2 advance compute them. */
+#ifdef STOKE_HAS_FP64
+typedef double stoke_real;
+#else
+typedef float stoke_real;
+#endif
 
 #define STOKE_GONE 0xFFFFFFFFu
 #define STOKE_NCELLS (STOKE_NX * STOKE_NY * STOKE_NZ)

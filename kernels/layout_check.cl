@@ -68,3 +68,13 @@ __kernel void random_check(__global const ulong* in, __global ulong* out, int co
     out[4 * n + 2] = as_uint(stoke_ember_uniform(key, draw));
     out[4 * n + 3] = as_uint(stoke_uniform((uint)cell, (uint)draw, seed));
 }
+
+/* The shapes' distances (kernels/shape_distance.h) at points p (3 floats each), one shape a point. */
+__kernel void shape_distance_check(__global const StokeShape* shapes, __global const float* p, __global float* out,
+                                   int count)
+{
+    const int n = get_global_id(0);
+    if (n >= count) return;
+    const StokeShape s = shapes[n];
+    out[n] = stoke_shape_distance(&s, p[3 * n], p[3 * n + 1], p[3 * n + 2]);
+}

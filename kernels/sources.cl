@@ -2,10 +2,10 @@
  * edge, density and fuel grow by rate dt, temperature rises to at least the source's, and faces are
  * blended towards the source velocity; value noise (kernels/noise.h, the host's) varies the rates.
  * Signed distances are in double where the device has it, as on the host. The source's block is
- * StokeSource (kernels/params.h); params.h, noise.h and shape.cl come first.
+ * StokeSource (kernels/params.h); params.h, noise.h and shape_distance.h come first.
  * One launch per source over the index box of its cells (offset lo). */
 
-/* Shape::signedDistance (kernels/shape.cl) of the source's shape. */
+/* Shape::signedDistance (kernels/shape_distance.h) of the source's shape. */
 inline float stoke_signed_distance(__constant const StokeSource* s, float px, float py, float pz)
 {
     const StokeShape shape = s->shape;

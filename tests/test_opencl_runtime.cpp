@@ -17,6 +17,8 @@
 #include "kernels/layout.h"
 #include "kernels/noise.h"
 #include "kernels/params.h"
+#include "kernels/shape_distance.h"
+#include "solver/core/shape.h"
 #include "kernels/random.h"
 #include "solver/cl/cl_kernel_sources.h"
 #include "solver/cl/cl_reduce.h"
@@ -28,7 +30,7 @@ namespace {
 
 TEST(OpenClRuntime, EveryKernelFileIsEmbedded)
 {
-    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "noise.h", "params.h", "shape.cl",
+    for (const char* f : {"layout.h", "common.cl", "reduce.cl", "random.h", "noise.h", "params.h", "shape_distance.h",
                           "sources.cl", "particle_bins.cl", "flip.cl", "liquid_surface.cl", "advection.cl", "forces.cl",
                           "vorticity.cl", "divergence.cl", "pressure.cl", "multigrid.cl", "projection.cl", "triad.cl",
                           "combustion.cl", "embers.cl", "viscosity.cl"})
@@ -78,7 +80,7 @@ TEST(OpenClRuntime, BuildFailureCarriesTheBuildLog)
 // The program of the shared headers' device checks.
 ClProgram sharedHeaderChecks(ClRuntime& rt)
 {
-    return ClProgram(rt, {"random.h", "noise.h", "params.h", "layout_check.cl"}, {});
+    return ClProgram(rt, {"random.h", "noise.h", "params.h", "shape_distance.h", "layout_check.cl"}, {});
 }
 
 uint32_t floatBits(float f)
@@ -175,6 +177,45 @@ TEST(OpenClRuntime, ParameterBlocksHaveTheHostLayout)
 // The sources' value noise gives the host's bits on the device: the same IEEE operations in the
 // same order (floor is exact, no division, FP_CONTRACT off), so no tolerance. The points: lattice
 // points, both signs, fractions near 0 and 1, large coordinates, and a scatter.
+TEST(OpenClRuntime, ShapeDistancesGiveTheHostsBits)
+{
+    STOKE_REQUIRE_OPENCL();
+    ClRuntime rt(0);
+    if (!rt.info().fp64) GTEST_SKIP() << "the device has no fp64: its distances are float, the host's double";
+    // Spheres, boxes and capsules at points inside, on and outside them, near and far from the origin.
+    std::vector<StokeShape> shapes;
+    std::vector<float> pts;
+    for (uint32_t n = 0; n < 96; ++n) {
+        Shape s;
+        s.type = ShapeType(n % 3);
+        auto u = [&](uint32_t d, float lo, float hi) { return lo + (hi - lo) * stoke_uniform(n, d, 5); };
+        s.center = Vec3(u(0, -4.f, 4.f), u(1, -4.f, 4.f), u(2, -4.f, 4.f));
+        s.radius = u(3, 0.01f, 1.f);
+        s.min = s.center - Vec3(u(4, 0.f, 1.f), u(5, 0.f, 1.f), u(6, 0.f, 1.f));
+        s.max = s.center + Vec3(u(7, 0.f, 1.f), u(8, 0.f, 1.f), u(9, 0.f, 1.f));
+        s.a = s.min;
+        s.b = n % 7 ? s.max : s.min;  // a degenerate capsule now and then: a sphere at a
+        shapes.push_back(s.block());
+        for (uint32_t d = 0; d < 3; ++d) pts.push_back(s.center[int(d)] + u(10 + d, -2.f, 2.f));
+    }
+    const int count = int(shapes.size());
+    ClProgram p = sharedHeaderChecks(rt);
+    cl::Kernel k = p.kernel("shape_distance_check");
+    ClBytes dShapes(rt, shapes.size() * sizeof(StokeShape));
+    dShapes.upload(rt, reinterpret_cast<const uint8_t*>(shapes.data()));
+    ClFloats dPts(rt, pts.size()), dOut(rt, shapes.size());
+    dPts.upload(rt, pts.data());
+    launch(rt, k, cl::NDRange(size_t(count)), dShapes.get(), dPts.get(), dOut.get(), cl_int(count));
+    std::vector<float> got(shapes.size());
+    dOut.download(rt, got.data());
+    for (int n = 0; n < count; ++n) {
+        const float host = stoke_shape_distance(&shapes[size_t(n)], pts[size_t(3 * n)], pts[size_t(3 * n + 1)],
+                                                pts[size_t(3 * n + 2)]);
+        EXPECT_EQ(floatBits(host), floatBits(got[size_t(n)])) << "shape " << n << " (type " << shapes[size_t(n)].type
+                                                              << "): host " << host << ", device " << got[size_t(n)];
+    }
+}
+
 TEST(OpenClRuntime, ValueNoiseGivesTheHostsBits)
 {
     STOKE_REQUIRE_OPENCL();

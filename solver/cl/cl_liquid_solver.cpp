@@ -11,7 +11,6 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "solver/cl/cl_shape.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/liquid/liquid_checkpoint.h"
@@ -61,7 +60,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mCollidersMove = mCollidersMove || c->moves();
         RigidPose pose;
         if (const Shape* shape = primitiveShape(*c, &pose))
-            colliderShapes.push_back(shapeParams(*shape));
+            colliderShapes.push_back(shape->block());
         else
             mSampledColliders = true;
     }
@@ -102,14 +101,14 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mColliderPoses = ClBytes(*mRt, std::max(1, mColliderCount) * kPoseReals * poseBytes);
         uploadColliders();
         mColliderShapes = shapeBuffer(*mRt, colliderShapes);
-        for (const LiquidSource& s : scene.liquid.sources) mSourceShapes.push_back(shapeBuffer(*mRt, {shapeParams(s.shape)}));
+        for (const LiquidSource& s : scene.liquid.sources) mSourceShapes.push_back(shapeBuffer(*mRt, {s.shape.block()}));
         for (int f = 0; f < 6; ++f)
             if (scene.boundary.faces[size_t(f)].type == BoundaryType::Open) mOpenFaces |= 1 << f;
 
         ClDefines d = gridDefines(g);
         d.set("STOKE_PF", mParticles->floats()).set("STOKE_APIC", apic ? 1 : 0);
         mProgram = std::make_unique<ClProgram>(
-            *mRt, std::vector<std::string>{"params.h", "random.h", "shape.cl", "flip.cl", "liquid_surface.cl"}, d);
+            *mRt, std::vector<std::string>{"params.h", "random.h", "shape_distance.h", "flip.cl", "liquid_surface.cl"}, d);
         const char* axes = "uvw";
         for (int a = 0; a < 3; ++a) {
             const std::string s(1, axes[a]);

@@ -1,6 +1,5 @@
 // Device sources; see cl_sources.h. The parameter block is StokeSource (kernels/params.h).
 #include "solver/cl/cl_sources.h"
-#include "solver/cl/cl_shape.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +23,7 @@ void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 
 ClSources::ClSources(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
 {
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"params.h", "noise.h", "shape.cl", "sources.cl"},
+    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"params.h", "noise.h", "shape_distance.h", "sources.cl"},
                                            gridDefines(grid));
     mCells = mProgram->kernel("source_cells");
     mFaces = mProgram->kernel("source_faces");
@@ -41,7 +40,7 @@ void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float d
         cellBounds(src.shape, g, lo, hi);
         if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) continue;
         StokeSource p{};
-        p.shape = shapeParams(src.shape);
+        p.shape = src.shape.block();
         p.ox = g.origin.x;
         p.oy = g.origin.y;
         p.oz = g.origin.z;
