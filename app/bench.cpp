@@ -174,7 +174,8 @@ int runBench(const BenchOptions& o)
                     solver = makeSolver(scene);
                 } catch (const SimulationError& e) {  // a backend that cannot run this scene yet
                     std::printf("%s %d^3 (%s): skipped: %s\n", backend.c_str(), res, label.c_str(), e.what());
-                    skipped.push_back({{"backend", backend}, {"resolution", res}, {"scene", label}, {"reason", e.what()}});
+                    skipped.push_back(
+                        {{"backend", backend}, {"resolution", res}, {"scene", label}, {"reason", e.what()}});
                     continue;
                 }
                 const float dt = float(scene.frameSeconds() / 2.0);
@@ -307,10 +308,11 @@ int runBench(const BenchOptions& o)
     for (Json& c : colliders) {
         const int res = c["resolution"][0].get<int>();
         const Json* smoke = find("cpu", res, "standard smoke step");
-        std::printf("collider: %s (%zu triangles) at %d^3: %.1f ms a substep (pose and distance field %.1f, voxelise %.1f)",
-                    c["mesh"].get<std::string>().c_str(), c["triangles"].get<size_t>(), res,
-                    c["substep_ms_median"].get<double>(), c["pose_and_sdf_ms_median"].get<double>(),
-                    c["voxelize_ms_median"].get<double>());
+        std::printf(
+            "collider: %s (%zu triangles) at %d^3: %.1f ms a substep (pose and distance field %.1f, voxelise %.1f)",
+            c["mesh"].get<std::string>().c_str(), c["triangles"].get<size_t>(), res,
+            c["substep_ms_median"].get<double>(), c["pose_and_sdf_ms_median"].get<double>(),
+            c["voxelize_ms_median"].get<double>());
         if (smoke) {
             const double q = c["substep_ms_median"].get<double>() / (*smoke)["step_ms_median"].get<double>();
             c["fraction_of_smoke_step"] = q;

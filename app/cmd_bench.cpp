@@ -28,7 +28,8 @@ std::vector<int> parseIntList(const std::string& text, const char* flag)
             used = 0;
         }
         if (used == 0 || used != item.size() || v < 8)
-            throw UsageError(std::string(flag) + ": expected a comma-separated list of integers >= 8, got \"" + text + "\"");
+            throw UsageError(std::string(flag) + ": expected a comma-separated list of integers >= 8, got \"" + text +
+                             "\"");
         out.push_back(v);
         pos = comma + 1;
     }
@@ -44,8 +45,8 @@ std::vector<std::string> parseList(const std::string& text, const char* flag, co
         const size_t c = std::min(text.find(',', p), text.size());
         out.push_back(text.substr(p, c - p));
         if (std::find(allowed.begin(), allowed.end(), out.back()) == allowed.end())
-            throw UsageError(std::string(flag) + ": \"" + out.back() + "\" is not available in this build (available: " +
-                             commaList(allowed) + ")");
+            throw UsageError(std::string(flag) + ": \"" + out.back() +
+                             "\" is not available in this build (available: " + commaList(allowed) + ")");
         p = c + 1;
     }
     return out;
@@ -61,7 +62,8 @@ struct BenchArgs {
 Command addBenchCommand(CLI::App& parent)
 {
     auto a = std::make_shared<BenchArgs>();
-    CLI::App* c = parent.add_subcommand("bench", "Time the standard smoke and fire steps per stage beside a STREAM triad");
+    CLI::App* c =
+        parent.add_subcommand("bench", "Time the standard smoke and fire steps per stage beside a STREAM triad");
     c->add_option("--res", a->resolutions, "Cubic resolutions, comma-separated")->capture_default_str();
     c->add_option("--backend", a->backends,
                   "Backends, comma-separated, from: " + commaList(availableBackends()) +

@@ -29,7 +29,8 @@ Command addDevicesCommand(CLI::App& parent)
                         lastPlatform = d.platform;
                     }
                     std::printf("  device %zu: %s\n", n, d.name.c_str());
-                    std::printf("    vendor %s, %s, driver %s\n", d.vendor.c_str(), d.version.c_str(), d.driver.c_str());
+                    std::printf("    vendor %s, %s, driver %s\n", d.vendor.c_str(), d.version.c_str(),
+                                d.driver.c_str());
                     std::printf("    %u compute units at %u MHz, %.2f GiB global memory (max allocation %.2f GiB), "
                                 "%.0f KiB local memory, fp64 %s\n",
                                 d.computeUnits, d.clockMHz, double(d.globalMemBytes) / double(1ull << 30),

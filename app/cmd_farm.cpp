@@ -90,8 +90,8 @@ std::string timestamp(const char* format)
 // DIR/farm/jobs/<kind>-<name>-<time>-<pid>.sh: unique per submission, kept for retries.
 std::string newScriptPath(const std::string& farmDir, const std::string& kind, const std::string& name)
 {
-    return farmDir + "/jobs/" + kind + "-" + name + "-" + timestamp("%Y%m%d-%H%M%S") + "-" + std::to_string(::getpid()) +
-           ".sh";
+    return farmDir + "/jobs/" + kind + "-" + name + "-" + timestamp("%Y%m%d-%H%M%S") + "-" +
+           std::to_string(::getpid()) + ".sh";
 }
 
 void writeScript(const std::string& path, const std::string& text)
@@ -114,7 +114,8 @@ void checkSlurmOptions(const SubmitArgs& a)
     if (!a.resolution.empty()) {
         const size_t x = a.resolution.find_first_of("xX");
         bool ok = x != std::string::npos && x > 0 && x + 1 < a.resolution.size();
-        for (size_t i = 0; ok && i < a.resolution.size(); ++i) ok = i == x || std::isdigit((unsigned char)a.resolution[i]);
+        for (size_t i = 0; ok && i < a.resolution.size(); ++i)
+            ok = i == x || std::isdigit((unsigned char)a.resolution[i]);
         if (!ok) throw UsageError("--resolution: expected WxH (e.g. 1280x720), got \"" + a.resolution + "\"");
     }
     if (!a.spp.empty() && (a.spp.find_first_not_of("0123456789") != std::string::npos || std::stoll(a.spp) < 1))
@@ -164,8 +165,8 @@ int cmdFarmRender(const FarmRenderArgs& a)
     const std::string scenePath = absolute(a.scene);
     const Scene scene = loadScene(scenePath);
     sceneRenderSettings(scene);  // a bad render block is refused here, not in every task
-    const std::string cache = absolute(a.cache.empty() ? (scene.output.dir.empty() ? "out/" + scene.name : scene.output.dir)
-                                                       : a.cache);
+    const std::string cache =
+        absolute(a.cache.empty() ? (scene.output.dir.empty() ? "out/" + scene.name : scene.output.dir) : a.cache);
     const std::string out = a.out.empty() ? cache : absolute(a.out);
     int first = 0, last = 0;
     if (!a.frames.empty()) {
@@ -244,7 +245,8 @@ int cmdFarmWedge(const FarmWedgeArgs& a)
     if (!a.frames.empty()) parseFrameRange(a.frames);
     std::vector<WedgeAxis> axes;
     for (const std::string& s : a.sets) axes.push_back(parseSetOption(s));
-    const std::string out = absolute(a.out.empty() ? (base.output.dir.empty() ? "out/" + base.name : base.output.dir) : a.out);
+    const std::string out =
+        absolute(a.out.empty() ? (base.output.dir.empty() ? "out/" + base.name : base.output.dir) : a.out);
     const std::vector<WedgeVariant> variants = planWedge(readSceneJson(scenePath), scenePath, axes, out + "/wedge");
 
     const std::string stoke = a.submit.stoke.empty() ? thisExecutable() : a.submit.stoke;
@@ -282,7 +284,8 @@ int cmdFarmWedge(const FarmWedgeArgs& a)
     render.title = "wedge " + base.name + ": render " + std::to_string(n) + " variant" + (n == 1 ? "" : "s");
     ArrayScript renderScript = simScript;
     renderScript.title = "stoke farm wedge: " + render.title + " (" + scenePath + ")";
-    renderScript.slurm.jobName = (a.submit.slurm.jobName.empty() ? "stoke-wedge-" + base.name : a.submit.slurm.jobName) + "-render";
+    renderScript.slurm.jobName =
+        (a.submit.slurm.jobName.empty() ? "stoke-wedge-" + base.name : a.submit.slurm.jobName) + "-render";
     std::vector<std::string> renderArgs = renderFlags(a.submit);
     renderArgs.push_back("--skip-existing");
     renderScript.body = wedgeTaskBody(stoke, "render", scenes, "--cache", dirs, renderArgs);
@@ -324,7 +327,8 @@ int cmdFarmWedge(const FarmWedgeArgs& a)
         if (a.thenRender) std::printf("%s\n", renderId.c_str());
         return 0;
     }
-    std::printf("stoke: wrote %d variant%s of %s into %s/wedge/\n", n, n == 1 ? "" : "s", base.name.c_str(), out.c_str());
+    std::printf("stoke: wrote %d variant%s of %s into %s/wedge/\n", n, n == 1 ? "" : "s", base.name.c_str(),
+                out.c_str());
     for (int i = 0; i < n; ++i) std::printf("  task %d: %s\n", i + 1, labels[size_t(i)].c_str());
     announce(a.submit, sim, sim.jobId);
     if (a.thenRender) announce(a.submit, render, renderId);
@@ -346,8 +350,8 @@ int cmdFarmStatus(const FarmJobArgs& a)
         if (a.timeoutSeconds > 0.0 && waited >= a.timeoutSeconds) {
             std::printf("%s", a.json ? (jobStatusJson(s) + "\n").c_str() : formatJobStatus(s).c_str());
             std::fflush(stdout);
-            throw IoError("job " + a.jobId + " is not finished after --timeout " + std::to_string(int(a.timeoutSeconds)) +
-                          " s");
+            throw IoError("job " + a.jobId + " is not finished after --timeout " +
+                          std::to_string(int(a.timeoutSeconds)) + " s");
         }
         std::this_thread::sleep_for(std::chrono::duration<double>(a.pollSeconds));
         s = queryJobStatus(record);
@@ -363,7 +367,8 @@ int cmdFarmRetry(const FarmJobArgs& a)
     const std::vector<int> failed = s.failedTasks();
     if (failed.empty()) {
         std::printf("stoke: job %s has no failed tasks left to resubmit (%d pending, %d running, %d done",
-                    a.jobId.c_str(), s.count(TaskState::Pending), s.count(TaskState::Running), s.count(TaskState::Done));
+                    a.jobId.c_str(), s.count(TaskState::Pending), s.count(TaskState::Running),
+                    s.count(TaskState::Done));
         for (const TaskStatus& t : s.tasks)
             if (!t.retriedIn.empty()) std::printf("; task %d resubmitted as job %s", t.task, t.retriedIn.c_str());
         std::printf(")\n");
@@ -428,17 +433,20 @@ int cmdFarmRetry(const FarmJobArgs& a)
 void addSubmitOptions(CLI::App* c, SubmitArgs* a)
 {
     c->add_option("--partition", a->slurm.partition, "Slurm partition (default: the cluster's default partition)");
-    c->add_option("--cpus-per-task", a->slurm.cpusPerTask, "CPUs per array task; stoke uses as many threads (default 1)")
+    c->add_option("--cpus-per-task", a->slurm.cpusPerTask,
+                  "CPUs per array task; stoke uses as many threads (default 1)")
         ->check(CLI::PositiveNumber);
     c->add_option("--time", a->slurm.timeLimit, "Time limit per task, as sbatch --time takes it (e.g. 2:00:00)");
-    c->add_option("--job-name", a->slurm.jobName, "Slurm job name (default: stoke-render-<scene>, stoke-wedge-<scene>)");
+    c->add_option("--job-name", a->slurm.jobName,
+                  "Slurm job name (default: stoke-render-<scene>, stoke-wedge-<scene>)");
     c->add_option("--sbatch-arg", a->slurm.sbatchArgs,
                   "Another #SBATCH directive, e.g. --sbatch-arg=--mem=16G (repeatable)")
         ->allow_extra_args(false);
     c->add_option("--setup", a->slurm.setup,
                   "A shell line each task runs first, e.g. --setup 'module load stoke' (repeatable)")
         ->allow_extra_args(false);
-    c->add_option("--stoke", a->stoke, "The stoke binary the tasks run (default: this one; it must be on the shared file system)");
+    c->add_option("--stoke", a->stoke,
+                  "The stoke binary the tasks run (default: this one; it must be on the shared file system)");
     c->add_option("--spp", a->spp, "Samples per pixel for the renders (default: the render block's)");
     c->add_option("--resolution", a->resolution, "Image size WxH for the renders (default: the render block's)");
     c->add_flag("--dry-run", a->dryRun, "Print the batch script instead of submitting it (nothing is written)");
@@ -461,33 +469,42 @@ Command addFarmCommand(CLI::App& parent)
     auto render = std::make_shared<FarmRenderArgs>();
     CLI::App* r = farm->add_subcommand("render", "Submit a job array whose tasks each render a chunk of cache frames");
     r->add_option("scene", render->scene, "Scene file (JSON)")->required();
-    r->add_option("--cache", render->cache, "The folder `stoke sim --out` wrote, on the shared file system (default: the scene's output.dir)");
+    r->add_option("--cache", render->cache,
+                  "The folder `stoke sim --out` wrote, on the shared file system (default: the scene's output.dir)");
     r->add_option("--out", render->out, "Output folder for render/, preview/ and farm/ (default: the cache folder)");
     r->add_option("--frames", render->frames, "Frame range A-B (default: the cache frames found in the scene's range)");
     r->add_option("--chunk", render->chunk, "Frames per array task")->capture_default_str()->check(CLI::PositiveNumber);
     addSubmitOptions(r, &render->submit);
 
     auto wedge = std::make_shared<FarmWedgeArgs>();
-    CLI::App* w = farm->add_subcommand("wedge", "Simulate one scene per combination of --set values, one array task each");
+    CLI::App* w =
+        farm->add_subcommand("wedge", "Simulate one scene per combination of --set values, one array task each");
     w->add_option("scene", wedge->scene, "Scene file (JSON)")->required();
     w->add_option("--set", wedge->sets, "KEY=V1,V2,...: a dotted key of the scene and its values (repeatable)")
         ->required()
         ->allow_extra_args(false);
-    w->add_option("--out", wedge->out, "Output folder: variants in DIR/wedge/, logs in DIR/farm/ (default: the scene's output.dir)");
+    w->add_option("--out", wedge->out,
+                  "Output folder: variants in DIR/wedge/, logs in DIR/farm/ (default: the scene's output.dir)");
     w->add_option("--frames", wedge->frames, "Frame range A-B to simulate (default: the scene's)");
-    w->add_flag("--then-render", wedge->thenRender, "Render each variant once its simulation succeeds (a dependent array)");
+    w->add_flag("--then-render", wedge->thenRender,
+                "Render each variant once its simulation succeeds (a dependent array)");
     addSubmitOptions(w, &wedge->submit);
 
     auto status = std::make_shared<FarmJobArgs>();
-    CLI::App* s = farm->add_subcommand("status", "Summarise a job's tasks: pending, running, done, failed (with their logs)");
+    CLI::App* s =
+        farm->add_subcommand("status", "Summarise a job's tasks: pending, running, done, failed (with their logs)");
     addJobOptions(s, status.get());
     s->add_flag("--wait", status->wait, "Wait until no task is pending or running");
-    s->add_option("--poll", status->pollSeconds, "Seconds between checks with --wait")->capture_default_str()->check(CLI::Range(0.1, 3600.0));
-    s->add_option("--timeout", status->timeoutSeconds, "Give up waiting after this many seconds (default: never)")->check(CLI::NonNegativeNumber);
+    s->add_option("--poll", status->pollSeconds, "Seconds between checks with --wait")
+        ->capture_default_str()
+        ->check(CLI::Range(0.1, 3600.0));
+    s->add_option("--timeout", status->timeoutSeconds, "Give up waiting after this many seconds (default: never)")
+        ->check(CLI::NonNegativeNumber);
     s->add_flag("--json", status->json, "Print the status as JSON");
 
     auto retry = std::make_shared<FarmJobArgs>();
-    CLI::App* t = farm->add_subcommand("retry", "Resubmit a job's failed tasks only; frames already rendered are skipped");
+    CLI::App* t =
+        farm->add_subcommand("retry", "Resubmit a job's failed tasks only; frames already rendered are skipped");
     addJobOptions(t, retry.get());
     t->add_flag("--dry-run", retry->dryRun, "Print what would be submitted");
     t->add_flag("-q,--quiet", retry->quiet, "Print only the new job id(s)");

@@ -79,8 +79,8 @@ public:
         const double done = double(p.index + 1) / std::max(1, p.count);
         const char* clear = mMode == ProgressLine::Mode::Terminal ? "\r\033[K" : "";
         if (f.skipped)
-            std::fprintf(stderr, "%sframe %d (%d/%d) skipped: %s exists  %5.1f%%\n", clear, f.frame, p.index + 1, p.count,
-                         f.exrPath.c_str(), 100.0 * done);
+            std::fprintf(stderr, "%sframe %d (%d/%d) skipped: %s exists  %5.1f%%\n", clear, f.frame, p.index + 1,
+                         p.count, f.exrPath.c_str(), 100.0 * done);
         else if (f.ok)
             std::fprintf(stderr, "%sframe %d (%d/%d) rendered in %.2f s -> %s  %5.1f%%  elapsed %s  ETA %s\n", clear,
                          f.frame, p.index + 1, p.count, f.seconds, f.exrPath.c_str(), 100.0 * done,
@@ -117,7 +117,8 @@ int cmdRender(const RenderArgs& a)
     const Scene scene = loadScene(a.scene);
     std::unique_ptr<tbb::global_control> threads;
     if (a.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
+        threads =
+            std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
     RenderJobOptions opt;
     opt.cacheDir = a.cache;
     opt.outDir = a.out;
@@ -144,8 +145,8 @@ int cmdRender(const RenderArgs& a)
     progress.finish();
     const int ok = int(r.frames.size()) - r.failed;
     if (!a.quiet) {
-        std::printf("stoke: rendered %d of %zu frames: EXR in %s/render/, PNG previews in %s/preview/\n", ok - r.skipped,
-                    r.frames.size(), r.outDir.c_str(), r.outDir.c_str());
+        std::printf("stoke: rendered %d of %zu frames: EXR in %s/render/, PNG previews in %s/preview/\n",
+                    ok - r.skipped, r.frames.size(), r.outDir.c_str(), r.outDir.c_str());
         if (r.skipped > 0)
             std::printf("stoke: skipped %d frame%s already rendered (--skip-existing)\n", r.skipped,
                         r.skipped == 1 ? "" : "s");
@@ -212,7 +213,8 @@ int cmdRenderBench(RenderBenchArgs a)
 {
     std::unique_ptr<tbb::global_control> threads;
     if (a.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
+        threads =
+            std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
     const auto [w, h] = parseResolution(a.resolution);
     a.options.width = w;
     a.options.height = h;
@@ -242,7 +244,8 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
     std::vector<Command> out;
 
     auto render = std::make_shared<RenderArgs>();
-    CLI::App* r = parent.add_subcommand("render", "Render a scene's VDB cache into EXR frames, PNG previews and a flipbook");
+    CLI::App* r =
+        parent.add_subcommand("render", "Render a scene's VDB cache into EXR frames, PNG previews and a flipbook");
     r->add_option("scene", render->scene, "Scene file (JSON); its render block gives the defaults")->required();
     r->add_option("--cache", render->cache, "The folder `stoke sim --out` wrote (default: the scene's output.dir)");
     r->add_option("--out", render->out, "Output folder for render/ and preview/ (default: the cache folder)");
@@ -252,12 +255,14 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
     r->add_option("--threads", render->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
     r->add_flag("--skip-existing", render->skipExisting,
                 "Skip frames whose EXR and PNG preview already exist (what a farm task that is run again does)");
-    r->add_flag("--no-flipbook", render->noFlipbook, "Make no mp4 flipbook (a farm task renders only part of the sequence)");
+    r->add_flag("--no-flipbook", render->noFlipbook,
+                "Make no mp4 flipbook (a farm task renders only part of the sequence)");
     r->add_flag("-q,--quiet", render->quiet, "No progress output");
     out.push_back({r, [render] { return cmdRender(*render); }});
 
     auto compare = std::make_shared<CompareArgs>();
-    CLI::App* c = parent.add_subcommand("compare", "Compare two images (OpenImageIO's comparison): exit 0 on pass, 2 on failure");
+    CLI::App* c =
+        parent.add_subcommand("compare", "Compare two images (OpenImageIO's comparison): exit 0 on pass, 2 on failure");
     c->add_option("a", compare->a, "First image (EXR, PNG, ...)")->required();
     c->add_option("b", compare->b, "Second image")->required();
     c->add_option("--fail", compare->options.failThreshold, "A pixel fails when a channel differs by more than this")
@@ -287,11 +292,13 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
 
     auto sim = std::make_shared<SimArgs>();
     auto runRender = std::make_shared<RenderArgs>();
-    CLI::App* run = parent.add_subcommand("run", "Simulate a scene, then render its cache (stoke sim, then stoke render)");
+    CLI::App* run =
+        parent.add_subcommand("run", "Simulate a scene, then render its cache (stoke sim, then stoke render)");
     run->add_option("scene", sim->scene, "Scene file (JSON, see docs/scenes.md)")->required();
     run->add_option("--out", sim->out, "Output folder for the cache and the images (default: the scene's output.dir)");
     run->add_option("--frames", sim->frames, "Frame range A-B (default: the scene's start_frame-end_frame)");
-    run->add_option("--backend", sim->backend, "Solver backend: " + commaList(availableBackends()))->capture_default_str();
+    run->add_option("--backend", sim->backend, "Solver backend: " + commaList(availableBackends()))
+        ->capture_default_str();
     run->add_option("--device", sim->device, "OpenCL device index, as `stoke devices` lists them")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);

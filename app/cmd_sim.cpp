@@ -73,8 +73,8 @@ void checkMemory(const Scene& scene)
 {
     const size_t need = estimateSmokeSolverBytes(scene), have = physicalMemoryBytes();
     if (have > 0 && need > have)
-        throw SceneError(scene.path + ": the grid of " + std::to_string(scene.grid.cellCount()) + " cells needs about " +
-                         formatBytes(double(need)) + " at peak, more than this machine's " +
+        throw SceneError(scene.path + ": the grid of " + std::to_string(scene.grid.cellCount()) +
+                         " cells needs about " + formatBytes(double(need)) + " at peak, more than this machine's " +
                          formatBytes(double(have)) + "; use a larger voxel_size");
 }
 
@@ -111,7 +111,8 @@ std::string colliderMeshText(const ColliderSpec& c)
     }
     const Rig rig = Rig::load(c.meshFile);
     const RigClip& clip = rig.clips()[size_t(rig.findClip(c.clip->name))];
-    std::snprintf(buf, sizeof buf, "mesh %s (%zu triangles, %zu joints), clip \"%s\" (%.3g to %.3g s) at %.3gx from %.3g s",
+    std::snprintf(buf, sizeof buf,
+                  "mesh %s (%zu triangles, %zu joints), clip \"%s\" (%.3g to %.3g s) at %.3gx from %.3g s",
                   c.meshFile.c_str(), rig.restMesh().triangles.size(), rig.skins().front().joints.size(),
                   clip.name.c_str(), clip.startSeconds, clip.endSeconds, c.clip->speed, c.clip->offsetSeconds);
     return buf;
@@ -124,8 +125,9 @@ int cmdInfo(const std::string& path)
     const size_t bytes = estimateSmokeSolverBytes(sc);
     const Vec3 hi = g.maxCorner();
     std::printf("scene     %s (name \"%s\")\n", sc.path.c_str(), sc.name.c_str());
-    std::printf("grid      %d x %d x %d = %zu cells, voxel %.3g mm, domain (%.3g, %.3g, %.3g) to (%.3g, %.3g, %.3g) m\n",
-                g.nx, g.ny, g.nz, g.cellCount(), g.dx * 1000.0, g.origin.x, g.origin.y, g.origin.z, hi.x, hi.y, hi.z);
+    std::printf(
+        "grid      %d x %d x %d = %zu cells, voxel %.3g mm, domain (%.3g, %.3g, %.3g) to (%.3g, %.3g, %.3g) m\n", g.nx,
+        g.ny, g.nz, g.cellCount(), g.dx * 1000.0, g.origin.x, g.origin.y, g.origin.z, hi.x, hi.y, hi.z);
     std::printf("memory    about %s at peak (%.0f bytes per cell); this machine has %s\n",
                 formatBytes(double(bytes)).c_str(), double(bytes) / double(g.cellCount()),
                 formatBytes(double(physicalMemoryBytes())).c_str());
@@ -139,7 +141,10 @@ int cmdInfo(const std::string& path)
     for (int f = 0; f < 6; ++f) {
         const FaceBoundary& b = sc.boundary.faces[size_t(f)];
         std::printf(" %s %s", faceName(f),
-                    b.type == BoundaryType::Open ? "open" : b.type == BoundaryType::Inflow ? "inflow" : b.noSlip ? "wall(no-slip)" : "wall");
+                    b.type == BoundaryType::Open     ? "open"
+                    : b.type == BoundaryType::Inflow ? "inflow"
+                    : b.noSlip                       ? "wall(no-slip)"
+                                                     : "wall");
         if (b.type != BoundaryType::Open && length(b.velocity) > 0.f)
             std::printf("(%.3g, %.3g, %.3g) m/s", b.velocity.x, b.velocity.y, b.velocity.z);
     }
@@ -147,8 +152,10 @@ int cmdInfo(const std::string& path)
     const GasSettings& gas = sc.gas;
     if (sc.liquid.enabled) {
         const LiquidSettings& l = sc.liquid;
-        std::printf("liquid    FLIP (flip_ratio %g), %d particles a cell, %zu region(s), %zu source(s), surface radius %g cells\n",
-                    l.flipRatio, l.particlesPerCell, l.regions.size(), l.sources.size(), l.surfaceRadius);
+        std::printf(
+            "liquid    FLIP (flip_ratio %g), %d particles a cell, %zu region(s), %zu source(s), surface radius %g "
+            "cells\n",
+            l.flipRatio, l.particlesPerCell, l.regions.size(), l.sources.size(), l.surfaceRadius);
         for (const LiquidSource& s : l.sources)
             std::printf("source    %s: %s at (%.3g, %.3g, %.3g) m/s, frames %d-%d\n", s.name.c_str(),
                         shapeText(s.shape).c_str(), s.velocity.x, s.velocity.y, s.velocity.z, s.startFrame,
@@ -178,7 +185,8 @@ int cmdInfo(const std::string& path)
                 sc.pressure.maxIterations);
     for (const Source& s : sc.sources)
         std::printf("source    %s: %s%s, frames %d-%d\n", s.name.c_str(), shapeText(s.shape).c_str(),
-                    s.emit == EmitRegion::Surface ? " (surface)" : "", s.startFrame, std::min(s.endFrame, sc.time.endFrame));
+                    s.emit == EmitRegion::Surface ? " (surface)" : "", s.startFrame,
+                    std::min(s.endFrame, sc.time.endFrame));
     for (const ColliderSpec& c : sc.colliders) {
         std::string what = c.meshFile.empty() ? shapeText(c.shape) : colliderMeshText(c);
         if (!c.animation.keys.empty())
@@ -193,9 +201,12 @@ int cmdInfo(const std::string& path)
     std::string fields;
     for (const std::string& f : sc.output.fields.empty() ? sceneFieldNames(sc) : sc.output.fields)
         fields += (fields.empty() ? "" : ", ") + f;
-    const char* comp = sc.output.compression == Compression::Blosc ? "blosc" : sc.output.compression == Compression::Zip ? "zip" : "none";
+    const char* comp = sc.output.compression == Compression::Blosc ? "blosc"
+                       : sc.output.compression == Compression::Zip ? "zip"
+                                                                   : "none";
     std::printf("output    %s/cache/%s.%04d.vdb to %s.%04d.vdb: %s (%s, %s)\n", sc.output.dir.c_str(), sc.name.c_str(),
-                sc.time.startFrame, sc.name.c_str(), sc.time.endFrame, fields.c_str(), sc.output.half ? "half" : "float", comp);
+                sc.time.startFrame, sc.name.c_str(), sc.time.endFrame, fields.c_str(),
+                sc.output.half ? "half" : "float", comp);
     std::printf("          %s/stats.jsonl, checkpoint %s/checkpoint/%s.ckpt\n", sc.output.dir.c_str(),
                 sc.output.dir.c_str(), sc.name.c_str());
     checkMemory(sc);
@@ -209,7 +220,8 @@ int cmdSim(const SimArgs& a)
     checkMemory(sc);
     std::unique_ptr<tbb::global_control> threads;
     if (a.threads > 0)
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
+        threads =
+            std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
 
     RunOptions opt;
     opt.makeSolver = makeSolver;
@@ -279,7 +291,8 @@ Command addSimCommand(CLI::App& parent)
     c->add_option("scene", args->scene, "Scene file (JSON, see docs/scenes.md)")->required();
     c->add_option("--out", args->out, "Output folder (default: the scene's output.dir)");
     c->add_option("--frames", args->frames, "Frame range A-B (default: the scene's start_frame-end_frame)");
-    c->add_option("--backend", args->backend, "Solver backend: " + commaList(availableBackends()))->capture_default_str();
+    c->add_option("--backend", args->backend, "Solver backend: " + commaList(availableBackends()))
+        ->capture_default_str();
     c->add_option("--device", args->device, "OpenCL device index, as `stoke devices` lists them")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
@@ -292,7 +305,8 @@ Command addSimCommand(CLI::App& parent)
 Command addInfoCommand(CLI::App& parent)
 {
     auto scene = std::make_shared<std::string>();
-    CLI::App* c = parent.add_subcommand("info", "Validate a scene and print its grid, memory, time-step and output plans");
+    CLI::App* c =
+        parent.add_subcommand("info", "Validate a scene and print its grid, memory, time-step and output plans");
     c->add_option("scene", *scene, "Scene file (JSON)")->required();
     return {c, [scene] { return cmdInfo(*scene); }};
 }

@@ -31,7 +31,8 @@ __kernel void collider_emit(__global const float* weight, int i0, int j0, int k0
 {
     const size_t m = get_global_id(0);
     if (m >= (size_t)bx * (size_t)by * (size_t)bz) return;
-    const int i = (int)(m % (size_t)bx), j = (int)((m / (size_t)bx) % (size_t)by), k = (int)(m / ((size_t)bx * (size_t)by));
+    const int i = (int)(m % (size_t)bx), j = (int)((m / (size_t)bx) % (size_t)by),
+              k = (int)(m / ((size_t)bx * (size_t)by));
     const float w = weight[m];
     if (w <= 0.f) return;
     const size_t n = stoke_linear_index(i0 + i, j0 + j, k0 + k, STOKE_NX, STOKE_NY);

@@ -79,7 +79,8 @@ __kernel void ember_count(__global const float* burned, __global ulong* count, u
     const int k = get_global_id(0);
     const ulong slab = (ulong)STOKE_NX * (ulong)STOKE_NY, slice = slab * (ulong)k;
     ulong c = 0;
-    for (ulong n = 0; n < slab; ++n) c += ember_cell_count(seed, step, slice + n, burned[slice + n], rate, STOKE_DX, cap);
+    for (ulong n = 0; n < slab; ++n)
+        c += ember_cell_count(seed, step, slice + n, burned[slice + n], rate, STOKE_DX, cap);
     count[k] = c;
 }
 

@@ -351,9 +351,9 @@ STOKE_INLINE float stoke_collider_distance(__constant const StokeShape* shapes, 
  * the shapeCount posed shapes, then with sampled set the mesh colliders' field colliderPhi. `open`:
  * bit f for domain face f (x-, x+, y-, y+, z-, z+). */
 __kernel void advect_particles(__global float* f, uint cap, uint n, __global const float* u, __global const float* v,
-                               __global const float* w, StokeLiquidGrid g, float dt, __constant const StokeShape* shapes,
-                               __global const stoke_real* poses, int shapeCount, __global const float* colliderPhi,
-                               int sampled, int open, __global uint* key)
+                               __global const float* w, StokeLiquidGrid g, float dt,
+                               __constant const StokeShape* shapes, __global const stoke_real* poses, int shapeCount,
+                               __global const float* colliderPhi, int sampled, int open, __global uint* key)
 {
     const uint p = get_global_id(0);
     if (p >= n) return;
@@ -428,7 +428,8 @@ __kernel void emit_cells(__constant const StokeShape* shape, int i0, int j0, int
 {
     const uint b = get_global_id(0);
     if (b >= boxCells) return;
-    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by), k = k0 + (int)(b / (uint)(bx * by));
+    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by),
+              k = k0 + (int)(b / (uint)(bx * by));
     const size_t c = stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
     const StokeShape sh = shape[0];
     const float px = g.ox + ((float)i + 0.5f) * g.h, py = g.oy + ((float)j + 0.5f) * g.h,
@@ -443,7 +444,8 @@ __kernel void emit_particles(__global float* f, __global uint* id, uint cap, uin
 {
     const uint b = get_global_id(0);
     if (b >= boxCells || !want[b]) return;
-    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by), k = k0 + (int)(b / (uint)(bx * by));
+    const int i = i0 + (int)(b % (uint)bx), j = j0 + (int)((b / (uint)bx) % (uint)by),
+              k = k0 + (int)(b / (uint)(bx * by));
     const uint cell = (uint)stoke_linear_index(i, j, k, STOKE_NX, STOKE_NY);
     for (uint m = 0; m < ppc; ++m) {
         const uint salt = saltBase + m;

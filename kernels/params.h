@@ -11,7 +11,8 @@
 #include "layout.h"
 #endif
 
-/* A scene shape the device measures distances to (kernels/shape_distance.h; Shape::block, solver/core/shape.h, fills it).
+/* A scene shape the device measures distances to (kernels/shape_distance.h; Shape::block,
+ * solver/core/shape.h, fills it).
  * type: 0 sphere, 1 box, 2 capsule. */
 typedef struct {
     float cx, cy, cz, radius;     /* sphere; radius also the capsule's */

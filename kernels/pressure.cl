@@ -86,21 +86,16 @@ inline float stoke_gauss_seidel_at(__global const float* b, __global const uchar
 #define STOKE_DIAGONAL8(ti) convert_float8((ti) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS))
 
 /* out = A x. */
-__kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out)
-{
-    STOKE_STENCIL_ROW(float, float8, 8, x,
-                      out[row + i] = stoke_apply_at(x, type, i, j, k, row + i),
-                      vstore8(STOKE_UNKNOWN8(ti) * (STOKE_DIAGONAL8(ti) * cc - s), 0, out + row + i))
-}
+__kernel void stencil_apply(__global const float* x, __global const uchar* type, __global float* out){
+    STOKE_STENCIL_ROW(float, float8, 8, x, out[row + i] = stoke_apply_at(x, type, i, j, k, row + i),
+                      vstore8(STOKE_UNKNOWN8(ti) * (STOKE_DIAGONAL8(ti) * cc - s), 0, out + row + i))}
 
 /* res = b - A x. */
 __kernel void stencil_residual(__global const float* b, __global const float* x, __global const uchar* type,
-                               __global float* res)
-{
-    STOKE_STENCIL_ROW(float, float8, 8, x,
-                      res[row + i] = stoke_residual_at(b, x, type, i, j, k, row + i),
-                      vstore8(STOKE_UNKNOWN8(ti) * (vload8(0, b + row + i) - STOKE_DIAGONAL8(ti) * cc + s), 0, res + row + i))
-}
+                               __global float* res){
+    STOKE_STENCIL_ROW(float, float8, 8, x, res[row + i] = stoke_residual_at(b, x, type, i, j, k, row + i),
+                      vstore8(STOKE_UNKNOWN8(ti) * (vload8(0, b + row + i) - STOKE_DIAGONAL8(ti) * cc + s), 0,
+                              res + row + i))}
 
 /* r = b - A x in stoke_xreal from the solution itself (CG's check of its recursive residual). */
 __kernel void true_residual(__global const float* b, __global const stoke_xreal* x, __global const uchar* type,
@@ -112,7 +107,8 @@ __kernel void true_residual(__global const float* b, __global const stoke_xreal*
                       {
                           const float4 d = convert_float4(ti & (int4)((int)STOKE_POISSON_DIAGONAL_BITS));
                           const STOKE_XREAL4 v = STOKE_XCONVERT4(vload4(0, b + row + i)) - STOKE_XCONVERT4(d) * cc + s;
-                          vstore4(select((float4)0.f, convert_float4(v), ((ti >> 3) & (int4)1) != (int4)0), 0, r + row + i);
+                          vstore4(select((float4)0.f, convert_float4(v), ((ti >> 3) & (int4)1) != (int4)0), 0,
+                                  r + row + i);
                       })
 }
 #else
@@ -177,7 +173,8 @@ __kernel void smooth_colour(__global const float* b, __global const uchar* type,
         const float8 a = ym ? STOKE_EVEN16(ym + i) : zero, bq = yp ? STOKE_EVEN16(yp + i) : zero;
         const float8 e = zm ? STOKE_EVEN16(zm + i) : zero, f = zp ? STOKE_EVEN16(zp + i) : zero;
         const float8 sum = ((a + bq) + (e + f)) + (left + right);
-        const float8 d = convert_float8(convert_int8(vload16(0, t + i).even) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS));
+        const float8 d =
+            convert_float8(convert_int8(vload16(0, t + i).even) & (int8)((int)STOKE_POISSON_DIAGONAL_BITS));
         const float8 inv = select((float8)0.f, (float8)1.f / d, d != 0.f);
         const float8 out = inv * (STOKE_EVEN16(bb + i) + sum);
         c[i] = out.s0;

@@ -90,8 +90,10 @@ __kernel void vorticity_curl(__global const float* u, __global const float* v, _
     if (NX > 0) stoke_curl_at(u, v, w, ox, oy, oz, om, invDx, i++, j, k);
     const float8 h = (float8)0.5f;
     for (; i + 8 <= NX - 1; i += 8) {
-        const float8 wcJp = h * (V8(w, wJp + i) + V8(w, wJp + dw + i)), wcJm = h * (V8(w, wJm + i) + V8(w, wJm + dw + i));
-        const float8 vcKp = h * (V8(v, vKp + i) + V8(v, vKp + dv + i)), vcKm = h * (V8(v, vKm + i) + V8(v, vKm + dv + i));
+        const float8 wcJp = h * (V8(w, wJp + i) + V8(w, wJp + dw + i)),
+                     wcJm = h * (V8(w, wJm + i) + V8(w, wJm + dw + i));
+        const float8 vcKp = h * (V8(v, vKp + i) + V8(v, vKp + dv + i)),
+                     vcKm = h * (V8(v, vKm + i) + V8(v, vKm + dv + i));
         const float8 ucKp = h * (V8(u, uKp + i) + V8(u, uKp + i + 1)), ucKm = h * (V8(u, uKm + i) + V8(u, uKm + i + 1));
         const float8 wcIp = h * (V8(w, wC + i + 1) + V8(w, wC + dw + i + 1)),
                      wcIm = h * (V8(w, wC + i - 1) + V8(w, wC + dw + i - 1));

@@ -1,15 +1,16 @@
 // Colliders as opaque diffuse surfaces: the frame's collider level set (signed distance in metres,
 // negative inside, a narrow band as OpenVDB's level-set tools make it) is sphere traced (Hart,
 // "Sphere tracing", The Visual Computer 12(10), 1996; render/level_set_tracer.h) with trilinear
-// samples, its zero crossing refined by bisection, and shaded as a Lambertian reflector: L = albedo / pi x (sum over lights of
-// E cos(theta) T_smoke V_collider + E_sky(n) T_smoke(n)). The lights' transmittance through the
-// smoke is a ray march through the shading volume's extinction (the same sigma the camera rays
-// see), so smoke shadows the character; the collider shadows itself by a traced shadow ray. The
-// sky's irradiance on a normal n is the closed form of the renderer's gradient sky over the
-// hemisphere, dimmed by the smoke's transmittance along n (one ray for the whole hemisphere: a
-// soft approximation, exact for a sky hidden behind a uniform layer). The collider does not shadow
-// the smoke, and it does not occlude its own sky light. Only crossings into the solid count, so a
-// camera inside a collider sees out through it. OpenVDB stays in the .cpp.
+// samples, its zero crossing refined by bisection, and shaded as a Lambertian reflector:
+// L = albedo / pi x (sum over lights of E cos(theta) T_smoke V_collider + E_sky(n) T_smoke(n)).
+// The lights' transmittance through the smoke is a ray march through the shading volume's
+// extinction (the same sigma the camera rays see), so smoke shadows the character; the collider
+// shadows itself by a traced shadow ray. The sky's irradiance on a normal n is the closed form of
+// the renderer's gradient sky over the hemisphere, dimmed by the smoke's transmittance along n (one
+// ray for the whole hemisphere: a soft approximation, exact for a sky hidden behind a uniform
+// layer). The collider does not shadow the smoke, and it does not occlude its own sky light. Only
+// crossings into the solid count, so a camera inside a collider sees out through it. OpenVDB stays
+// in the .cpp.
 #pragma once
 
 #include <memory>

@@ -60,7 +60,8 @@ CompareResult compareImages(const std::string& pathA, const std::string& pathB, 
     ImageSpec flat(sa.width, sa.height, nc, TypeDesc::FLOAT);
     flat.channelnames = sa.channelnames;
     ImageBuf fa(flat, pa.data()), fb(flat, pb.data());
-    const ImageBufAlgo::CompareResults r = ImageBufAlgo::compare(fa, fb, float(o.failThreshold), float(o.warnThreshold));
+    const ImageBufAlgo::CompareResults r =
+        ImageBufAlgo::compare(fa, fb, float(o.failThreshold), float(o.warnThreshold));
     // OpenImageIO sets r.error whenever a pixel fails the threshold; only the buffers' own errors
     // mean that the comparison could not be made.
     if (fa.has_error() || fb.has_error())

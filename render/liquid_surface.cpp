@@ -188,7 +188,8 @@ SurfaceResponse LiquidSurface::shade(const Ray& ray, const SurfaceHit& hit) cons
         }
         if (!again) {
             const float s = minChannel(w);
-            radiance += mul(w - Vec3(s, s, s), m.sky(escaping.dir)) * m.smoke->along(escaping.origin, escaping.dir, inf);
+            radiance +=
+                mul(w - Vec3(s, s, s), m.sky(escaping.dir)) * m.smoke->along(escaping.origin, escaping.dir, inf);
             out.radiance = radiance;
             out.transmission = s;
             out.continuation = escaping;

@@ -75,13 +75,15 @@ RenderBenchResult runRenderBench(const RenderBenchOptions& o)
         tmpDir = fs::temp_directory_path() / ("stoke_render_bench_" + std::to_string(::getpid()));
         fs::create_directories(tmpDir);
         file = (tmpDir / "synthetic_fire.0001.vdb").string();
-        if (!o.quiet) std::fprintf(stderr, "bench render: writing a %d^3 synthetic fire frame\n", o.syntheticResolution);
+        if (!o.quiet)
+            std::fprintf(stderr, "bench render: writing a %d^3 synthetic fire frame\n", o.syntheticResolution);
         writeSyntheticFireFrame(file, o.syntheticResolution);
     }
     r.file = o.vdbPath.empty() ? "synthetic fire, " + std::to_string(o.syntheticResolution) + "^3" : file;
 
     bool hasFlame = false;
-    for (const VdbGridInfo& info : listVdbGrids(file)) hasFlame = hasFlame || (info.name == "flame" && info.valueType == "float");
+    for (const VdbGridInfo& info : listVdbGrids(file))
+        hasFlame = hasFlame || (info.name == "flame" && info.valueType == "float");
 
     RenderSettings s;
     s.samples = 1;
@@ -140,9 +142,25 @@ RenderBenchResult runRenderBench(const RenderBenchOptions& o)
         std::snprintf(step, sizeof step, "%.6g", double(o.stepVoxels));
         std::snprintf(res, sizeof res, "%dx%d", o.width, o.height);
         const std::vector<std::string> args = {
-            vdbRender, file, o.imageDir.empty() ? (tmpDir / "vdb_render.png").string() : o.imageDir + "/vdb_render.png", "-name", s.grids.density, "-res", res,
-            "-translate", joined(camera.position()), "-lookat", joined(camera.lookAt()), "-up", joined(s.camera.up),
-            "-fov", fov, "-step", step, "-light", joined(-key.direction) + ",1,1,1"};
+            vdbRender,
+            file,
+            o.imageDir.empty() ? (tmpDir / "vdb_render.png").string() : o.imageDir + "/vdb_render.png",
+            "-name",
+            s.grids.density,
+            "-res",
+            res,
+            "-translate",
+            joined(camera.position()),
+            "-lookat",
+            joined(camera.lookAt()),
+            "-up",
+            joined(s.camera.up),
+            "-fov",
+            fov,
+            "-step",
+            step,
+            "-light",
+            joined(-key.direction) + ",1,1,1"};
         for (const std::string& a : args) r.vdbRenderCommand += (r.vdbRenderCommand.empty() ? "" : " ") + a;
         for (int rep = 0; rep < o.repeats; ++rep) {
             const double t = timeProcess(args);

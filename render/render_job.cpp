@@ -369,7 +369,8 @@ RenderJobResult runRenderJob(const RenderRequest& request, const RenderJobOption
         }
     }
 
-    const bool anyImage = std::any_of(result.frames.begin(), result.frames.end(), [](const FrameOutcome& f) { return f.ok; });
+    const bool anyImage =
+        std::any_of(result.frames.begin(), result.frames.end(), [](const FrameOutcome& f) { return f.ok; });
     if (o.movie && anyImage && !moviePrefix.empty()) {
         const std::string movie = previewDir + "/" + moviePrefix + ".mp4";
         result.movieNote = makeFlipbook(previewDir, moviePrefix, request.fps, movie);

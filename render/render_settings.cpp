@@ -193,7 +193,8 @@ void readWater(const JsonReader& r, const json& v, const std::string& ptr, Water
         w->absorption = r.vec3(*a, o.child("absorption"), "an array of 3 numbers >= 0 (absorption per channel, 1/m)",
                                [](double x) { return x >= 0.0; });
     readOptional(o, "ior", &w->ior, [&](const json& x, const std::string& p) {
-        return r.number(x, p, "a number in [1, 4] (index of refraction)", [](double d) { return d >= 1.0 && d <= 4.0; });
+        return r.number(x, p, "a number in [1, 4] (index of refraction)",
+                        [](double d) { return d >= 1.0 && d <= 4.0; });
     });
 }
 
@@ -229,7 +230,8 @@ void readVolume(const JsonReader& r, const json& v, const std::string& ptr, Volu
         vol->albedo = r.vec3(*a, o.child("albedo"), "an array of 3 numbers in [0, 1] (RGB)",
                              [](double x) { return x >= 0.0 && x <= 1.0; });
     readOptional(o, "anisotropy", &vol->anisotropy, [&](const json& x, const std::string& p) {
-        return r.number(x, p, "a number in (-1, 1) (Henyey-Greenstein g)", [](double d) { return d > -1.0 && d < 1.0; });
+        return r.number(x, p, "a number in (-1, 1) (Henyey-Greenstein g)",
+                        [](double d) { return d > -1.0 && d < 1.0; });
     });
     if (const json* e = o.find("emission")) readEmission(r, *e, o.child("emission"), &vol->emission);
 }

@@ -327,7 +327,8 @@ VoxelBlocks VolumeGrid::buildBlocks(int channels, const std::vector<float>& outs
     blocks.table.assign(tableSize, -1);
     for (int b = 0; b < blocks.blockCount(); ++b) {
         const auto& o = blocks.origins[size_t(b)];
-        const size_t bx = size_t((o[0] >> 3) - lo[0]), by = size_t((o[1] >> 3) - lo[1]), bz = size_t((o[2] >> 3) - lo[2]);
+        const size_t bx = size_t((o[0] >> 3) - lo[0]), by = size_t((o[1] >> 3) - lo[1]),
+                     bz = size_t((o[2] >> 3) - lo[2]);
         blocks.table[bx + size_t(blocks.blockDims[0]) * (by + size_t(blocks.blockDims[1]) * bz)] = b;
     }
     blocks.pool.assign(size_t(blocks.blockCount()) * VoxelBlocks::kVoxels * size_t(channels), 0.f);

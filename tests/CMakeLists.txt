@@ -13,6 +13,7 @@ endfunction()
 # The layering rule (STYLE.md): solver/core, solver/step, solver/anim, solver/io and render/ include
 # nothing of solver/sim; the script names each offending file and line.
 add_test(NAME layering COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh" "${PROJECT_SOURCE_DIR}")
+add_test(NAME style COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_style.sh" "${PROJECT_SOURCE_DIR}")
 stoke_add_test(test_scene SOURCES test_scene.cpp LIBS stoke_scene)
 stoke_add_test(test_pressure SOURCES test_pressure.cpp LIBS stoke_pressure)
 stoke_add_test(test_transport SOURCES test_advection.cpp test_forces.cpp test_viscosity.cpp test_tile_activity.cpp

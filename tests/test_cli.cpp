@@ -72,8 +72,8 @@ TEST_F(CliTest, VersionAndHelpListEveryFlag)
     for (const char* flag : {"--out", "--frames", "--backend", "--device", "--threads", "--resume", "--quiet"})
         EXPECT_NE(std::string::npos, sim.output.find(flag)) << flag;
     const Result bench = run("bench --help");
-    for (const char* flag : {"--res", "--backend", "--device", "--steps", "--warmup", "--kind", "--particles", "--scene",
-                             "--json"})
+    for (const char* flag :
+         {"--res", "--backend", "--device", "--steps", "--warmup", "--kind", "--particles", "--scene", "--json"})
         EXPECT_NE(std::string::npos, bench.output.find(flag)) << flag;
     EXPECT_EQ(0, run("info --help").status);
     EXPECT_NE(0, run("").status) << "a subcommand is required";

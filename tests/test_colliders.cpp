@@ -45,7 +45,8 @@ TEST(Keyframes, LinearAtAndBetweenKeys)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Linear;
-    a.keys = {test::transformKey(0.0, Vec3(0, 0, 0), 0.0, Vec3(1, 1, 1)), test::transformKey(2.0, Vec3(2, 4, 0), 90.0, Vec3(3, 1, 1))};
+    a.keys = {test::transformKey(0.0, Vec3(0, 0, 0), 0.0, Vec3(1, 1, 1)),
+              test::transformKey(2.0, Vec3(2, 4, 0), 90.0, Vec3(3, 1, 1))};
     const RigidPose k1 = samplePose(a, 2.0);
     EXPECT_NEAR(2.0, k1.translate.x, 1e-12);
     EXPECT_NEAR(4.0, k1.translate.y, 1e-12);
@@ -65,7 +66,8 @@ TEST(Keyframes, StepHoldsEachKeyUntilTheNext)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Step;
-    a.keys = {test::transformKey(0.0, Vec3(1, 0, 0), 10.0), test::transformKey(1.0, Vec3(2, 0, 0), 20.0), test::transformKey(3.0, Vec3(5, 0, 0), 30.0)};
+    a.keys = {test::transformKey(0.0, Vec3(1, 0, 0), 10.0), test::transformKey(1.0, Vec3(2, 0, 0), 20.0),
+              test::transformKey(3.0, Vec3(5, 0, 0), 30.0)};
     EXPECT_NEAR(1.0, samplePose(a, 0.999).translate.x, 1e-12);
     EXPECT_NEAR(10.0, angleAboutZ(samplePose(a, 0.999).rotate), 1e-9);
     EXPECT_NEAR(2.0, samplePose(a, 1.0).translate.x, 1e-12);
@@ -78,7 +80,8 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
 {
     ColliderAnimation a;
     a.interpolation = Interpolation::Smooth;
-    a.keys = {test::transformKey(0, Vec3(0, 0, 0)), test::transformKey(1, Vec3(0, 0, 0)), test::transformKey(2, Vec3(1, 0, 0)), test::transformKey(3, Vec3(3, 0, 0))};
+    a.keys = {test::transformKey(0, Vec3(0, 0, 0)), test::transformKey(1, Vec3(0, 0, 0)),
+              test::transformKey(2, Vec3(1, 0, 0)), test::transformKey(3, Vec3(3, 0, 0))};
     for (int i = 0; i < 4; ++i)
         EXPECT_NEAR(a.keys[size_t(i)].translate.x, samplePose(a, double(i)).translate.x, 1e-12) << "key " << i;
     // Tangents at t = 1 and 2: (1 - 0) / 2 and (3 - 0) / 2; the Hermite basis at s = 1/2 gives
@@ -88,7 +91,8 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
     // Keys on a line at constant speed, unevenly spaced in time, give exactly that motion.
     ColliderAnimation line;
     line.interpolation = Interpolation::Smooth;
-    for (double t : {0.0, 0.5, 2.0, 2.2, 4.0}) line.keys.push_back(test::transformKey(t, Vec3(float(2 * t), 1.f, float(-t))));
+    for (double t : {0.0, 0.5, 2.0, 2.2, 4.0})
+        line.keys.push_back(test::transformKey(t, Vec3(float(2 * t), 1.f, float(-t))));
     for (double t = 0.0; t <= 4.0; t += 0.0625) {
         const RigidPose p = samplePose(line, t);
         EXPECT_NEAR(2 * t, p.translate.x, 1e-5) << "t = " << t;
@@ -99,10 +103,12 @@ TEST(Keyframes, SmoothIsCatmullRomHermite)
     // unit sphere.
     ColliderAnimation turn;
     turn.interpolation = Interpolation::Smooth;
-    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 30), test::transformKey(2, {}, 60), test::transformKey(3, {}, 90)};
+    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 30), test::transformKey(2, {}, 60),
+                 test::transformKey(3, {}, 90)};
     EXPECT_NEAR(45.0, angleAboutZ(samplePose(turn, 1.5).rotate), 1e-9);
     EXPECT_NEAR(15.0, angleAboutZ(samplePose(turn, 0.5).rotate), 1e-9);
-    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 10), test::transformKey(2, {}, 80), test::transformKey(3, {}, 90)};
+    turn.keys = {test::transformKey(0, {}, 0), test::transformKey(1, {}, 10), test::transformKey(2, {}, 80),
+                 test::transformKey(3, {}, 90)};
     for (int i = 0; i < 4; ++i)
         EXPECT_NEAR(angleAboutZ(poseOfKey(turn.keys[size_t(i)]).rotate),
                     angleAboutZ(samplePose(turn, double(i)).rotate), 1e-9);
@@ -252,7 +258,8 @@ Scene pistonTube(float speed)
     c.shape.type = ShapeType::Box;
     c.shape.min = Vec3(-0.05f, -1.f, -1.f);
     c.shape.max = Vec3(0.05f, 1.f, 1.f);
-    c.animation.keys = {test::transformKey(0.0, Vec3(0.3f, 0.f, 0.f)), test::transformKey(1.0, Vec3(0.3f + speed, 0.f, 0.f))};
+    c.animation.keys = {test::transformKey(0.0, Vec3(0.3f, 0.f, 0.f)),
+                        test::transformKey(1.0, Vec3(0.3f + speed, 0.f, 0.f))};
     s.colliders.push_back(c);
     return s;
 }

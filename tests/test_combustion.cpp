@@ -40,7 +40,8 @@ TEST(Combustion, BurnedFuelMatchesTheIntegratedBurnRate)
             }
     const double before = sum(c.fuel);
     const float dt = 0.02f;
-    const CombustionReport r = burnFuel(c.g, c.flags, fire, dt, &c.fuel, &c.flame, &c.density, &c.temperature, &c.burned);
+    const CombustionReport r =
+        burnFuel(c.g, c.flags, fire, dt, &c.fuel, &c.flame, &c.density, &c.temperature, &c.burned);
     const double after = sum(c.fuel);
     const double volume = 1e-3;  // dx^3
     // dF/dt = -k F integrated over dt: F0 (1 - exp(-k dt)); the forward-Euler estimate k F0 dt is
@@ -93,8 +94,9 @@ TEST(Combustion, CoolingFollowsTheRadiativeAndNewtonianLaws)
         // the step size does not matter beyond float rounding).
         for (int n = 0; n < 20; ++n) coolGas(c.g, fire, ambient, 0.05f, &c.temperature);
         const double span = fire.maxTemperatureK - ambient, th0 = (t0 - ambient) / span;
-        const double th = model == CoolingModel::Radiative ? th0 / std::cbrt(1.0 + 3.0 * fire.coolingRate * th0 * th0 * th0)
-                                                           : th0 * std::exp(-double(fire.coolingRate));
+        const double th = model == CoolingModel::Radiative
+                              ? th0 / std::cbrt(1.0 + 3.0 * fire.coolingRate * th0 * th0 * th0)
+                              : th0 * std::exp(-double(fire.coolingRate));
         EXPECT_NEAR(ambient + span * th, c.temperature(4, 4, 4), 1e-4 * t0);
         // Gas at ambient, or colder, does not cool further.
         Cells cold;
@@ -206,11 +208,13 @@ std::string sceneError(const std::string& text)
 
 TEST(FireScene, FireWithoutFuelIsRejected)
 {
-    EXPECT_EQ("scenes/fire.json: /fire: a fire needs fuel: give at least one source or collider \"emit\" a \"fuel\" rate > 0",
-              sceneError(std::string("{") + kFireDomain + R"(, "fire": {},
+    EXPECT_EQ(
+        "scenes/fire.json: /fire: a fire needs fuel: give at least one source or collider \"emit\" a \"fuel\" rate > 0",
+        sceneError(std::string("{") + kFireDomain + R"(, "fire": {},
                  "sources": [{"shape": {"type": "sphere", "center": [0.5,0.5,0.5], "radius": 0.2}, "density": 1}]})"));
     EXPECT_EQ("scenes/fire.json: /fire/max_temperature: must be above ignition_temperature (900 K)",
-              sceneError(std::string("{") + kFireDomain + R"(, "fire": {"ignition_temperature": 900, "max_temperature": 800}})"));
+              sceneError(std::string("{") + kFireDomain +
+                         R"(, "fire": {"ignition_temperature": 900, "max_temperature": 800}})"));
     EXPECT_EQ("scenes/fire.json: /fire/cooling/model: expected one of \"radiative\", \"newtonian\", got \"fast\"",
               sceneError(std::string("{") + kFireDomain + R"(, "fire": {"cooling": {"model": "fast"}}})"));
 }

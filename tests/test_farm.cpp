@@ -39,8 +39,8 @@ protected:
     std::string fakeProgram(const std::string& name)
     {
         const std::string p = path(name);
-        std::ofstream(p) << "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > " << quoted(path(name + ".args"))
-                         << "\n";
+        std::ofstream(p) << "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > "
+                         << quoted(path(name + ".args")) << "\n";
         ::chmod(p.c_str(), 0755);
         return p;
     }
@@ -109,10 +109,12 @@ TEST_F(FarmTest, RenderTaskRendersItsChunkAndRecordsItsExit)
     s.body = renderTaskBody(fake, "/scenes/my plume.json", {"--cache", "/c", "--spp", "4"}, 1, 7, 2);
     std::ofstream(path("job.sh")) << batchScriptText(s);
     EXPECT_EQ(s.taskCount, 4);
-    CommandResult r = runShell("SLURM_ARRAY_JOB_ID=77 SLURM_ARRAY_TASK_ID=3 SLURM_CPUS_PER_TASK=2 bash " + quoted(path("job.sh")));
+    CommandResult r =
+        runShell("SLURM_ARRAY_JOB_ID=77 SLURM_ARRAY_TASK_ID=3 SLURM_CPUS_PER_TASK=2 bash " + quoted(path("job.sh")));
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(readText(path("stoke.args")),
-              "render\n/scenes/my plume.json\n--cache\n/c\n--spp\n4\n--frames\n5-6\n--skip-existing\n--no-flipbook\n--threads\n2\n");
+              "render\n/scenes/my "
+              "plume.json\n--cache\n/c\n--spp\n4\n--frames\n5-6\n--skip-existing\n--no-flipbook\n--threads\n2\n");
     EXPECT_EQ(readText(path("state/77_3.exit")), "0\n");
     // The last chunk is cut at the range's end; a task outside the array is refused.
     r = runShell("SLURM_ARRAY_JOB_ID=77 SLURM_ARRAY_TASK_ID=4 bash " + quoted(path("job.sh")));
@@ -216,15 +218,17 @@ TEST_F(FarmTest, WedgeRefusesUnknownKeysAndWrongTypesNamingTheKey)
               "--set gas.vortcity: unknown key: " + scene +
                   " has no \"vortcity\" in gas (it has the keys advection, ambient_temperature, buoyancy, vorticity, "
                   "viscosity, dissipation); the key must be written in the scene");
-    EXPECT_EQ(message("sources.2.density=1"),
-              "--set sources.2.density: unknown key: sources in " + scene + " is an array of 1 (indices 0 to 0), not \"2\"");
+    EXPECT_EQ(message("sources.2.density=1"), "--set sources.2.density: unknown key: sources in " + scene +
+                                                  " is an array of 1 (indices 0 to 0), not \"2\"");
     EXPECT_EQ(message("gas.vorticity=strong"),
               "--set gas.vorticity=strong: wrong type: expected a number (the scene has 0.3), got \"strong\"");
     EXPECT_EQ(message("time.end_frame=2.5"),
               "--set time.end_frame=2.5: wrong type: expected an integer (the scene has 4), got \"2.5\"");
-    EXPECT_EQ(message("output.half=true"), "--set output.half: the wedge sets the name and output of each variant itself");
+    EXPECT_EQ(message("output.half=true"),
+              "--set output.half: the wedge sets the name and output of each variant itself");
     EXPECT_EQ(message("gas.buoyancy=1"),
-              "--set gas.buoyancy: the scene's value is an object; --set takes keys that hold a number, a boolean or a string");
+              "--set gas.buoyancy: the scene's value is an object; --set takes keys that hold a number, a boolean or a "
+              "string");
     // A value of the right type that the scene loader refuses is reported by the loader, with the
     // variant's file and the JSON pointer.
     EXPECT_NE(message("gas.vorticity=-1").find("tiny_gas.vorticity--1.json: /gas/vorticity: expected a number >= 0"),
@@ -237,7 +241,8 @@ TEST_F(FarmTest, WedgeRefusesUnknownKeysAndWrongTypesNamingTheKey)
 TEST_F(FarmTest, CommandLineRefusesBeforeSubmitting)
 {
     const std::string scene = writeTinyPlume(mDir.string());
-    const CommandResult dry = runStoke("farm render " + quoted(scene) + " --frames 1-4 --chunk 2 --partition fx --dry-run");
+    const CommandResult dry =
+        runStoke("farm render " + quoted(scene) + " --frames 1-4 --chunk 2 --partition fx --dry-run");
     ASSERT_EQ(dry.status, 0) << dry.output;
     EXPECT_NE(dry.output.find("#SBATCH --array=1-2\n#SBATCH --partition=fx\n"), std::string::npos) << dry.output;
     EXPECT_NE(dry.output.find("#SBATCH --output=" + path("out/farm/logs/%A_%a.log")), std::string::npos) << dry.output;
@@ -281,7 +286,8 @@ TEST_F(FarmTest, RenderSkipsFramesAlreadyRendered)
     r = runStoke("render " + quoted(scene) + " --skip-existing --no-flipbook");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("frame 1 (1/2) skipped: " + exr1 + " exists"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("stoke: skipped 1 frame already rendered (--skip-existing)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("stoke: skipped 1 frame already rendered (--skip-existing)"), std::string::npos)
+        << r.output;
     EXPECT_EQ(fs::last_write_time(exr1), time1);
     EXPECT_EQ(readText(exr1), bytes1);
     EXPECT_TRUE(fs::exists(exr2));

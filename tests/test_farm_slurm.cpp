@@ -47,8 +47,8 @@ protected:
             pid_t pid = 0;
             if (in >> pid && pid > 0) daemons.push_back({d, pid});
         }
-        const CommandResult stop =
-            runShell(quoted(std::string(STOKE_SOURCE_DIR) + "/tests/farm/stop_slurm.sh") + " " + quoted((sRoot / "slurm").string()));
+        const CommandResult stop = runShell(quoted(std::string(STOKE_SOURCE_DIR) + "/tests/farm/stop_slurm.sh") + " " +
+                                            quoted((sRoot / "slurm").string()));
         EXPECT_EQ(stop.status, 0) << stop.output;
         for (const auto& [name, pid] : daemons)
             EXPECT_NE(::kill(pid, 0), 0) << name << " (pid " << pid << ") is still running after stop_slurm.sh";
@@ -142,7 +142,8 @@ TEST_F(FarmSlurmTest, RenderArrayEqualsLocalRenderAndRetryRedoesOnlyTheFailedTas
     for (int f = 1; f <= 4; ++f) {
         const std::string farmExr = cache + "/render/" + frameName("tiny", f) + ".exr";
         ASSERT_TRUE(fs::exists(farmExr)) << farmExr;
-        r = runStoke("compare " + quoted(farmExr) + " " + quoted(path("render/local/render/" + frameName("tiny", f) + ".exr")));
+        r = runStoke("compare " + quoted(farmExr) + " " +
+                     quoted(path("render/local/render/" + frameName("tiny", f) + ".exr")));
         EXPECT_EQ(r.status, 0) << r.output;
         EXPECT_NE(r.output.find("max error 0 "), std::string::npos) << "frame " << f << ":\n" << r.output;
     }

@@ -31,7 +31,8 @@ Scene tank(const std::string& extra, int n = 16)
 
 TEST(FlipTransfer, UniformVelocityRoundTripsExactly)
 {
-    const Scene sc = tank(R"("liquid": {"regions": [{"type": "box", "min": [0.1, 0.1, 0.1], "max": [0.9, 0.6, 0.9]}]})");
+    const Scene sc =
+        tank(R"("liquid": {"regions": [{"type": "box", "min": [0.1, 0.1, 0.1], "max": [0.9, 0.6, 0.9]}]})");
     LiquidSolver solver(sc);
     LiquidParticles p = *solver.liquidParticles();
     ASSERT_GT(p.size(), 1000u);
@@ -54,7 +55,8 @@ TEST(FlipTransfer, ApicKeepsARigidRotation)
 {
     // v = omega x (x - c) about z: linear in x, so P2G with the affine term and APIC's G2P give it
     // back, velocity and gradient, for every particle whose stencil the liquid covers.
-    const Scene sc = tank(R"("liquid": {"method": "apic", "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1]}]})");
+    const Scene sc =
+        tank(R"("liquid": {"method": "apic", "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1]}]})");
     LiquidSolver solver(sc);
     LiquidParticles p = *solver.liquidParticles();
     const float omega = 2.f;
@@ -105,14 +107,16 @@ TEST(LiquidSolverTest, ParticlesStayInTheDomainAndOutOfSolids)
 {
     // A dam break onto a sphere.
     const Scene sc = tank(R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.35, 0.8, 1]}]},
-                             "colliders": [{"shape": {"type": "sphere", "center": [0.65, 0.15, 0.5], "radius": 0.15}}])");
+                             "colliders": [{"shape": {"type": "sphere", "center": [0.65, 0.15, 0.5],
+                                                       "radius": 0.15}}])");
     LiquidSolver solver(sc);
     double t = 0.0;
     int steps = 0;
     for (int f = 1; f <= 12; ++f) {
         const double end = double(f) / 24.0;
         while (t < end - 1e-12) {
-            const double dt = std::min(end - t, double(sc.time.cfl) * sc.grid.dx / std::max(1e-3f, solver.speedBound(f)));
+            const double dt =
+                std::min(end - t, double(sc.time.cfl) * sc.grid.dx / std::max(1e-3f, solver.speedBound(f)));
             solver.step(float(dt), t += dt, f);
             ++steps;
             const LiquidParticles& p = *solver.liquidParticles();
@@ -250,13 +254,16 @@ double ballPressureError(int n, bool ghost)
 
 TEST(FreeSurfacePressure, GhostFluidIsSecondOrderAtTheSurfaceAndStairStepsFirst)
 {
-    const double g16 = ballPressureError(16, true), g32 = ballPressureError(32, true), g64 = ballPressureError(64, true);
-    const double s16 = ballPressureError(16, false), s32 = ballPressureError(32, false), s64 = ballPressureError(64, false);
+    const double g16 = ballPressureError(16, true), g32 = ballPressureError(32, true),
+                 g64 = ballPressureError(64, true);
+    const double s16 = ballPressureError(16, false), s32 = ballPressureError(32, false),
+                 s64 = ballPressureError(64, false);
     // Orders over the two halvings from 16 to 64 cells, in the max norm (which the surface's
     // changing position relative to the cells makes noisier than an average).
     const double ghostOrder = std::log2(g16 / g64) / 2.0, stairOrder = std::log2(s16 / s64) / 2.0;
-    std::printf("ball pressure error, ghost fluid: %.3g %.3g %.3g (order %.2f); stair-step: %.3g %.3g %.3g (order %.2f)\n",
-                g16, g32, g64, ghostOrder, s16, s32, s64, stairOrder);
+    std::printf(
+        "ball pressure error, ghost fluid: %.3g %.3g %.3g (order %.2f); stair-step: %.3g %.3g %.3g (order %.2f)\n", g16,
+        g32, g64, ghostOrder, s16, s32, s64, stairOrder);
     EXPECT_GT(ghostOrder, 1.5);
     EXPECT_LT(stairOrder, 1.3);
     EXPECT_LT(g64, 0.1 * s64) << "ghost fluid is far more accurate at the same resolution";
@@ -308,8 +315,11 @@ TEST(LiquidScene, MessagesNameTheKey)
     const std::string d = R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1], "resolution": [8, 8, 8]}, )";
     EXPECT_EQ("water.json: /liquid: a liquid needs at least one of \"regions\" or \"sources\"",
               loadError(d + R"("liquid": {}})"));
-    EXPECT_EQ("water.json: /liquid/flip_ratio: expected a FLIP fraction from 0 (PIC) to 1 (FLIP), got 1.5",
-              loadError(d + R"("liquid": {"flip_ratio": 1.5, "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]}})"));
+    EXPECT_EQ(
+        "water.json: /liquid/flip_ratio: expected a FLIP fraction from 0 (PIC) to 1 (FLIP), got 1.5",
+        loadError(
+            d +
+            R"("liquid": {"flip_ratio": 1.5, "regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]}})"));
     EXPECT_EQ("water.json: /liquid/regions/0: the shape lies entirely outside the domain",
               loadError(d + R"("liquid": {"regions": [{"type": "sphere", "center": [5, 5, 5], "radius": 0.5}]}})"));
 }

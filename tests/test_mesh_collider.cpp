@@ -98,7 +98,8 @@ TEST(MeshSdfTest, SphereMeshMatchesTheAnalyticDistance)
         for (int j = sdf.lo[1]; j <= sdf.hi[1]; ++j)
             for (int i = sdf.lo[0]; i <= sdf.hi[0]; ++i) {
                 const Vec3 p = g.cellCentreWorld(i, j, k);
-                const double exact = std::sqrt(std::pow(p.x - 0.5, 2) + std::pow(p.y - 0.5, 2) + std::pow(p.z - 0.5, 2)) - r;
+                const double exact =
+                    std::sqrt(std::pow(p.x - 0.5, 2) + std::pow(p.y - 0.5, 2) + std::pow(p.z - 0.5, 2)) - r;
                 const double d = sdf.distance[sdf.index(i, j, k)];
                 if (std::fabs(exact) < 2.5 * g.dx) worst = std::max(worst, std::fabs(d - exact));
                 if (std::fabs(exact) > 0.05 * g.dx && (d < 0) != (exact < 0)) ++wrongSign;
@@ -365,13 +366,15 @@ TEST_F(MeshColliderTest, ThinFastPlateSweepsASmokeLayerWithoutLeaking)
                  "boundary": {"default": {"type": "wall"}, "x-": {"type": "open"}, "x+": {"type": "open"}}},
       "time": {"fps": 24, "start_frame": 1, "end_frame": 14, "cfl": 2.0, "max_substeps": 40},
       "gas": {"buoyancy": {"density": 0, "temperature": 0}, "vorticity": 0},
-      "sources": [{"shape": {"type": "box", "min": [0.35, 0, 0], "max": [0.6, 0.5, 0.5]}, "density": 24, "frames": [1, 1]}],
+      "sources": [{"shape": {"type": "box", "min": [0.35, 0, 0], "max": [0.6, 0.5, 0.5]},
+                    "density": 24, "frames": [1, 1]}],
       "colliders": [{"name": "plate", "shape": {"type": "mesh", "file": "plate.obj"}, "thickness": 0.002,
                      "animation": {"keys": [{"time": 0.0417, "translate": [0.1, 0, 0]},
                                             {"time": 0.5833, "translate": [0.9, 0, 0]}]}}]
     })";
     const Scene sc = loadScene(scenePath);
-    EXPECT_NEAR(0.8 / 0.5416, double(SmokeSolver(sc).speedBound(2)) / 2.0, 0.02) << "the plate's speed, times the CFL number";
+    EXPECT_NEAR(0.8 / 0.5416, double(SmokeSolver(sc).speedBound(2)) / 2.0, 0.02)
+        << "the plate's speed, times the CFL number";
     RunOptions run;
     run.outDir = dir("out");
     runSimulation(sc, run);
@@ -462,7 +465,10 @@ TEST_F(MeshColliderTest, LoaderNamesTheMeshFileInItsMessages)
       "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
                      "min": [0, 0, 0], "max": [1, 1, 0]}],
       "bufferViews": [{"buffer": 0, "byteLength": 36}],
-      "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})";
+      "buffers": [{"byteLength": 36, "uri": ")"
+                                    "data:application/octet-stream;base64,"
+                                    "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"
+                                    R"("}]})";
 
     EXPECT_EQ(scenePath + ": /colliders/0/shape/file: no such mesh file " + dir("missing.gltf"),
               sceneError(head + R"({"shape": {"type": "mesh", "file": "missing.gltf"}}]})", scenePath));
@@ -470,17 +476,19 @@ TEST_F(MeshColliderTest, LoaderNamesTheMeshFileInItsMessages)
                   " has no animation clip named \"Walk\" (it has \"Wave\")",
               sceneError(head + R"({"shape": {"type": "mesh", "file": "arm.gltf"}, "clip": {"name": "Walk"}}]})",
                          scenePath));
-    EXPECT_EQ(scenePath + ": /colliders/0/clip: " + dir("static.gltf") + " has no skin, so clip \"Wave\" cannot pose it",
-              sceneError(head + R"({"shape": {"type": "mesh", "file": "static.gltf"}, "clip": {"name": "Wave"}}]})",
-                         scenePath));
+    EXPECT_EQ(
+        scenePath + ": /colliders/0/clip: " + dir("static.gltf") + " has no skin, so clip \"Wave\" cannot pose it",
+        sceneError(head + R"({"shape": {"type": "mesh", "file": "static.gltf"}, "clip": {"name": "Wave"}}]})",
+                   scenePath));
     EXPECT_EQ(scenePath + ": /colliders/0/clip: " + dir("cube.obj") +
                   " is an OBJ mesh, which has no skin or clips: a clip needs glTF",
               sceneError(head + R"({"shape": {"type": "mesh", "file": "cube.obj"}, "clip": {"name": "Wave"}}]})",
                          scenePath));
-    EXPECT_EQ(scenePath + ": /colliders/0/clip: a clip poses a glTF mesh: give the collider a shape {\"type\": \"mesh\"}",
-              sceneError(head + R"({"shape": {"type": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.1},
+    EXPECT_EQ(
+        scenePath + ": /colliders/0/clip: a clip poses a glTF mesh: give the collider a shape {\"type\": \"mesh\"}",
+        sceneError(head + R"({"shape": {"type": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.1},
                                    "clip": {"name": "Wave"}}]})",
-                         scenePath));
+                   scenePath));
     std::ofstream(dir("broken.obj")) << "v 0 0 0\nf 1 2 3\n";
     EXPECT_EQ(scenePath + ": /colliders/0/shape/file: " + dir("broken.obj") +
                   ":2: vertex index 2 is out of range (1 vertices so far)",

@@ -49,7 +49,8 @@ Scene sweptBox()
     c.shape.type = ShapeType::Box;
     c.shape.min = Vec3(-0.1f, -0.06f, -0.1f);
     c.shape.max = Vec3(0.1f, 0.06f, 0.1f);
-    c.animation.keys = {test::transformKey(0.0, Vec3(0.25f, 0.5f, 0.5f)), test::transformKey(1.0, Vec3(0.85f, 0.5f, 0.5f), 30.0)};
+    c.animation.keys = {test::transformKey(0.0, Vec3(0.25f, 0.5f, 0.5f)),
+                        test::transformKey(1.0, Vec3(0.85f, 0.5f, 0.5f), 30.0)};
     s.colliders.push_back(c);
     s.output.dir = "";
     return s;

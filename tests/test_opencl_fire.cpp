@@ -157,7 +157,8 @@ TEST_F(OpenClFire, FlameBoostedConfinementMatchesTheCpu)
     MacVelocity got(g);
     dVel.download(rt, &got);
     for (int a = 0; a < 3; ++a)
-        expectClose(expect.component(a), got.component(a), 1e-5, (std::string("boosted confinement ") + "uvw"[a]).c_str());
+        expectClose(expect.component(a), got.component(a), 1e-5,
+                    (std::string("boosted confinement ") + "uvw"[a]).c_str());
 }
 
 // Steps both backends 20 substeps of dt = half a frame.
@@ -185,7 +186,8 @@ TEST_F(OpenClFire, CampfireTwentyStepsAgreeWithTheCpu)
     // value and 5e-6 cells for the embers; the bounds (1e-3, 1e-2 cells) leave room for a GPU's
     // own rounding of cbrt and the solve.
     float speed = 0.f;
-    for (const Array3f* a : {&cpu.velocity().u, &cpu.velocity().v, &cpu.velocity().w}) speed = std::max(speed, maxAbs(*a));
+    for (const Array3f* a : {&cpu.velocity().u, &cpu.velocity().v, &cpu.velocity().w})
+        speed = std::max(speed, maxAbs(*a));
     Array3f tc = cpu.temperature(), tg = cl.temperature();
     for (size_t n = 0; n < tc.size(); ++n) {
         tc[n] -= sc.gas.ambientTemperature;

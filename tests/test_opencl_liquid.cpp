@@ -189,7 +189,8 @@ TEST(ClLiquid, DamBreakMatchesTheCpu)
 TEST(ClLiquid, ApicDamBreakMatchesTheCpu)
 {
     STOKE_REQUIRE_OPENCL();
-    const Scene sc = tank(R"({"method": "apic", "regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}]})");
+    const Scene sc =
+        tank(R"({"method": "apic", "regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}]})");
     expectParity(runBoth(sc, 12, 1.f / 96.f), sc);
 }
 
@@ -197,7 +198,8 @@ TEST(ClLiquid, PourEmitsTheCpuParticles)
 {
     STOKE_REQUIRE_OPENCL();
     const Scene sc = tank(R"({"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.15, 1]}],
-        "sources": [{"shape": {"type": "sphere", "center": [0.3, 0.7, 0.5], "radius": 0.12}, "velocity": [1, -0.5, 0]}]})");
+        "sources": [{"shape": {"type": "sphere", "center": [0.3, 0.7, 0.5], "radius": 0.12},
+                      "velocity": [1, -0.5, 0]}]})");
     LiquidSolver seeded(sc);
     const Parity r = runBoth(sc, 12, 1.f / 96.f);
     expectParity(r, sc);
@@ -207,7 +209,8 @@ TEST(ClLiquid, PourEmitsTheCpuParticles)
 TEST(ClLiquid, StaticSphereColliderMatchesTheCpu)
 {
     STOKE_REQUIRE_OPENCL();
-    const Scene sc = tank(kDam, 16, R"(, "colliders": [{"shape": {"type": "sphere", "center": [0.55, 0.15, 0.5], "radius": 0.15}}])");
+    const Scene sc = tank(
+        kDam, 16, R"(, "colliders": [{"shape": {"type": "sphere", "center": [0.55, 0.15, 0.5], "radius": 0.15}}])");
     expectParity(runBoth(sc, 24, 1.f / 96.f), sc);
     // No particle is left inside the sphere.
     ClLiquidSolver cl(sc);
@@ -236,7 +239,8 @@ TEST(ClLiquid, TwoRunsGiveTheSameBytes)
 {
     STOKE_REQUIRE_OPENCL();
     const Scene sc = tank(R"({"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}],
-        "sources": [{"shape": {"type": "sphere", "center": [0.7, 0.7, 0.5], "radius": 0.1}, "velocity": [-1, 0, 0]}]})");
+        "sources": [{"shape": {"type": "sphere", "center": [0.7, 0.7, 0.5], "radius": 0.1},
+                      "velocity": [-1, 0, 0]}]})");
     auto run = [&] {
         ClLiquidSolver cl(sc);
         double t = 0.0;
@@ -258,9 +262,13 @@ TEST(ClLiquid, KeyframedPaddleMatchesTheCpu)
     STOKE_REQUIRE_OPENCL();
     // A box paddle sweeping through the dam at 1.2 m/s and turning 40 degrees about y: the device
     // takes the pose and measures the distance in the box's frame, as the CPU does.
-    const Scene sc = tank(kDam, 16, R"(, "colliders": [{"name": "paddle", "shape": {"type": "box", "min": [-0.05, 0, -0.15], "max": [0.05, 0.5, 0.15]},
+    const Scene sc = tank(
+        kDam, 16,
+        R"(, "colliders": [{"name": "paddle",
+             "shape": {"type": "box", "min": [-0.05, 0, -0.15], "max": [0.05, 0.5, 0.15]},
         "animation": {"keys": [{"time": 0, "translate": [0.1, 0, 0.5]},
-                               {"time": 0.5, "translate": [0.7, 0, 0.5], "rotate": {"axis": [0, 1, 0], "angle_deg": 40}}]}}])");
+                               {"time": 0.5, "translate": [0.7, 0, 0.5],
+                                 "rotate": {"axis": [0, 1, 0], "angle_deg": 40}}]}}])");
     expectParity(runBoth(sc, 12, 1.f / 96.f), sc);
 }
 
@@ -274,8 +282,10 @@ TEST(ClLiquid, SkinnedWalkerWadesAsOnTheCpu)
       "time": {"fps": 24, "start_frame": 10, "end_frame": 11, "cfl": 1.0},
       "gravity": [0, -9.81, 0],
       "liquid": {"regions": [{"type": "box", "min": [-0.4, 0, -0.4], "max": [1.2, 0.3, 0.4]}]},
-      "colliders": [{"name": "walker", "shape": {"type": "mesh", "file": "assets/walker.gltf"}, "clip": {"name": "Walk"}}]
-    })", std::string(STOKE_SOURCE_DIR) + "/scenes/walker_pool_test.json");
+      "colliders": [{"name": "walker", "shape": {"type": "mesh", "file": "assets/walker.gltf"},
+                      "clip": {"name": "Walk"}}]
+    })",
+                                std::string(STOKE_SOURCE_DIR) + "/scenes/walker_pool_test.json");
     LiquidSolver cpu(sc);
     ClLiquidSolver cl(sc);
     EXPECT_EQ(cpu.speedBound(10), cl.speedBound(10));
@@ -302,8 +312,9 @@ TEST(ClLiquid, SkinnedWalkerWadesAsOnTheCpu)
         diff = std::max(diff, test::maxDiff(cpu.velocity().component(c), cl.velocity().component(c)));
         speed = std::max(speed, test::maxAbs(cpu.velocity().component(c)));
     }
-    std::printf("walker: deepest particle %.3g m inside, %zu particles (cpu %zu); face velocity diff %.3g of %.3g m/s\n",
-                -double(deepest), p.size(), cpu.liquidParticles()->size(), double(diff), double(speed));
+    std::printf(
+        "walker: deepest particle %.3g m inside, %zu particles (cpu %zu); face velocity diff %.3g of %.3g m/s\n",
+        -double(deepest), p.size(), cpu.liquidParticles()->size(), double(diff), double(speed));
     // Measured on PoCL: the same 24,400 particles, face velocities within 2.2e-6 of 0.96 m/s.
     EXPECT_EQ(p.size(), cpu.liquidParticles()->size());
     EXPECT_GT(speed, 0.3f);
@@ -326,7 +337,8 @@ TEST(ClLiquid, TheCpuResumesADeviceCheckpoint)
     STOKE_REQUIRE_OPENCL();
     // Six substeps on the device, its checkpoint read by the CPU solver, six more on both.
     const Scene sc = tank(R"({"regions": [{"type": "box", "min": [0, 0, 0], "max": [0.4, 0.7, 1]}],
-        "sources": [{"shape": {"type": "sphere", "center": [0.7, 0.7, 0.5], "radius": 0.1}, "velocity": [-1, 0, 0]}]})");
+        "sources": [{"shape": {"type": "sphere", "center": [0.7, 0.7, 0.5], "radius": 0.1},
+                      "velocity": [-1, 0, 0]}]})");
     const float dt = 1.f / 96.f;
     ClLiquidSolver cl(sc);
     double t = 0.0;

@@ -69,7 +69,8 @@ TEST(OpenClPlume, TwentyStepsAgreeWithTheCpu)
         tg[n] -= scene.gas.ambientTemperature;
     }
     float speed = 0.f;
-    for (const Array3f* a : {&cpu.velocity().u, &cpu.velocity().v, &cpu.velocity().w}) speed = std::max(speed, maxAbs(*a));
+    for (const Array3f* a : {&cpu.velocity().u, &cpu.velocity().v, &cpu.velocity().w})
+        speed = std::max(speed, maxAbs(*a));
     for (const auto& f : fields) {
         const Array3f& a = f.a ? *f.a : tc;
         const Array3f& b = f.b ? *f.b : tg;

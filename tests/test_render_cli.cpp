@@ -90,7 +90,8 @@ TEST_F(RenderCliTest, HelpListsEveryFlag)
     for (const char* flag : {"--cache", "--out", "--frames", "--vdb", "--spp", "--resolution", "--threads", "--quiet"})
         EXPECT_TRUE(contains(r.output, flag)) << flag;
     const CommandResult c = runStoke("compare --help");
-    for (const char* flag : {"--fail", "--warn", "--failpercent", "--diff"}) EXPECT_TRUE(contains(c.output, flag)) << flag;
+    for (const char* flag : {"--fail", "--warn", "--failpercent", "--diff"})
+        EXPECT_TRUE(contains(c.output, flag)) << flag;
     const CommandResult run = runStoke("run --help");
     for (const char* flag : {"--out", "--frames", "--backend", "--device", "--spp", "--resolution", "--threads",
                              "--resume"})
@@ -150,7 +151,8 @@ TEST_F(RenderCliTest, MissingTruncatedAndGridlessFramesAreNamedAndTheOthersStill
     EXPECT_EQ(1, r.status) << r.output;
     EXPECT_TRUE(contains(r.output, "4 frames could not be rendered")) << r.output;
     EXPECT_TRUE(contains(r.output, frame(2) + ": missing cache frame 2")) << r.output;
-    EXPECT_TRUE(contains(r.output, frame(3) + ": truncated VDB file: " + std::to_string(size / 2) + " bytes")) << r.output;
+    EXPECT_TRUE(contains(r.output, frame(3) + ": truncated VDB file: " + std::to_string(size / 2) + " bytes"))
+        << r.output;
     EXPECT_TRUE(contains(r.output, frame(1) + ": no grid named 'heat' for the temperature role (render block "
                                               "grids.temperature); the file has: density, temperature"))
         << r.output;
@@ -240,8 +242,9 @@ TEST_F(RenderCliTest, RendersBlendersFireFrameThroughVdb)
     const CommandResult bad = runStoke("render '" + path("wrong.json") + "' --vdb '" + vdb + "' --out '" +
                                        mDir.string() + "' -q");
     EXPECT_EQ(1, bad.status);
-    EXPECT_TRUE(contains(bad.output, vdb + ": no grid named 'smoke' for the density role (render block "
-                                           "grids.density); the file has: density, flame, shadow, temperature, velocity"))
+    EXPECT_TRUE(contains(bad.output, vdb +
+                                         ": no grid named 'smoke' for the density role (render block "
+                                         "grids.density); the file has: density, flame, shadow, temperature, velocity"))
         << bad.output;
 }
 
@@ -261,7 +264,8 @@ TEST_F(RenderCliTest, CompareReportsErrorsAndDifferences)
     EXPECT_EQ(0, loose.status) << loose.output;
     const CommandResult missing = runStoke("compare '" + exr(1) + "' '" + path("nope.exr") + "'");
     EXPECT_EQ(1, missing.status);
-    EXPECT_TRUE(contains(missing.output, "stoke: error: " + path("nope.exr") + ": no such image file")) << missing.output;
+    EXPECT_TRUE(contains(missing.output, "stoke: error: " + path("nope.exr") + ": no such image file"))
+        << missing.output;
     std::ofstream(path("junk.exr")) << "junk";
     const CommandResult junk = runStoke("compare '" + path("junk.exr") + "' '" + exr(1) + "'");
     EXPECT_EQ(1, junk.status);

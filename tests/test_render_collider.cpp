@@ -288,7 +288,8 @@ bool sameFilms(const Film& a, const Film& b)
         for (int x = 0; x < a.width(); ++x) {
             const PixelValue &p = a.at(x, y), &q = b.at(x, y);
             for (int c = 0; c < 3; ++c)
-                if (p.emission[c] != q.emission[c] || p.scatter[c] != q.scatter[c] || p.background[c] != q.background[c])
+                if (p.emission[c] != q.emission[c] || p.scatter[c] != q.scatter[c] ||
+                    p.background[c] != q.background[c])
                     return false;
             if (p.alpha != q.alpha || !(p.depth == q.depth)) return false;
         }

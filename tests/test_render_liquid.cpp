@@ -63,7 +63,8 @@ openvdb::FloatGrid::Ptr boxLevelSet(const Vec3& lo, const Vec3& hi, const std::s
     g->setName(name);
     g->setGridClass(openvdb::GRID_LEVEL_SET);
     openvdb::FloatGrid::Accessor acc = g->getAccessor();
-    const openvdb::Coord a(int(std::floor(lo.x / kH)) - 4, int(std::floor(lo.y / kH)) - 4, int(std::floor(lo.z / kH)) - 4);
+    const openvdb::Coord a(int(std::floor(lo.x / kH)) - 4, int(std::floor(lo.y / kH)) - 4,
+                           int(std::floor(lo.z / kH)) - 4);
     const openvdb::Coord b(int(std::ceil(hi.x / kH)) + 4, int(std::ceil(hi.y / kH)) + 4, int(std::ceil(hi.z / kH)) + 4);
     for (int i = a.x(); i <= b.x(); ++i)
         for (int j = a.y(); j <= b.y(); ++j)
@@ -301,10 +302,13 @@ bool sameBytes(const Film& a, const Film& b)
 
 TEST_F(LiquidRenderTest, FramesWithoutASurfaceOrWithWaterOffRenderAsBefore)
 {
-    const std::vector<openvdb::CoordBBox> smoke{openvdb::CoordBBox(openvdb::Coord(10, 10, 10), openvdb::Coord(30, 30, 30))};
-    const std::string plain = writeFrame("plain.vdb", {sphereLevelSet(Vec3(0.2f, 0.2f, 0.1f), 0.08f, "collider")}, true, smoke);
+    const std::vector<openvdb::CoordBBox> smoke{
+        openvdb::CoordBBox(openvdb::Coord(10, 10, 10), openvdb::Coord(30, 30, 30))};
+    const std::string plain =
+        writeFrame("plain.vdb", {sphereLevelSet(Vec3(0.2f, 0.2f, 0.1f), 0.08f, "collider")}, true, smoke);
     const std::string wet = writeFrame(
-        "wet.vdb", {sphereLevelSet(Vec3(0.2f, 0.2f, 0.1f), 0.08f, "collider"), boxLevelSet(kSlabLo, kSlabHi)}, true, smoke);
+        "wet.vdb", {sphereLevelSet(Vec3(0.2f, 0.2f, 0.1f), 0.08f, "collider"), boxLevelSet(kSlabLo, kSlabHi)}, true,
+        smoke);
     RenderSettings s = defaultRenderSettings();
     s.samples = 1;
     const Camera cam(Vec3(0.2f, 0.3f, 1.5f), Vec3(0.2f, 0.2f, 0.2f), kUp, 40.f, 32, 24);
@@ -354,14 +358,17 @@ TEST_F(LiquidRenderTest, BadSurfaceGridsAndKeysFailWithTheFileAndTheKey)
         renderVdbFile(file, s, Camera(Vec3(0.3f, 0.3f, 2.f), Vec3(0.3f, 0.3f, 0.f), kUp, 40.f, 4, 4), 1);
         FAIL() << "a fog volume as the surface must be refused";
     } catch (const IoError& e) {
-        EXPECT_EQ(std::string(e.what()), file + ": grid 'surface' (render block grids.surface) is a fog volume; a "
-                                                "liquid surface needs a level set (signed distance in m, negative inside)");
+        EXPECT_EQ(std::string(e.what()),
+                  file +
+                      ": grid 'surface' (render block grids.surface) is a fog volume; a "
+                      "liquid surface needs a level set (signed distance in m, negative inside)");
     }
     try {
         parseRenderSettings(R"({"water": {"ior": 0.5}})", "scene.json");
         FAIL() << "an index below 1 must be refused";
     } catch (const SceneError& e) {
-        EXPECT_EQ(std::string(e.what()), "scene.json: /render/water/ior: expected a number in [1, 4] (index of refraction), got 0.5");
+        EXPECT_EQ(std::string(e.what()),
+                  "scene.json: /render/water/ior: expected a number in [1, 4] (index of refraction), got 0.5");
     }
     try {
         parseRenderSettings(R"({"water": {"absorption": [0.4, -1, 0]}})", "scene.json");
@@ -370,8 +377,10 @@ TEST_F(LiquidRenderTest, BadSurfaceGridsAndKeysFailWithTheFileAndTheKey)
         EXPECT_EQ(std::string(e.what()), "scene.json: /render/water/absorption: expected an array of 3 numbers >= 0 "
                                          "(absorption per channel, 1/m), got [0.4,-1,0]");
     }
-    const RenderSettings w = parseRenderSettings(R"({"water": {"absorption": [0.5, 0.1, 0.05], "ior": 1.5, "enabled": false},
-                                                     "grids": {"surface": "ls"}})", "scene.json");
+    const RenderSettings w =
+        parseRenderSettings(R"({"water": {"absorption": [0.5, 0.1, 0.05], "ior": 1.5, "enabled": false},
+                                                     "grids": {"surface": "ls"}})",
+                            "scene.json");
     EXPECT_FALSE(w.water.enabled);
     EXPECT_FLOAT_EQ(w.water.ior, 1.5f);
     EXPECT_FLOAT_EQ(w.water.absorption.z, 0.05f);

@@ -194,7 +194,8 @@ TEST(Blackbody, ChromaticityLiesOnThePlanckianLocusFrom1000To10000K)
         double x = 0, y = 0, rx = 0, ry = 0;
         xyChromaticity(blackbodyXyz(t), &x, &y);
         krystekXy(t, &rx, &ry);
-        EXPECT_LT(std::hypot(x - rx, y - ry), 0.002) << t << " K: (" << x << ", " << y << ") vs (" << rx << ", " << ry << ")";
+        EXPECT_LT(std::hypot(x - rx, y - ry), 0.002)
+            << t << " K: (" << x << ", " << y << ") vs (" << rx << ", " << ry << ")";
     }
 }
 

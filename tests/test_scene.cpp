@@ -621,7 +621,8 @@ TEST(SceneFiles, RenderBlockIsKeptForTheRendererAndMustBeAnObject)
     const std::string base = R"({"domain": {"min": [0,0,0], "max": [1,1,1], "voxel_size": 0.25}, "render": )";
     const Scene s = parseScene(base + R"({"samples": 4}})", "scenes/test.json");
     EXPECT_EQ(R"({"samples":4})", s.renderJson);
-    EXPECT_EQ("", parseScene(R"({"domain": {"min": [0,0,0], "max": [1,1,1], "voxel_size": 0.25}})", "s.json").renderJson);
+    EXPECT_EQ("",
+              parseScene(R"({"domain": {"min": [0,0,0], "max": [1,1,1], "voxel_size": 0.25}})", "s.json").renderJson);
     try {
         parseScene(base + "3}", "scenes/test.json");
         FAIL() << "expected a SceneError";

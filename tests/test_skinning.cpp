@@ -114,7 +114,8 @@ std::string writeTwoBoneRig()
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.attributes["POSITION"] = b.accessor({0.5f, 2.f, 0.f, 0.6f, 2.f, 0.f, 0.5f, 2.f, 0.1f}, TINYGLTF_TYPE_VEC3);
     prim.attributes["JOINTS_0"] = b.accessor({0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0}, TINYGLTF_TYPE_VEC4);
-    prim.attributes["WEIGHTS_0"] = b.accessor({0.3f, 0.7f, 0, 0, 0.3f, 0.7f, 0, 0, 0.3f, 0.7f, 0, 0}, TINYGLTF_TYPE_VEC4);
+    prim.attributes["WEIGHTS_0"] =
+        b.accessor({0.3f, 0.7f, 0, 0, 0.3f, 0.7f, 0, 0, 0.3f, 0.7f, 0, 0}, TINYGLTF_TYPE_VEC4);
     tinygltf::Mesh mesh;
     mesh.name = "tri";
     mesh.primitives.push_back(prim);

@@ -12,7 +12,8 @@ std::string shellQuote(const std::string& word)
 {
     bool plain = !word.empty();
     for (char c : word)
-        plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::string("_./=:,+-@%").find(c) != std::string::npos);
+        plain = plain &&
+                (std::isalnum(static_cast<unsigned char>(c)) || std::string("_./=:,+-@%").find(c) != std::string::npos);
     if (plain) return word;
     std::string out = "'";
     for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -85,8 +86,8 @@ std::string batchScriptText(const ArrayScript& s)
     return o.str();
 }
 
-std::string renderTaskBody(const std::string& stoke, const std::string& scene, const std::vector<std::string>& renderArgs,
-                           int firstFrame, int lastFrame, int chunk)
+std::string renderTaskBody(const std::string& stoke, const std::string& scene,
+                           const std::vector<std::string>& renderArgs, int firstFrame, int lastFrame, int chunk)
 {
     std::ostringstream o;
     o << "# Frames " << firstFrame << "-" << lastFrame << ", " << chunk << " per task.\n";

@@ -44,8 +44,8 @@ std::pair<int, int> chunkFrames(int firstFrame, int lastFrame, int chunk, int ta
 // The body of a render task: frames A + (task-1) chunk onwards, rendered by `stoke render` with
 // --skip-existing (so that a retry redoes only what is missing) and --no-flipbook (the tasks of one
 // sequence would each make a partial one). `renderArgs` come after the scene: --cache, --out, --spp...
-std::string renderTaskBody(const std::string& stoke, const std::string& scene, const std::vector<std::string>& renderArgs,
-                           int firstFrame, int lastFrame, int chunk);
+std::string renderTaskBody(const std::string& stoke, const std::string& scene,
+                           const std::vector<std::string>& renderArgs, int firstFrame, int lastFrame, int chunk);
 
 // The body of a wedge task: task t runs `stoke <verb> scenes[t-1] <args...> <dirFlag> dirs[t-1]`
 // (verb sim with --out, or render with --cache and --skip-existing). With `resumeNames` (the

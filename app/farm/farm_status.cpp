@@ -11,7 +11,10 @@
 namespace stoke::farm {
 namespace {
 
-bool isQueuedPending(const std::string& s) { return s == "PENDING" || s == "REQUEUED" || s == "REQUEUE_HOLD" || s == "RESV_DEL_HOLD"; }
+bool isQueuedPending(const std::string& s)
+{
+    return s == "PENDING" || s == "REQUEUED" || s == "REQUEUE_HOLD" || s == "RESV_DEL_HOLD";
+}
 bool isQueuedRunning(const std::string& s)
 {
     static const std::set<std::string> running = {"RUNNING", "CONFIGURING", "COMPLETING", "SUSPENDED",
@@ -85,7 +88,8 @@ JobStatus queryJobStatus(const JobRecord& record)
         } else if (q != queued.end() && isQueuedPending(q->second.state)) {
             const bool never = q->second.reason.find("DependencyNeverSatisfied") != std::string::npos;
             t.state = never ? TaskState::Blocked : TaskState::Pending;
-            t.detail = never ? "will not run: the task it depends on failed (DependencyNeverSatisfied)" : q->second.reason;
+            t.detail =
+                never ? "will not run: the task it depends on failed (DependencyNeverSatisfied)" : q->second.reason;
         } else if (q != queued.end() && isQueuedRunning(q->second.state)) {
             t.state = TaskState::Running;
             t.detail = q->second.state;
@@ -157,8 +161,12 @@ std::string jobStatusJson(const JobStatus& s)
         j[stateName(k)] = s.count(k);
     j["tasks"] = nlohmann::ordered_json::array();
     for (const TaskStatus& t : s.tasks)
-        j["tasks"].push_back(
-            {{"task", t.task}, {"state", stateName(t.state)}, {"detail", t.detail}, {"label", t.label}, {"log", t.log}, {"retried_in", t.retriedIn}});
+        j["tasks"].push_back({{"task", t.task},
+                              {"state", stateName(t.state)},
+                              {"detail", t.detail},
+                              {"label", t.label},
+                              {"log", t.log},
+                              {"retried_in", t.retriedIn}});
     if (!s.record.thenRenderJob.empty()) j["then_render_job"] = s.record.thenRenderJob;
     return j.dump(2);
 }

@@ -67,7 +67,8 @@ void writeJson(const std::string& path, const Json& j)
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to)
 {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
     return s;
 }
 

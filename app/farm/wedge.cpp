@@ -61,8 +61,8 @@ Json* resolve(Json* scene, const std::string& key, const std::string& sceneFile)
         if (at->is_object()) {
             auto it = at->find(part);
             if (it == at->end())
-                throw UsageError("--set " + key + ": unknown key: " + sceneFile + " has no \"" + part + "\" in " + here +
-                                 " (it has " + keysOf(*at) + "); the key must be written in the scene");
+                throw UsageError("--set " + key + ": unknown key: " + sceneFile + " has no \"" + part + "\" in " +
+                                 here + " (it has " + keysOf(*at) + "); the key must be written in the scene");
             at = &*it;
         } else if (at->is_array()) {
             char* end = nullptr;
@@ -113,7 +113,8 @@ Json typedValue(const Json& current, const std::string& key, const std::string& 
 std::string nameSafe(const std::string& text)
 {
     std::string out;
-    for (char c : text) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-') ? c : '_';
+    for (char c : text)
+        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-') ? c : '_';
     return out;
 }
 
@@ -182,7 +183,8 @@ std::vector<WedgeVariant> planWedge(const Json& scene, const std::string& sceneP
             v.labels.push_back(axes[a].key + "=" + axes[a].values[pick[a]]);
         }
         if (!names.insert(v.name).second)
-            throw UsageError("--set: two variants would both be named " + v.name + "; use values that differ in letters or digits");
+            throw UsageError("--set: two variants would both be named " + v.name +
+                             "; use values that differ in letters or digits");
         v.scenePath = (fs::path(wedgeDir) / (v.name + ".json")).string();
         v.outDir = (fs::path(wedgeDir) / v.name).string();
         v.scene["name"] = v.name;

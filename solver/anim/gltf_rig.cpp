@@ -156,7 +156,8 @@ Rig Rig::load(const std::string& path)
         RigNode& node = rig.mNodes[n];
         node.name = src.name.empty() ? "node" + std::to_string(n) : src.name;
         if (src.matrix.size() == 16) node.matrix = matrixOf(src.matrix, 0);
-        if (src.translation.size() == 3) node.translation = {src.translation[0], src.translation[1], src.translation[2]};
+        if (src.translation.size() == 3)
+            node.translation = {src.translation[0], src.translation[1], src.translation[2]};
         if (src.rotation.size() == 4)
             node.rotation = normalize({src.rotation[3], src.rotation[0], src.rotation[1], src.rotation[2]});
         if (src.scale.size() == 3) node.scale = {src.scale[0], src.scale[1], src.scale[2]};
@@ -213,8 +214,10 @@ Rig Rig::load(const std::string& path)
     for (int n : rig.mOrder) {
         const tinygltf::Node& node = m.nodes[size_t(n)];
         if (node.mesh < 0) continue;
-        if (node.mesh >= int(m.meshes.size())) fail(path, "node " + rig.mNodes[size_t(n)].name + " names a missing mesh");
-        if (node.skin >= int(m.skins.size())) fail(path, "node " + rig.mNodes[size_t(n)].name + " names a missing skin");
+        if (node.mesh >= int(m.meshes.size()))
+            fail(path, "node " + rig.mNodes[size_t(n)].name + " names a missing mesh");
+        if (node.skin >= int(m.skins.size()))
+            fail(path, "node " + rig.mNodes[size_t(n)].name + " names a missing skin");
         RigMeshInstance inst;
         inst.node = n;
         inst.skin = node.skin;
@@ -263,8 +266,10 @@ Rig Rig::load(const std::string& path)
                     const auto ja = prim.attributes.find("JOINTS_" + std::to_string(set));
                     const auto wa = prim.attributes.find("WEIGHTS_" + std::to_string(set));
                     if (ja == prim.attributes.end() || wa == prim.attributes.end()) break;
-                    const std::vector<double> jv = readAccessor(m, path, ja->second, TINYGLTF_TYPE_VEC4, what + " " + ja->first);
-                    const std::vector<double> wv = readAccessor(m, path, wa->second, TINYGLTF_TYPE_VEC4, what + " " + wa->first);
+                    const std::vector<double> jv =
+                        readAccessor(m, path, ja->second, TINYGLTF_TYPE_VEC4, what + " " + ja->first);
+                    const std::vector<double> wv =
+                        readAccessor(m, path, wa->second, TINYGLTF_TYPE_VEC4, what + " " + wa->first);
                     if (jv.size() != 4 * count || wv.size() != 4 * count)
                         fail(path, what + " has joints or weights for a different number of vertices");
                     for (size_t v = 0; v < count; ++v)
@@ -305,7 +310,8 @@ Rig Rig::load(const std::string& path)
             else if (ch.target_path == "rotation") rc.path = ChannelPath::Rotation;
             else if (ch.target_path == "scale") rc.path = ChannelPath::Scale;
             else continue;
-            const std::string what = "animation \"" + clip.name + "\" channel on node " + std::to_string(ch.target_node);
+            const std::string what =
+                "animation \"" + clip.name + "\" channel on node " + std::to_string(ch.target_node);
             if (ch.target_node < 0 || ch.target_node >= int(m.nodes.size())) fail(path, what + ": no such node");
             if (ch.sampler < 0 || ch.sampler >= int(src.samplers.size())) fail(path, what + ": no such sampler");
             rc.node = ch.target_node;
@@ -314,7 +320,8 @@ Rig Rig::load(const std::string& path)
             cs.width = rc.path == ChannelPath::Rotation ? 4 : 3;
             if (s.interpolation == "STEP") cs.interpolation = SamplerInterpolation::Step;
             else if (s.interpolation == "CUBICSPLINE") cs.interpolation = SamplerInterpolation::CubicSpline;
-            else if (s.interpolation.empty() || s.interpolation == "LINEAR") cs.interpolation = SamplerInterpolation::Linear;
+            else if (s.interpolation.empty() || s.interpolation == "LINEAR")
+                cs.interpolation = SamplerInterpolation::Linear;
             else fail(path, what + ": unknown interpolation \"" + s.interpolation + "\"");
             cs.times = readAccessor(m, path, s.input, TINYGLTF_TYPE_SCALAR, what + " input");
             cs.values = readAccessor(m, path, s.output, cs.width == 4 ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
@@ -378,12 +385,14 @@ void Rig::pose(int clip, double t, std::vector<Vec3d>* positions) const
         if (inst.skin >= 0) {
             const RigSkin& skin = mSkins[size_t(inst.skin)];
             joints.resize(skin.joints.size());
-            for (size_t j = 0; j < joints.size(); ++j) joints[j] = globals[size_t(skin.joints[j])] * skin.inverseBind[j];
+            for (size_t j = 0; j < joints.size(); ++j)
+                joints[j] = globals[size_t(skin.joints[j])] * skin.inverseBind[j];
         }
         for (size_t v = inst.firstVertex, e = v + inst.vertexCount; v < e; ++v) {
             // A skinned vertex without weights follows its node, as an unskinned one does.
             const bool skinned = inst.skin >= 0 && mInfluences[v].count > 0;
-            (*positions)[v] = skinned ? skinVertex(mLocal[v], mInfluences[v], joints) : nodeMatrix.transformPoint(mLocal[v]);
+            (*positions)[v] =
+                skinned ? skinVertex(mLocal[v], mInfluences[v], joints) : nodeMatrix.transformPoint(mLocal[v]);
         }
     }
 }

@@ -36,11 +36,13 @@ TriangleMesh readObjMesh(const std::string& path)
                 // "i", "i/t", "i//n" or "i/t/n": only the position index matters.
                 char* end = nullptr;
                 const long i = std::strtol(item.c_str(), &end, 10);
-                if (end == item.c_str() || (*end != '\0' && *end != '/')) bad("expected a vertex index, got \"" + item + "\"");
+                if (end == item.c_str() || (*end != '\0' && *end != '/'))
+                    bad("expected a vertex index, got \"" + item + "\"");
                 const long n = long(mesh.positions.size());
                 const long at = i > 0 ? i - 1 : n + i;
                 if (i == 0 || at < 0 || at >= n)
-                    bad("vertex index " + std::to_string(i) + " is out of range (" + std::to_string(n) + " vertices so far)");
+                    bad("vertex index " + std::to_string(i) + " is out of range (" + std::to_string(n) +
+                        " vertices so far)");
                 face.push_back(uint32_t(at));
             }
             if (face.size() < 3) bad("a face needs at least 3 vertices");

@@ -50,9 +50,9 @@ void ClColliders::emit(const Scene& scene, const std::vector<std::unique_ptr<Col
         // A fixed work-group size: one compiled specialisation whatever the box (colliders.cl).
         const size_t group = 64, global = (count + group - 1) / group * group;
         launchLocal(mRt, mEmit, cl::NDRange(global), cl::NDRange(group), mWeightsDev.get(), cl_int(lo[0]),
-               cl_int(lo[1]), cl_int(lo[2]), cl_int(bx), cl_int(by), cl_int(bz), density->get(), temperatureK->get(), hasFuel ? fuel->get() : density->get(),
-               e->density, e->fuel, cl_int(hasFuel ? 1 : 0), cl_int(e->temperature ? 1 : 0),
-               e->temperature.value_or(0.f), ambient, dt);
+                    cl_int(lo[1]), cl_int(lo[2]), cl_int(bx), cl_int(by), cl_int(bz), density->get(),
+                    temperatureK->get(), hasFuel ? fuel->get() : density->get(), e->density, e->fuel,
+                    cl_int(hasFuel ? 1 : 0), cl_int(e->temperature ? 1 : 0), e->temperature.value_or(0.f), ambient, dt);
     }
 }
 

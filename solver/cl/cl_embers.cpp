@@ -167,7 +167,8 @@ void ClEmbers::upload(const EmberSystem& host)
     if (!p.consistent()) throw std::invalid_argument("embers: the particle arrays have different lengths.");
     mSize = 0;
     reserve(p.size());
-    const std::vector<float>* arrays[9] = {&p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz, &p.temperatureK, &p.age, &p.lifetime};
+    const std::vector<float>* arrays[9] = {&p.px, &p.py,           &p.pz,  &p.vx,      &p.vy,
+                                           &p.vz, &p.temperatureK, &p.age, &p.lifetime};
     if (p.size()) {
         for (int f = 0; f < 9; ++f)
             mRt.queue().enqueueWriteBuffer(mA.f[f].get(), CL_FALSE, 0, p.size() * sizeof(float), arrays[f]->data());

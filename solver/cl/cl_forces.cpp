@@ -51,12 +51,12 @@ void ClForces::confineVorticity(const ClBytes& flags, float epsilon, float dt, C
     if (!boostField) boost = 0.f;
     if (epsilon == 0.f && boost == 0.f) return;
     const float invDx = 1.f / mGrid.dx;
-    launch(mRt, mCurl, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), vel->u.get(), vel->v.get(), vel->w.get(), mWx.get(), mWy.get(), mWz.get(),
-           mMag.get(), invDx);
+    launch(mRt, mCurl, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), vel->u.get(), vel->v.get(), vel->w.get(), mWx.get(),
+           mWy.get(), mWz.get(), mMag.get(), invDx);
     const float strength = epsilon * mGrid.dx;
     const bool boosted = boost > 0.f;
-    launch(mRt, mForce, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mWx.get(), mWy.get(), mWz.get(), mMag.get(), flags.get(), strength,
-           boosted ? boostField->get() : mMag.get(), boost * mGrid.dx, cl_int(boosted ? 1 : 0));
+    launch(mRt, mForce, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mWx.get(), mWy.get(), mWz.get(), mMag.get(),
+           flags.get(), strength, boosted ? boostField->get() : mMag.get(), boost * mGrid.dx, cl_int(boosted ? 1 : 0));
     const ClFloats* force[3] = {&mWx, &mWy, &mWz};
     for (int a = 0; a < 3; ++a)
         launch(mRt, mFaceForce[a], faceRows(a), vel->component(a).get(), force[a]->get(), flags.get(), dt);

@@ -27,7 +27,8 @@ StokeLiquidGrid gridArg(const GridSpec& g) { return {g.origin.x, g.origin.y, g.o
 ClBytes shapeBuffer(ClRuntime& rt, const std::vector<StokeShape>& shapes)
 {
     ClBytes b(rt, std::max<size_t>(1, shapes.size()) * sizeof(StokeShape));
-    if (!shapes.empty()) rt.queue().enqueueWriteBuffer(b.get(), CL_TRUE, 0, shapes.size() * sizeof(StokeShape), shapes.data());
+    if (!shapes.empty())
+        rt.queue().enqueueWriteBuffer(b.get(), CL_TRUE, 0, shapes.size() * sizeof(StokeShape), shapes.data());
     return b;
 }
 
@@ -101,14 +102,16 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mColliderPoses = ClBytes(*mRt, std::max(1, mColliderCount) * kPoseReals * poseBytes);
         uploadColliders();
         mColliderShapes = shapeBuffer(*mRt, colliderShapes);
-        for (const LiquidSource& s : scene.liquid.sources) mSourceShapes.push_back(shapeBuffer(*mRt, {s.shape.block()}));
+        for (const LiquidSource& s : scene.liquid.sources)
+            mSourceShapes.push_back(shapeBuffer(*mRt, {s.shape.block()}));
         for (int f = 0; f < 6; ++f)
             if (scene.boundary.faces[size_t(f)].type == BoundaryType::Open) mOpenFaces |= 1 << f;
 
         ClDefines d = gridDefines(g);
         d.set("STOKE_PF", mParticles->floats()).set("STOKE_APIC", apic ? 1 : 0);
         mProgram = std::make_unique<ClProgram>(
-            *mRt, std::vector<std::string>{"params.h", "random.h", "shape_distance.h", "flip.cl", "liquid_surface.cl"}, d);
+            *mRt, std::vector<std::string>{"params.h", "random.h", "shape_distance.h", "flip.cl", "liquid_surface.cl"},
+            d);
         const char* axes = "uvw";
         for (int a = 0; a < 3; ++a) {
             const std::string s(1, axes[a]);
@@ -159,7 +162,8 @@ void ClLiquidSolver::uploadColliders()
     }
     if (!poses.empty()) {
         if (mRt->info().fp64) {
-            mRt->queue().enqueueWriteBuffer(mColliderPoses.get(), CL_TRUE, 0, poses.size() * sizeof(double), poses.data());
+            mRt->queue().enqueueWriteBuffer(mColliderPoses.get(), CL_TRUE, 0, poses.size() * sizeof(double),
+                                            poses.data());
         } else {
             const std::vector<float> f(poses.begin(), poses.end());
             mRt->queue().enqueueWriteBuffer(mColliderPoses.get(), CL_TRUE, 0, f.size() * sizeof(float), f.data());

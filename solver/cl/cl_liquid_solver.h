@@ -115,9 +115,8 @@ private:
     std::unique_ptr<ClPressure> mPressureSolver;
     std::unique_ptr<ClProgram> mProgram;
     cl::Kernel mP2g[3], mExtrapolateInit[3], mExtrapolateLayer[3], mGhostFaces[3];
-    cl::Kernel mP2gNormalise, mMarkLiquid, mAddConstant, mGridToParticles, mAdvect, mEmitVelocity, mEmitCells, mEmitParticles,
-        mReseedCells, mReseedParticles, mSurfaceGather, mSurfaceSmooth,
-        mSurfaceFinish, mGhostCells;
+    cl::Kernel mP2gNormalise, mMarkLiquid, mAddConstant, mGridToParticles, mAdvect, mEmitVelocity, mEmitCells,
+        mEmitParticles, mReseedCells, mReseedParticles, mSurfaceGather, mSurfaceSmooth, mSurfaceFinish, mGhostCells;
     mutable cl::Kernel mParticleSpeed, mInvalid;
     bool mBinsValid = false;
     uint32_t mNextId = 0;

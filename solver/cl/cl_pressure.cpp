@@ -285,7 +285,8 @@ void ClPressure::rebuildTopology()
         mQueue.push_back(start);
         for (size_t head = 0; head < mQueue.size(); ++head) {
             const size_t c = mQueue[head];
-            const int i = int(c % size_t(nx)), j = int((c / size_t(nx)) % size_t(ny)), k = int(c / (size_t(nx) * size_t(ny)));
+            const int i = int(c % size_t(nx)), j = int((c / size_t(nx)) % size_t(ny)),
+                      k = int(c / (size_t(nx) * size_t(ny)));
             const int p[3] = {i, j, k}, sz[3] = {nx, ny, nz};
             for (int a = 0; a < 3; ++a)
                 for (int side = 0; side < 2; ++side) {
@@ -390,8 +391,8 @@ void ClPressure::vcycle()
             launch(mRt, lv.residual, mRt.samples(lv.nx, lv.ny, lv.nz), bOf(l).get(), xOf(l).get(), lv.type.get(),
                    resOf(l).get());
         Level& c = *mLevels[l + 1];
-        launch(mRt, c.restrict_, mRt.samples(c.nx, c.ny, c.nz), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(), c.rw[0].get(),
-               c.rf[1].get(), c.rw[1].get(), c.rf[2].get(), c.rw[2].get(), c.restrictScale);
+        launch(mRt, c.restrict_, mRt.samples(c.nx, c.ny, c.nz), resOf(l).get(), c.type.get(), c.b.get(), c.rf[0].get(),
+               c.rw[0].get(), c.rf[1].get(), c.rw[1].get(), c.rf[2].get(), c.rw[2].get(), c.restrictScale);
     }
     Level& last = *mLevels[L - 1];
     launch(mRt, last.coarsest, cl::NDRange(1), bOf(L - 1).get(), last.type.get(), xOf(L - 1).get(),
@@ -399,8 +400,8 @@ void ClPressure::vcycle()
     for (size_t l = L - 1; l-- > 0;) {
         Level& lv = *mLevels[l];
         Level& c = *mLevels[l + 1];
-        launch(mRt, c.prolong, mRt.samples(lv.nx, lv.ny, lv.nz), xOf(l + 1).get(), lv.type.get(), xOf(l).get(), c.pc[0].get(),
-               c.pw[0].get(), c.pc[1].get(), c.pw[1].get(), c.pc[2].get(), c.pw[2].get());
+        launch(mRt, c.prolong, mRt.samples(lv.nx, lv.ny, lv.nz), xOf(l + 1).get(), lv.type.get(), xOf(l).get(),
+               c.pc[0].get(), c.pw[0].get(), c.pc[1].get(), c.pw[1].get(), c.pc[2].get(), c.pw[2].get());
         // The mirror image of the way down: black, red, black, red.
         half(l, 1);
         half(l, 0);
@@ -421,7 +422,8 @@ double ClPressure::precondition()
 double ClPressure::trueResidual()
 {
     const size_t n = mGrid.cellCount();
-    launch(mRt, mTrueResidual, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mB.get(), mX.get(), mLevels[0]->type.get(), mR.get());
+    launch(mRt, mTrueResidual, mRt.samples(mGrid.nx, mGrid.ny, mGrid.nz), mB.get(), mX.get(), mLevels[0]->type.get(),
+           mR.get());
     if (mGhost) launch(mRt, mSubtractExtraX, cl::NDRange(n), mR.get(), mX.get(), mGhost->extraDiagonal->get());
     return mReducer.dot(mR, mR, n);
 }
@@ -447,7 +449,8 @@ struct ClPressure::CgSystem {
     {
         const GridSpec& g = m.mGrid;
         launch(m.mRt, m.mApply, m.mRt.samples(g.nx, g.ny, g.nz), m.mD.get(), m.mLevels[0]->type.get(), m.mQ.get());
-        if (ghost) launch(m.mRt, m.mAddExtra, cl::NDRange(cells()), m.mQ.get(), m.mD.get(), ghost->extraDiagonal->get());
+        if (ghost)
+            launch(m.mRt, m.mAddExtra, cl::NDRange(cells()), m.mQ.get(), m.mD.get(), ghost->extraDiagonal->get());
         return m.mReducer.dot(m.mD, m.mQ, cells());
     }
     double update(double alpha)
@@ -462,7 +465,8 @@ SolveStats ClPressure::project(const PressureSettings& settings, const ClBytes& 
                                ClMac* vel, ClFloats* pressure, const ClFloats* target, const ClGhostFluid* ghost)
 {
     if (!(dt > 0.f) || !std::isfinite(dt))
-        throw SimulationError("pressure projection: dt must be a positive number of seconds, got " + std::to_string(dt));
+        throw SimulationError("pressure projection: dt must be a positive number of seconds, got " +
+                              std::to_string(dt));
     if (!(settings.tolerance > 0.0) || settings.maxIterations < 0)
         throw SimulationError("pressure projection: the tolerance must be > 0 and maxIterations >= 0");
     const size_t n = mGrid.cellCount();

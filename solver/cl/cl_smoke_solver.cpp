@@ -111,7 +111,9 @@ void ClSmokeSolver::restore(const SolverState& st, const EmberSystem* embers)
 {
     if (bool(embers) != bool(mEmbers)) throw std::invalid_argument("restore: embers given to a scene without them");
     const GridSpec& g = mScene.grid;
-    auto fits = [&](const Array3f& a, int ex, int ey, int ez) { return a.nx() == g.nx + ex && a.ny() == g.ny + ey && a.nz() == g.nz + ez; };
+    auto fits = [&](const Array3f& a, int ex, int ey, int ez) {
+        return a.nx() == g.nx + ex && a.ny() == g.ny + ey && a.nz() == g.nz + ez;
+    };
     if (!fits(st.velocity.u, 1, 0, 0) || !fits(st.velocity.v, 0, 1, 0) || !fits(st.velocity.w, 0, 0, 1) ||
         !fits(st.density, 0, 0, 0) || !fits(st.temperature, 0, 0, 0) || !fits(st.pressure, 0, 0, 0))
         throw std::invalid_argument("restore: the state's grid does not match the solver's");
@@ -220,15 +222,16 @@ void ClSmokeSolver::advect(const StepContext& c)
         mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature});
     mAdvection->advectVelocity(gas.advection, mVel, c.dt, &mVelScratch);
     mVel.swap(mVelScratch);
-    mAdvection->dissipate(mFlagsDev, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
-                          gas.ambientTemperature, &mDensity, &mTemperature, burns() ? &mFuel : nullptr,
-                          burns() ? &mFlame : nullptr);
+    mAdvection->dissipate(mFlagsDev, std::exp(-gas.dissipationDensity * c.dt),
+                          std::exp(-gas.dissipationTemperature * c.dt), gas.ambientTemperature, &mDensity,
+                          &mTemperature, burns() ? &mFuel : nullptr, burns() ? &mFlame : nullptr);
 }
 
 void ClSmokeSolver::combust(const StepContext& c)
 {
     const FireSettings& fire = mScene.fire;
-    c.report->combustion = mCombustion->burn(fire, mFlagsDev, c.dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
+    c.report->combustion =
+        mCombustion->burn(fire, mFlagsDev, c.dt, &mFuel, &mFlame, &mDensity, &mTemperature, &mBurned);
     mCombustion->cool(fire, mScene.gas.ambientTemperature, c.dt, &mTemperature);
     // Embers are born where fuel burned this substep, at the gas's temperature there.
     if (mDevEmbers) mDevEmbers->emit(mBurned, mTemperature, mVel, mStepIndex);

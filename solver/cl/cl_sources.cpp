@@ -23,8 +23,8 @@ void cellBounds(const Shape& s, const GridSpec& g, int lo[3], int hi[3])
 
 ClSources::ClSources(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
 {
-    mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"params.h", "noise.h", "shape_distance.h", "sources.cl"},
-                                           gridDefines(grid));
+    mProgram = std::make_unique<ClProgram>(
+        rt, std::vector<std::string>{"params.h", "noise.h", "shape_distance.h", "sources.cl"}, gridDefines(grid));
     mCells = mProgram->kernel("source_cells");
     mFaces = mProgram->kernel("source_faces");
     mParams = ClBuffer<uint8_t>(rt, sizeof(StokeSource));
@@ -59,7 +59,8 @@ void ClSources::apply(const Scene& scene, int frame, double timeSeconds, float d
         p.seed = src.noise.seed;
         // Written before the launches that read it; the in-order queue keeps them in sequence.
         mRt.queue().enqueueWriteBuffer(mParams.get(), CL_TRUE, 0, sizeof p, &p);
-        launch(mRt, mCells, cl::NDRange(size_t(hi[0] - lo[0] + 1), size_t(hi[1] - lo[1] + 1), size_t(hi[2] - lo[2] + 1)),
+        launch(mRt, mCells,
+               cl::NDRange(size_t(hi[0] - lo[0] + 1), size_t(hi[1] - lo[1] + 1), size_t(hi[2] - lo[2] + 1)),
                mParams.get(), lo[0], lo[1], lo[2], g.nx, g.ny, density->get(), temperatureK->get(),
                fuel ? fuel->get() : density->get());
         if (!src.velocity) continue;

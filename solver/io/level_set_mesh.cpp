@@ -49,11 +49,13 @@ TriangleMesh levelSetToMesh(const GridSpec& g, const Array3f& phi, float band, s
         for (size_t v = 0; v < points.size(); ++v) {
             const openvdb::Vec3d p = points[v];
             const double e = 0.5 * h;
-            openvdb::Vec3d n(sample.wsSample(p + openvdb::Vec3d(e, 0, 0)) - sample.wsSample(p - openvdb::Vec3d(e, 0, 0)),
-                             sample.wsSample(p + openvdb::Vec3d(0, e, 0)) - sample.wsSample(p - openvdb::Vec3d(0, e, 0)),
-                             sample.wsSample(p + openvdb::Vec3d(0, 0, e)) - sample.wsSample(p - openvdb::Vec3d(0, 0, e)));
+            openvdb::Vec3d n(
+                sample.wsSample(p + openvdb::Vec3d(e, 0, 0)) - sample.wsSample(p - openvdb::Vec3d(e, 0, 0)),
+                sample.wsSample(p + openvdb::Vec3d(0, e, 0)) - sample.wsSample(p - openvdb::Vec3d(0, e, 0)),
+                sample.wsSample(p + openvdb::Vec3d(0, 0, e)) - sample.wsSample(p - openvdb::Vec3d(0, 0, e)));
             const double len = n.length();
-            (*normals)[v] = len > 0.0 ? Vec3(float(n.x() / len), float(n.y() / len), float(n.z() / len)) : Vec3(0.f, 1.f, 0.f);
+            (*normals)[v] =
+                len > 0.0 ? Vec3(float(n.x() / len), float(n.y() / len), float(n.z() / len)) : Vec3(0.f, 1.f, 0.f);
         }
     }
     return mesh;

@@ -63,7 +63,8 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity
             for (int c = 0; c < 8; ++c) {
                 const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
                 if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
-                const float wt = (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) * (c & 4 ? f[2] : 1.f - f[2]);
+                const float wt =
+                    (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) * (c & 4 ? f[2] : 1.f - f[2]);
                 float v = value[n];
                 if (affine) {
                     // The face's offset from the particle, m.
@@ -121,7 +122,8 @@ void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidPar
                 stencil(grid, comp, axis, x, b, f);
                 float value = 0.f, grad[3] = {0.f, 0.f, 0.f};
                 for (int c = 0; c < 8; ++c) {
-                    const int i = std::min(b[0] + (c & 1), comp.nx() - 1), j = std::min(b[1] + ((c >> 1) & 1), comp.ny() - 1),
+                    const int i = std::min(b[0] + (c & 1), comp.nx() - 1),
+                              j = std::min(b[1] + ((c >> 1) & 1), comp.ny() - 1),
                               k = std::min(b[2] + ((c >> 2) & 1), comp.nz() - 1);
                     const float wx = c & 1 ? f[0] : 1.f - f[0], wy = c & 2 ? f[1] : 1.f - f[1],
                                 wz = c & 4 ? f[2] : 1.f - f[2];

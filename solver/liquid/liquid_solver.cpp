@@ -58,7 +58,8 @@ float liquidSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Col
     for (const auto& c : colliders) move = move || c->moves();
     if (move) {
         const double fps = scene.time.fps, cfl = std::max(1.0, double(scene.time.cfl));
-        for (const auto& c : colliders) best = std::max(best, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
+        for (const auto& c : colliders)
+            best = std::max(best, cfl * double(c->maxSpeed((frame - 1) / fps, frame / fps)));
     }
     // Gravity accelerates the liquid during the substep: a falling column gains g dt.
     return float(best + double(length(scene.gravity)) * scene.frameSeconds() / std::max(1, scene.time.maxSubsteps));
@@ -95,10 +96,12 @@ void LiquidSolver::emitSources(int frame)
                     if (src.shape.signedDistance(g.cellCentreWorld(i, j, k)) >= 0.f) continue;
                     for (int m = 0; m < ppc; ++m) {
                         const uint32_t salt = liquidEmitSalt(mStep, s) + uint32_t(m);
-                        const Vec3 p = g.origin + Vec3(float(i) + liquidUniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
-                                                       float(j) + liquidUniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
-                                                       float(k) + liquidUniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
-                                                      g.dx;
+                        const Vec3 p =
+                            g.origin +
+                            Vec3(float(i) + liquidUniform(uint32_t(cell), salt * 3, mScene.liquid.seed),
+                                 float(j) + liquidUniform(uint32_t(cell), salt * 3 + 1, mScene.liquid.seed),
+                                 float(k) + liquidUniform(uint32_t(cell), salt * 3 + 2, mScene.liquid.seed)) *
+                                g.dx;
                         mParticles.push(p.x, p.y, p.z, src.velocity.x, src.velocity.y, src.velocity.z, mNextId++);
                         ++mVolumeParticles;
                     }
@@ -192,10 +195,11 @@ void LiquidSolver::reseed(const StepContext&)
                 if (!deep) continue;
                 for (uint32_t m = count[c]; m < uint32_t(ppc); ++m) {
                     const uint32_t salt = liquidReseedSalt(mStep) + m * 3;
-                    const Vec3 x = g.origin + Vec3(float(i) + liquidUniform(uint32_t(c), salt, mScene.liquid.seed + 1),
-                                                   float(j) + liquidUniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
-                                                   float(k) + liquidUniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
-                                                  g.dx;
+                    const Vec3 x =
+                        g.origin + Vec3(float(i) + liquidUniform(uint32_t(c), salt, mScene.liquid.seed + 1),
+                                        float(j) + liquidUniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
+                                        float(k) + liquidUniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
+                                       g.dx;
                     const Vec3 u = sampleMac(g, mVel, x);
                     mParticles.push(x.x, x.y, x.z, u.x, u.y, u.z, mNextId++);
                 }
@@ -279,7 +283,8 @@ void LiquidSolver::g2p(const StepContext&)
 void LiquidSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 {
     if (!(writes & kWritesParticles)) return;
-    for (const auto* a : {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
+    for (const auto* a :
+         {&mParticles.px, &mParticles.py, &mParticles.pz, &mParticles.vx, &mParticles.vy, &mParticles.vz})
         for (size_t p = 0; p < a->size(); ++p)
             if (!std::isfinite((*a)[p])) throw SimulationError(invalidParticleMessage(frame, stage, mParticles.id[p]));
 }

@@ -37,7 +37,10 @@ struct MeshCollider::Impl {
 
     MeshSdf sdf;  // the distance field and closest triangle per cell, dense over the mesh's box
 
-    float sample(int i, int j, int k) const { return sdf.contains(i, j, k) ? sdf.distance[sdf.index(i, j, k)] : sdf.band; }
+    float sample(int i, int j, int k) const
+    {
+        return sdf.contains(i, j, k) ? sdf.distance[sdf.index(i, j, k)] : sdf.band;
+    }
 
     void voxelize();
 };

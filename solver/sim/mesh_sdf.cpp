@@ -119,7 +119,8 @@ void buildMeshSdf(const GridSpec& grid, const TriangleMesh& mesh, float bandVoxe
         const double z0 = std::min({q[tri[0]].z, q[tri[1]].z, q[tri[2]].z}) - reach;
         const double z1 = std::max({q[tri[0]].z, q[tri[1]].z, q[tri[2]].z}) + reach;
         const int k0 = std::max(lo[2], int(std::ceil(z0))), k1 = std::min(hi[2], int(std::floor(z1)));
-        for (int s = (k0 - lo[2]) / kSlab; k0 <= k1 && s <= (k1 - lo[2]) / kSlab; ++s) bins[size_t(s)].push_back(uint32_t(t));
+        for (int s = (k0 - lo[2]) / kSlab; k0 <= k1 && s <= (k1 - lo[2]) / kSlab; ++s)
+            bins[size_t(s)].push_back(uint32_t(t));
     }
 
     const bool signedField = thickness <= 0.f;

@@ -157,9 +157,9 @@ void SmokeSolver::advect(const StepContext& c)
         mAdvector.advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature}, {&mDensity, &mTemperature});
     mAdvector.advectVelocity(gas.advection, mVel, c.dt, &mVelScratch);
     mVel.swap(mVelScratch);
-    dissipate(mScene.grid, mFlags, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
-              gas.ambientTemperature, &mDensity, &mTemperature, burns() ? &mFuel : nullptr,
-              burns() ? &mFlame : nullptr);
+    dissipate(mScene.grid, mFlags, std::exp(-gas.dissipationDensity * c.dt),
+              std::exp(-gas.dissipationTemperature * c.dt), gas.ambientTemperature, &mDensity, &mTemperature,
+              burns() ? &mFuel : nullptr, burns() ? &mFlame : nullptr);
 }
 
 void SmokeSolver::combust(const StepContext& c)

@@ -163,7 +163,8 @@ double maxDivergence(const GridSpec& grid, const FlagGrid& flags, const MacVeloc
     const int nx = grid.nx, ny = grid.ny, nz = grid.nz;
     requireShape("flags", flags.nx(), flags.ny(), flags.nz(), nx, ny, nz);
     requireMacShape("velocity", vel, nx, ny, nz);
-    if (prescribed) requireShape("prescribed divergence", prescribed->nx(), prescribed->ny(), prescribed->nz(), nx, ny, nz);
+    if (prescribed)
+        requireShape("prescribed divergence", prescribed->nx(), prescribed->ny(), prescribed->nz(), nx, ny, nz);
     const double invDx = 1.0 / double(grid.dx);
     return parallelMax(nz, [&](int k) {
         double m = 0.0;

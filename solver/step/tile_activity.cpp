@@ -75,7 +75,8 @@ void markFieldActivity(const SparseSettings& s, float ambientK, const Array3f& d
                 for (int j = tj * T; j < std::min(ny, (tj + 1) * T) && !on; ++j)
                     for (int i = ti * T; i < std::min(nx, (ti + 1) * T) && !on; ++i) {
                         const size_t n = density.index(i, j, k);
-                        on = density[n] > s.threshold || std::fabs(temperature[n] - ambientK) > s.thresholdTemperatureK ||
+                        on = density[n] > s.threshold ||
+                             std::fabs(temperature[n] - ambientK) > s.thresholdTemperatureK ||
                              (fuel && (*fuel)[n] > s.threshold) || (flame && (*flame)[n] > s.threshold) ||
                              std::fabs(vel.u(i, j, k)) > s.thresholdSpeed ||
                              std::fabs(vel.u(i + 1, j, k)) > s.thresholdSpeed ||
