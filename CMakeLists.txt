@@ -52,6 +52,7 @@ add_library(stoke_scene STATIC
   solver/sim/scene_pressure.cpp
   solver/sim/scene_shapes.cpp
   solver/sim/scene_sources.cpp
+  solver/sim/scene_sparse.cpp
   solver/sim/scene_time.cpp)
 # scene.h aggregates the settings each module keeps beside its code, so the scene links them all.
 target_link_libraries(stoke_scene PUBLIC stoke_core stoke_anim stoke_io stoke_pressure stoke_transport

@@ -435,6 +435,46 @@ TEST(SceneErrors, Boundary)
               "no error");
 }
 
+std::string withSparse(const std::string& sparse, const std::string& rest = "")
+{
+    return R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1], "voxel_size": 0.125, "sparse": )" + sparse + "}" +
+           (rest.empty() ? "" : ", " + rest) + "}";
+}
+
+TEST(SceneSparse, ReadsTheActivityRulesAndRefusesWhatItCannotDo)
+{
+    const Scene s = parseScene(
+        withSparse(R"({"tile": 16, "padding": 2, "threshold": 0.001, "threshold_temperature": 5,
+                       "threshold_speed": 0.1})"),
+        kPath);
+    EXPECT_EQ(16, s.sparse.tile);
+    EXPECT_EQ(2, s.sparse.padding);
+    EXPECT_FLOAT_EQ(0.001f, s.sparse.threshold);
+    EXPECT_FLOAT_EQ(5.f, s.sparse.thresholdTemperatureK);
+    EXPECT_FLOAT_EQ(0.1f, s.sparse.thresholdSpeed);
+    EXPECT_FALSE(s.sparse.enabled);
+    EXPECT_EQ(8, parseScene(withDomain(""), kPath).sparse.tile) << "the default";
+    EXPECT_EQ(errorOf(withSparse("false")), "no error");
+    const std::string notYet = "the sparse solver is not available yet: give false (the activity rules below still "
+                               "set what stats.jsonl's active_tiles count)";
+    expectErrors({
+        {"tile", withSparse(R"({"tile": 12})"),
+         expect("/domain/sparse/tile: expected 8 or 16 (cells a tile side), got 12")},
+        {"padding", withSparse(R"({"padding": -1})"),
+         expect("/domain/sparse/padding: expected an integer >= 0 (tiles), got -1")},
+        {"threshold", withSparse(R"({"threshold": -0.5})"),
+         expect("/domain/sparse/threshold: expected a number >= 0 (density, fuel or flame units), got -0.5")},
+        {"unknown key", withSparse(R"({"tiles": 8})"),
+         expect("/domain/sparse/tiles: unknown key (expected one of: enabled, padding, threshold, threshold_speed, "
+                "threshold_temperature, tile)")},
+        {"padding under the CFL", withSparse(R"({"padding": 0})"),
+         expect("/domain/sparse: the padding (0 tiles of 8 cells) must cover what a substep carries: at least "
+                "ceil(time.cfl) + 2 = 4 cells")},
+        {"enabled", withSparse(R"({"enabled": true})"), expect("/domain/sparse/enabled: " + notYet)},
+        {"shorthand", withSparse("true"), expect("/domain/sparse: " + notYet)},
+    });
+}
+
 TEST(SceneErrors, EnumsAndSettings)
 {
     expectErrors({

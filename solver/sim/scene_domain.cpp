@@ -174,9 +174,10 @@ void readBoundary(const JsonReader& r, const JsonObject& d, Scene* scene)
 void readDomain(const JsonReader& r, const JsonObject& root, Scene* scene)
 {
     const JsonObject domain(r, root.require("domain"), root.child("domain"),
-                            {"min", "max", "voxel_size", "resolution", "boundary"});
+                            {"min", "max", "voxel_size", "resolution", "boundary", "sparse"});
     readDomainGrid(r, domain, scene);
     readBoundary(r, domain, scene);
+    readSparse(r, domain, scene);
 }
 
 }  // namespace scene_blocks
