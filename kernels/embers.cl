@@ -5,16 +5,11 @@
  * px py pz vx vy vz temperatureK age lifetime id. The random numbers are random.h's, the
  * substep's constants StokeEmberSubstep (params.h); both come first. */
 
-/* The integer count of a cell: floor(expected + u), expected = rate dx^3 burned, in double
- * (stoke_xreal) as on the host. */
+/* A cell's count (kernels/random.h), expected = rate dx^3 burned. */
 inline ulong ember_cell_count(uint seed, ulong step, ulong cell, float b, float rate, float dx, ulong cap)
 {
-    if (!(b > 0.f)) return 0;
     const stoke_xreal perUnit = (stoke_xreal)rate * (stoke_xreal)dx * (stoke_xreal)dx * (stoke_xreal)dx;
-    const stoke_xreal expected = perUnit * (stoke_xreal)b;
-    const stoke_xreal u = (stoke_xreal)stoke_ember_uniform(stoke_ember_cell_key(seed, step, cell), 0);
-    const stoke_xreal c = floor(expected + u);
-    return c < (stoke_xreal)cap ? (ulong)c : cap;
+    return stoke_ember_cell_count(seed, step, cell, b, perUnit, cap);
 }
 
 /* ---- the velocity sampler of embers.cpp: trilinear on MAC faces, coordinates clamped ---- */

@@ -7,6 +7,8 @@
 #define STOKE_KERNELS_RANDOM_H
 
 #ifndef __OPENCL_VERSION__
+#include <math.h>
+
 #include "layout.h"
 #endif
 
@@ -46,5 +48,23 @@ STOKE_FN float stoke_ember_uniform(stoke_u64 key, stoke_u64 draw)
 
 /* Draw numbers: 0 is the cell's count; particle m of the cell uses 1 + 8 m + d, d < 8. */
 #define STOKE_EMBER_DRAWS_PER_PARTICLE 8
+
+/* The embers a cell emits in a substep: floor(expected + u) with expected = perUnit * burned (its
+ * mean is `expected` exactly), at most cap. In double on the host and on a device with fp64
+ * (stoke_xreal, kernels/common.cl), so both get the same count. */
+#ifdef __OPENCL_VERSION__
+typedef stoke_xreal stoke_ember_real;
+#else
+typedef double stoke_ember_real;
+#endif
+STOKE_FN stoke_u64 stoke_ember_cell_count(stoke_u32 seed, stoke_u64 step, stoke_u64 cell, float burned,
+                                          stoke_ember_real perUnit, stoke_u64 cap)
+{
+    if (!(burned > 0.f)) return 0; /* NaN burns nothing */
+    const stoke_ember_real expected = perUnit * (stoke_ember_real)burned;
+    const stoke_ember_real u = (stoke_ember_real)stoke_ember_uniform(stoke_ember_cell_key(seed, step, cell), 0);
+    const stoke_ember_real c = floor(expected + u);
+    return c < (stoke_ember_real)cap ? (stoke_u64)c : cap;
+}
 
 #endif

@@ -303,16 +303,12 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
     }
     const EmberSettings& s = mSettings;
     const double perUnit = double(s.rate) * double(g.dx) * double(g.dx) * double(g.dx);
-    const double cap = double(s.maxParticles);
     const int nx = g.nx, ny = g.ny, nz = g.nz;
     const uint32_t seed = s.seed;
 
-    // The integer count of a cell: floor(expected + u) has mean `expected` exactly.
+    // The integer count of a cell (kernels/random.h, as the device computes it).
     auto cellCount = [&](size_t cell, float b) -> size_t {
-        if (!(b > 0.f)) return 0;  // NaN burns nothing
-        const double expected = perUnit * double(b);
-        const double u = double(stoke_ember_uniform(stoke_ember_cell_key(seed, stepIndex, cell), 0));
-        return size_t(std::min(std::floor(expected + u), cap));
+        return size_t(stoke_ember_cell_count(seed, stepIndex, cell, b, perUnit, stoke_u64(s.maxParticles)));
     };
 
     parallelFor(nz, [&](int k) {
