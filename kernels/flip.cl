@@ -323,19 +323,23 @@ STOKE_INLINE void stoke_qmul(const stoke_real* a, const stoke_real* b, stoke_rea
 
 /* KeyframedCollider::signedDistance (a static shape has the identity pose, which changes no bit):
  * the point taken into the shape's frame by the inverse pose (translate t, rotation q, scale s),
- * the shape's distance there times the smallest scale factor. pose: t[3] q[4] s[3] minScale pad. */
+ * the shape's distance there times the smallest scale factor (the pose's layout: kernels/params.h). */
 STOKE_INLINE float stoke_posed_distance(__constant const StokeShape* shapes, __global const stoke_real* poses, int c,
                                         float3 x)
 {
-    __global const stoke_real* ps = poses + 12 * c;
-    const stoke_real v[4] = {0, (stoke_real)x.x - ps[0], (stoke_real)x.y - ps[1], (stoke_real)x.z - ps[2]};
-    const stoke_real qc[4] = {ps[3], -ps[4], -ps[5], -ps[6]}, q[4] = {ps[3], ps[4], ps[5], ps[6]};
+    __global const stoke_real* ps = poses + STOKE_POSE_REALS * c;
+    __global const stoke_real* pt = ps + STOKE_POSE_T;
+    __global const stoke_real* pq = ps + STOKE_POSE_Q;
+    __global const stoke_real* pscale = ps + STOKE_POSE_S;
+    const stoke_real v[4] = {0, (stoke_real)x.x - pt[0], (stoke_real)x.y - pt[1], (stoke_real)x.z - pt[2]};
+    const stoke_real qc[4] = {pq[0], -pq[1], -pq[2], -pq[3]}, q[4] = {pq[0], pq[1], pq[2], pq[3]};
     stoke_real t[4], r[4];
     stoke_qmul(qc, v, t);
     stoke_qmul(t, q, r);
     const StokeShape sh = shapes[c];
-    const float d = stoke_shape_distance(&sh, (float)(r[1] / ps[7]), (float)(r[2] / ps[8]), (float)(r[3] / ps[9]));
-    return (float)((stoke_real)d * ps[10]);
+    const float d =
+        stoke_shape_distance(&sh, (float)(r[1] / pscale[0]), (float)(r[2] / pscale[1]), (float)(r[3] / pscale[2]));
+    return (float)((stoke_real)d * ps[STOKE_POSE_MIN_SCALE]);
 }
 
 /* Collider c's distance at x: a posed shape, or with c < 0 the sampled field of the mesh colliders. */

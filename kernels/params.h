@@ -31,6 +31,18 @@ typedef struct {
     stoke_u32 seed;
 } StokeSource;
 
+/* A rigid collider's pose as the liquid's kernels read it (kernels/flip.cl's stoke_posed_distance;
+ * ClLiquidSolver::uploadColliders writes it): STOKE_POSE_REALS reals a collider, in the device's
+ * stoke_real (double with fp64, else float), so an array rather than a struct: the translation,
+ * the rotation quaternion (w, x, y, z), the scale, the smallest |scale| and a pad. */
+enum {
+    STOKE_POSE_T = 0,
+    STOKE_POSE_Q = 3,
+    STOKE_POSE_S = 7,
+    STOKE_POSE_MIN_SCALE = 10,
+    STOKE_POSE_REALS = 12
+};
+
 /* The liquid's grid (kernels/flip.cl, kernels/liquid_surface.cl): origin (m) and voxel size (m). */
 typedef struct {
     float ox, oy, oz, h;

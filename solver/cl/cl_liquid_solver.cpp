@@ -11,6 +11,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "kernels/params.h"
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/liquid/liquid_checkpoint.h"
@@ -99,7 +100,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mColliderPhi = ClFloats(*mRt, n);
         mColliderPhi.fill(*mRt, 1.f);
         const size_t poseBytes = mRt->info().fp64 ? sizeof(double) : sizeof(float);
-        mColliderPoses = ClBytes(*mRt, std::max(1, mColliderCount) * kPoseReals * poseBytes);
+        mColliderPoses = ClBytes(*mRt, std::max(1, mColliderCount) * STOKE_POSE_REALS * poseBytes);
         uploadColliders();
         mColliderShapes = shapeBuffer(*mRt, colliderShapes);
         for (const LiquidSource& s : scene.liquid.sources)
@@ -155,10 +156,19 @@ void ClLiquidSolver::uploadColliders()
         RigidPose pose;
         if (!primitiveShape(*c, &pose)) continue;
         const double minScale = std::min({std::fabs(pose.scale.x), std::fabs(pose.scale.y), std::fabs(pose.scale.z)});
-        const double p[kPoseReals] = {pose.translate.x, pose.translate.y, pose.translate.z, pose.rotate.w,
-                                      pose.rotate.x,    pose.rotate.y,    pose.rotate.z,    pose.scale.x,
-                                      pose.scale.y,     pose.scale.z,     minScale,         0.0};
-        poses.insert(poses.end(), p, p + kPoseReals);
+        double p[STOKE_POSE_REALS] = {};
+        const double t[3] = {pose.translate.x, pose.translate.y, pose.translate.z};
+        const double sc[3] = {pose.scale.x, pose.scale.y, pose.scale.z};
+        for (int a = 0; a < 3; ++a) {
+            p[STOKE_POSE_T + a] = t[a];
+            p[STOKE_POSE_S + a] = sc[a];
+        }
+        p[STOKE_POSE_Q] = pose.rotate.w;
+        p[STOKE_POSE_Q + 1] = pose.rotate.x;
+        p[STOKE_POSE_Q + 2] = pose.rotate.y;
+        p[STOKE_POSE_Q + 3] = pose.rotate.z;
+        p[STOKE_POSE_MIN_SCALE] = minScale;
+        poses.insert(poses.end(), p, p + STOKE_POSE_REALS);
     }
     if (!poses.empty()) {
         if (mRt->info().fp64) {

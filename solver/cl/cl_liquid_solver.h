@@ -90,7 +90,6 @@ private:
     void invalidateHost();
     // The primitives' poses and the mesh colliders' distance at cell centres, uploaded.
     void uploadColliders();
-    static constexpr size_t kPoseReals = 12;  // t[3] q[4] s[3] minScale pad (kernels/flip.cl)
 
     Scene mScene;
     std::unique_ptr<ClRuntime> mRt;
