@@ -263,9 +263,9 @@ int runBench(const BenchOptions& o)
                     r["bytes_per_cell_at_peak"].get<double>(), r["baseline_rss_mb"].get<double>());
         for (const auto& [name, st] : r["stages"].items()) {
             if (st["gb_s"].is_null())
-                std::printf("  %-10s %8.2f ms\n", name.c_str(), st["ms_median"].get<double>());
+                std::printf("  %-16s %8.2f ms\n", name.c_str(), st["ms_median"].get<double>());
             else
-                std::printf("  %-10s %8.2f ms  %6.1f GB/s  (%.0f%% of triad)\n", name.c_str(),
+                std::printf("  %-16s %8.2f ms  %6.1f GB/s  (%.0f%% of triad)\n", name.c_str(),
                             st["ms_median"].get<double>(), st["gb_s"].get<double>(),
                             100.0 * st["gb_s"].get<double>() / own);
         }
