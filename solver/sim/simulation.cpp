@@ -337,13 +337,20 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             st.emberCount = e->particles().size();
             st.embersDropped = e->droppedCount();
         }
+        // The host views, asked for once a frame: a device backend reads a field back each time.
+        const Array3f& density = solver.density();
+        const Array3f& temperature = solver.temperature();
+        const Array3f* fuel = solver.burns() ? &solver.fuel() : nullptr;
+        const Array3f* flame = solver.burns() ? &solver.flame() : nullptr;
+        const MacVelocity& velocity = solver.velocity();
         if (const LiquidParticles* lp = solver.liquidParticles()) {
             st.liquid = true;
             st.particleCount = lp->size();
             st.liquidVolume = solver.liquidVolume();
         } else {
             // What the sparse domain's rules make active (docs/scenes.md, domain.sparse).
-            const TileMask tiles = activeTiles(scene, solver, frame);
+            const TileMask tiles =
+                activeTiles(scene, density, temperature, fuel, flame, velocity, solver.colliders(), frame);
             st.tiles = true;
             st.activeTiles = tiles.activeCount();
             st.activeFraction = tiles.activeFraction();
@@ -352,11 +359,11 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         const auto w0 = Clock::now();
         FrameFields ff;
         ff.grid = g;
-        if (wants("density")) ff.scalars.push_back({"density", &solver.density(), 0.f, 1e-5f});
+        if (wants("density")) ff.scalars.push_back({"density", &density, 0.f, 1e-5f});
         if (wants("temperature"))
-            ff.scalars.push_back({"temperature", &solver.temperature(), scene.gas.ambientTemperature, 1e-3f});
-        if (solver.burns() && wants("fuel")) ff.scalars.push_back({"fuel", &solver.fuel(), 0.f, 1e-5f});
-        if (solver.burns() && wants("flame")) ff.scalars.push_back({"flame", &solver.flame(), 0.f, 1e-4f});
+            ff.scalars.push_back({"temperature", &temperature, scene.gas.ambientTemperature, 1e-3f});
+        if (fuel && wants("fuel")) ff.scalars.push_back({"fuel", fuel, 0.f, 1e-5f});
+        if (flame && wants("flame")) ff.scalars.push_back({"flame", flame, 0.f, 1e-4f});
         if (solver.embers() && wants("embers")) ff.points.push_back(embersPointsField(solver.embers()->particles()));
         if (const LiquidParticles* lp = solver.liquidParticles()) {
             if (wants("surface")) {
@@ -375,7 +382,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         }
         if (wants("vel")) {
             cellVelocity.resize(g.nx, g.ny, g.nz);
-            const MacVelocity& v = solver.velocity();
+            const MacVelocity& v = velocity;
             parallelFor(g.nz, [&](int k) {
                 for (int j = 0; j < g.ny; ++j)
                     for (int i = 0; i < g.nx; ++i)

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "solver/sim/collider.h"
-#include "solver/sim/gas_solver.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
@@ -52,14 +51,14 @@ void markSceneActivity(const Scene& scene, const std::vector<std::unique_ptr<Col
     }
 }
 
-TileMask activeTiles(const Scene& scene, const GasSolver& solver, int frame)
+TileMask activeTiles(const Scene& scene, const Array3f& density, const Array3f& temperature, const Array3f* fuel,
+                     const Array3f* flame, const MacVelocity& vel,
+                     const std::vector<std::unique_ptr<Collider>>& colliders, int frame)
 {
     const SparseSettings& s = scene.sparse;
     TileMask mask(scene.grid, s.tile);
-    const bool fire = solver.burns();
-    markFieldActivity(s, scene.gas.ambientTemperature, solver.density(), solver.temperature(),
-                      fire ? &solver.fuel() : nullptr, fire ? &solver.flame() : nullptr, solver.velocity(), &mask);
-    markSceneActivity(scene, solver.colliders(), frame, &mask);
+    markFieldActivity(s, scene.gas.ambientTemperature, density, temperature, fuel, flame, vel, &mask);
+    markSceneActivity(scene, colliders, frame, &mask);
     mask.dilate(s.padding);
     return mask;
 }

@@ -12,11 +12,12 @@ namespace stoke {
 
 struct Scene;
 class Collider;
-class GasSolver;
 
-// The active tiles of a gas solver's state during `frame`: fields, sources, colliders, inflow
-// faces, padding. Reads the solver's host views (a device backend reads them back).
-TileMask activeTiles(const Scene& scene, const GasSolver& solver, int frame);
+// The active tiles of a gas state during `frame`: its fields (fuel and flame null without fire),
+// the sources, the colliders, the inflow faces, the padding.
+TileMask activeTiles(const Scene& scene, const Array3f& density, const Array3f& temperatureK, const Array3f* fuel,
+                     const Array3f* flame, const MacVelocity& vel,
+                     const std::vector<std::unique_ptr<Collider>>& colliders, int frame);
 
 // The tiles the scene's sources, emitting or moving colliders and inflow faces touch during `frame`.
 void markSceneActivity(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
