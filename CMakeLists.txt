@@ -28,7 +28,8 @@ add_compile_options(-fno-math-errno)
 
 # --- solver modules: one library each, so that a change in one rebuilds only its dependents ----
 add_library(stoke_core STATIC
-  solver/core/shape.cpp)
+  solver/core/shape.cpp
+  solver/core/tile_index.cpp)
 target_include_directories(stoke_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(stoke_core PUBLIC TBB::tbb)
 
@@ -69,6 +70,10 @@ add_library(stoke_transport STATIC
   solver/step/combustion.cpp
   solver/step/dissipation.cpp
   solver/step/tile_activity.cpp
+  solver/step/sparse_grid.cpp
+  solver/step/sparse_advection.cpp
+  solver/step/sparse_forces.cpp
+  solver/step/sparse_projection.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)
@@ -102,6 +107,7 @@ add_library(stoke_sim STATIC
   solver/sim/step_lists.cpp
   solver/sim/sparse_activity.cpp
   solver/sim/smoke_solver.cpp
+  solver/sim/sparse_smoke_solver.cpp
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp
   solver/liquid/flip_transfer.cpp

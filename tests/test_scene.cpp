@@ -441,7 +441,7 @@ std::string withSparse(const std::string& sparse, const std::string& rest = "")
            (rest.empty() ? "" : ", " + rest) + "}";
 }
 
-TEST(SceneSparse, ReadsTheActivityRulesAndRefusesWhatItCannotDo)
+TEST(SceneSparse, ReadsTheActivityRulesAndTheSwitch)
 {
     const Scene s = parseScene(
         withSparse(R"({"tile": 16, "padding": 2, "threshold": 0.001, "threshold_temperature": 5,
@@ -455,8 +455,9 @@ TEST(SceneSparse, ReadsTheActivityRulesAndRefusesWhatItCannotDo)
     EXPECT_FALSE(s.sparse.enabled);
     EXPECT_EQ(8, parseScene(withDomain(""), kPath).sparse.tile) << "the default";
     EXPECT_EQ(errorOf(withSparse("false")), "no error");
-    const std::string notYet = "the sparse solver is not available yet: give false (the activity rules below still "
-                               "set what stats.jsonl's active_tiles count)";
+    EXPECT_TRUE(parseScene(withSparse("true"), kPath).sparse.enabled) << "the shorthand";
+    EXPECT_TRUE(parseScene(withSparse(R"({"enabled": true, "tile": 16})"), kPath).sparse.enabled);
+    const std::string off = ": set domain.sparse.enabled to false (or remove domain.sparse) to run it dense";
     expectErrors({
         {"tile", withSparse(R"({"tile": 12})"),
          expect("/domain/sparse/tile: expected 8 or 16 (cells a tile side), got 12")},
@@ -470,8 +471,17 @@ TEST(SceneSparse, ReadsTheActivityRulesAndRefusesWhatItCannotDo)
         {"padding under the CFL", withSparse(R"({"padding": 0})"),
          expect("/domain/sparse: the padding (0 tiles of 8 cells) must cover what a substep carries: at least "
                 "ceil(time.cfl) + 2 = 4 cells")},
-        {"enabled", withSparse(R"({"enabled": true})"), expect("/domain/sparse/enabled: " + notYet)},
-        {"shorthand", withSparse("true"), expect("/domain/sparse: " + notYet)},
+        {"enabled not a boolean", withSparse(R"({"enabled": 1})"),
+         expect("/domain/sparse/enabled: expected true or false, got 1")},
+        {"liquid",
+         withSparse("true", R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]})"),
+         expect("/liquid: a liquid cannot run on the sparse domain yet (liquids stay dense)" + off)},
+        {"colliders",
+         withSparse("true",
+                    R"("colliders": [{"shape": {"type": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.2}}])"),
+         expect("/colliders: colliders cannot run on the sparse domain yet" + off)},
+        {"viscosity", withSparse("true", R"("gas": {"viscosity": 0.001})"),
+         expect("/gas/viscosity: viscosity cannot run on the sparse domain yet" + off)},
     });
 }
 

@@ -288,6 +288,10 @@ namespace stoke {
 std::unique_ptr<GasSolver> makeClGasSolver(const Scene& scene, int deviceIndex)
 {
     if (scene.liquid.enabled) return std::make_unique<ClLiquidSolver>(scene, deviceIndex);
+    if (scene.sparse.enabled)
+        throw std::invalid_argument(scene.path +
+                                    ": domain.sparse: the sparse domain runs on the cpu backend only so far; use "
+                                    "--backend cpu, or set domain.sparse.enabled to false for opencl");
     return std::make_unique<ClSmokeSolver>(scene, deviceIndex);
 }
 

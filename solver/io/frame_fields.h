@@ -12,6 +12,7 @@
 
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
+#include "solver/core/tiled_array.h"
 #include "solver/core/vec3.h"
 
 namespace stoke {
@@ -25,12 +26,15 @@ struct ScalarField {
     // with |value| < background are active, and the inside is flood-filled with -background,
     // as OpenVDB, Houdini and Blender expect of a GRID_LEVEL_SET grid.
     bool levelSet = false;
+    // The sparse domain's tiles instead of `values` (null `values`): the tree holds their voxels only.
+    const TiledField* tiles = nullptr;
 };
 
 struct VectorField {
     std::string name;           // e.g. "vel"
     const Array3<Vec3>* values; // cell-centred
     float activeTolerance = 0.f;// voxels with |value| <= this stay inactive
+    const TiledArray<Vec3>* tiles = nullptr;  // the sparse domain's tiles instead of `values`
 };
 
 // A set of points (particles) written as an OpenVDB PointDataGrid: positions in world meters, on

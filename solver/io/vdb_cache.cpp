@@ -171,6 +171,45 @@ typename GridT::Ptr buildSparseGrid(const GridSpec& grid,
     return out;
 }
 
+// The same from the sparse domain's tiles: only the leaves under active tiles are visited (a tile
+// is one 8^3 leaf, or 2^3 of them), so a sparse run writes what it stores. valueAt(i, j, k) reads a
+// stored sample. Leaves go into the tree in slot order: the tree does not depend on the threads.
+template <typename GridT, typename V, typename ValueAt, typename IsActive>
+typename GridT::Ptr buildGridFromTiles(const TiledArray<V>& tiles, const typename GridT::ValueType& background,
+                                       const ValueAt& valueAt, const IsActive& isActive)
+{
+    using LeafT = typename GridT::TreeType::LeafNodeType;
+    constexpr int kDim = int(LeafT::DIM);
+    const TileIndex& index = tiles.index();
+    const int T = index.tile(), perAxis = std::max(1, T / kDim);
+    std::vector<std::vector<std::unique_ptr<LeafT>>> perTile(index.slotCount());
+    forEachTile(index, [&](size_t slot, int i0, int j0, int k0, int ni, int nj, int nk) {
+        const V* t = tiles.tile(slot);
+        for (int c = 0; c < perAxis; ++c)
+            for (int b = 0; b < perAxis; ++b)
+                for (int a = 0; a < perAxis; ++a) {
+                    const int li0 = a * kDim, lj0 = b * kDim, lk0 = c * kDim;
+                    std::unique_ptr<LeafT> leaf;
+                    for (int k = lk0; k < std::min(nk, lk0 + kDim); ++k)
+                        for (int j = lj0; j < std::min(nj, lj0 + kDim); ++j)
+                            for (int i = li0; i < std::min(ni, li0 + kDim); ++i) {
+                                const typename GridT::ValueType v = valueAt(t[index.offsetInTile(i, j, k)]);
+                                if (!isActive(v)) continue;
+                                const openvdb::Coord ijk(i0 + i, j0 + j, k0 + k);
+                                if (!leaf)
+                                    leaf = std::make_unique<LeafT>(
+                                        openvdb::Coord(i0 + li0, j0 + lj0, k0 + lk0), background, false);
+                                leaf->setValueOn(LeafT::coordToOffset(ijk), v);
+                            }
+                    if (leaf) perTile[slot].push_back(std::move(leaf));
+                }
+    });
+    typename GridT::Ptr out = GridT::create(background);
+    for (auto& leaves : perTile)
+        for (auto& leaf : leaves) out->tree().addLeaf(leaf.release());
+    return out;
+}
+
 template <typename T>
 void checkShape(const std::string& path, const std::string& name, const Array3<T>* values,
                 const GridSpec& grid)
@@ -198,13 +237,24 @@ void checkFrame(const std::string& path, const FrameFields& fields)
             throw IoError(path + ": two fields are both named '" + name + "'.");
         }
     };
+    auto checkTiles = [&](const std::string& name, const TileIndex& x) {
+        if (x.samples(0) != fields.grid.nx || x.samples(1) != fields.grid.ny || x.samples(2) != fields.grid.nz ||
+            x.tile() % 8 != 0)
+            throw IoError(path + ": field '" + name + "' has tiles that do not cover the frame grid in whole leaves.");
+    };
     for (const ScalarField& f : fields.scalars) {
         checkName(f.name);
-        checkShape(path, f.name, f.values, fields.grid);
+        if (f.tiles)
+            checkTiles(f.name, f.tiles->index());
+        else
+            checkShape(path, f.name, f.values, fields.grid);
     }
     for (const VectorField& f : fields.vectors) {
         checkName(f.name);
-        checkShape(path, f.name, f.values, fields.grid);
+        if (f.tiles)
+            checkTiles(f.name, f.tiles->index());
+        else
+            checkShape(path, f.name, f.values, fields.grid);
     }
     auto checkMetaKey = [&](const std::string& key) {
         // Copied onto each grid too, where these names hold OpenVDB's own grid settings.
@@ -310,10 +360,15 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
     openvdb::GridPtrVec grids;
     try {
         for (const ScalarField& f : fields.scalars) {
-            const float* data = f.values->data();
+            const float* data = f.values ? f.values->data() : nullptr;
             const float bg = f.background, tol = f.activeTolerance;
             openvdb::FloatGrid::Ptr grid;
-            if (f.levelSet) {
+            if (f.tiles) {
+                if (f.levelSet) throw IoError(path + ": field '" + f.name + "': a level set cannot come from tiles");
+                grid = buildGridFromTiles<openvdb::FloatGrid>(
+                    *f.tiles, bg, [](float v) { return v; }, [bg, tol](float v) { return !(std::abs(v - bg) <= tol); });
+                grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+            } else if (f.levelSet) {
                 grid = buildSparseGrid<openvdb::FloatGrid>(
                     g, bg, [data, bg](size_t n) { return std::clamp(data[n], -bg, bg); },
                     [bg](float v) { return !(std::abs(v) >= bg); });
@@ -334,12 +389,19 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
             grids.push_back(grid);
         }
         for (const VectorField& f : fields.vectors) {
-            const Vec3* data = f.values->data();
             const float tol = f.activeTolerance;
-            openvdb::Vec3SGrid::Ptr grid = buildSparseGrid<openvdb::Vec3SGrid>(
-                g, openvdb::Vec3s(0.f, 0.f, 0.f),
-                [data](size_t n) { return openvdb::Vec3s(data[n].x, data[n].y, data[n].z); },
-                [tol](const openvdb::Vec3s& v) { return !(v.length() <= tol); });
+            auto isActive = [tol](const openvdb::Vec3s& v) { return !(v.length() <= tol); };
+            openvdb::Vec3SGrid::Ptr grid;
+            if (f.tiles) {
+                grid = buildGridFromTiles<openvdb::Vec3SGrid>(
+                    *f.tiles, openvdb::Vec3s(0.f, 0.f, 0.f),
+                    [](const Vec3& v) { return openvdb::Vec3s(v.x, v.y, v.z); }, isActive);
+            } else {
+                const Vec3* data = f.values->data();
+                grid = buildSparseGrid<openvdb::Vec3SGrid>(
+                    g, openvdb::Vec3s(0.f, 0.f, 0.f),
+                    [data](size_t n) { return openvdb::Vec3s(data[n].x, data[n].y, data[n].z); }, isActive);
+            }
             grid->setName(f.name);
             // Cell-centred velocities: not GRID_STAGGERED, which would mean MAC face samples.
             grid->setGridClass(openvdb::GRID_UNKNOWN);

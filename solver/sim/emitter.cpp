@@ -44,8 +44,22 @@ float emitCoverage(const Source& src, const Vec3& p, float dx)
 
 float valueNoise(const Vec3& p, float t, uint32_t seed) { return stoke_value_noise(p.x, p.y, p.z, t, seed); }
 
-void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
-                  Array3f* density, Array3f* temperatureK, Array3f* fuel, MacVelocity* vel)
+namespace {
+
+// Where a source writes: a dense array, or the tiles of the sparse domain (null outside them; the
+// activity rule has switched on every tile a source touches before it writes).
+struct DenseCells {
+    Array3f* a;
+    float* at(int i, int j, int k) const { return a ? &(*a)(i, j, k) : nullptr; }
+};
+struct TiledCells {
+    TiledField* f;
+    float* at(int i, int j, int k) const { return f ? f->find(i, j, k) : nullptr; }
+};
+
+template <typename Cells>
+void applySourcesTo(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
+                    const Cells& density, const Cells& temperatureK, const Cells& fuel, const Cells vel[3])
 {
     const float ambient = scene.gas.ambientTemperature;
     for (const Source& src : scene.sources) {
@@ -67,12 +81,15 @@ void applySources(const Scene& scene, const GridSpec& grid, int frame, double ti
                     const Vec3 p = grid.cellCentreWorld(i, j, k);
                     const float w = emitCoverage(src, p, grid.dx);
                     if (w <= 0.f) continue;
+                    float* d = density.at(i, j, k);
+                    if (!d) continue;
                     const float m = modulation(p);
-                    (*density)(i, j, k) += src.density * dt * w * m;
-                    if (fuel && src.fuel > 0.f) (*fuel)(i, j, k) += src.fuel * dt * w * m;
+                    *d += src.density * dt * w * m;
+                    if (src.fuel > 0.f)
+                        if (float* f = fuel.at(i, j, k)) *f += src.fuel * dt * w * m;
                     if (src.temperature) {
                         const float target = ambient + (*src.temperature - ambient) * w * std::min(m, 1.f);
-                        float& t = (*temperatureK)(i, j, k);
+                        float& t = *temperatureK.at(i, j, k);
                         t = std::max(t, target);
                     }
                 }
@@ -80,9 +97,8 @@ void applySources(const Scene& scene, const GridSpec& grid, int frame, double ti
         if (!src.velocity) continue;
         // Faces inside the shape are blended towards the source velocity by their coverage.
         for (int axis = 0; axis < 3; ++axis) {
-            Array3f& comp = vel->component(axis);
             const float target = (*src.velocity)[axis];
-            const int hiAxis = std::min(hi[axis] + 1, comp.count(axis) - 1);
+            const int hiAxis = std::min(hi[axis] + 1, grid.count(axis));
             int flo[3] = {lo[0], lo[1], lo[2]};
             int fhi[3] = {hi[0], hi[1], hi[2]};
             fhi[axis] = hiAxis;
@@ -92,12 +108,30 @@ void applySources(const Scene& scene, const GridSpec& grid, int frame, double ti
                     for (int i = flo[0]; i <= fhi[0]; ++i) {
                         const float w = emitCoverage(src, grid.faceCentreWorld(axis, i, j, k), grid.dx);
                         if (w <= 0.f) continue;
-                        float& u = comp(i, j, k);
-                        u += (target - u) * w;
+                        float* u = vel[axis].at(i, j, k);
+                        if (u) *u += (target - *u) * w;
                     }
             });
         }
     }
+}
+
+}  // namespace
+
+void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
+                  Array3f* density, Array3f* temperatureK, Array3f* fuel, MacVelocity* vel)
+{
+    const DenseCells faces[3] = {{&vel->u}, {&vel->v}, {&vel->w}};
+    applySourcesTo(scene, grid, frame, timeSeconds, dt, DenseCells{density}, DenseCells{temperatureK},
+                   DenseCells{fuel}, faces);
+}
+
+void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
+                  TiledField* density, TiledField* temperatureK, TiledField* fuel, TiledMac* vel)
+{
+    const TiledCells faces[3] = {{&vel->component(0)}, {&vel->component(1)}, {&vel->component(2)}};
+    applySourcesTo(scene, grid, frame, timeSeconds, dt, TiledCells{density}, TiledCells{temperatureK},
+                   TiledCells{fuel}, faces);
 }
 
 }  // namespace stoke

@@ -5,6 +5,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_mac.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
@@ -18,5 +19,8 @@ float valueNoise(const Vec3& p, float t, uint32_t seed);
 // `fuel` may be null when the scene does not burn.
 void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
                   Array3f* density, Array3f* temperatureK, Array3f* fuel, MacVelocity* vel);
+// The same on the sparse domain's tiles: a cell or face outside the active tiles is not written.
+void applySources(const Scene& scene, const GridSpec& grid, int frame, double timeSeconds, float dt,
+                  TiledField* density, TiledField* temperatureK, TiledField* fuel, TiledMac* vel);
 
 }  // namespace stoke

@@ -13,6 +13,7 @@
 
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_array.h"
 #include "solver/sim/scene.h"
 #include "solver/sim/stage.h"
 #include "solver/step/combustion.h"
@@ -23,7 +24,9 @@ namespace stoke {
 
 class EmberSystem;
 class Collider;
+class SparseGrid;
 struct LiquidParticles;
+struct TiledMac;
 
 struct SubstepReport {
     float dt = 0.f;                          // s
@@ -40,6 +43,16 @@ struct SolverState {
     MacVelocity velocity;
     Array3f density, temperature, pressure, fuel, flame;
     uint64_t stepIndex = 0;
+};
+
+// A sparse-domain solver's state in its tiles (issue 15): what the cache, the statistics and
+// the checkpoint read instead of the dense host views, which such a solver leaves empty.
+// fuel and flame are null without fire.
+struct SparseFields {
+    const SparseGrid* grid = nullptr;
+    const TiledMac* velocity = nullptr;
+    const TiledField *density = nullptr, *temperature = nullptr, *pressure = nullptr;
+    const TiledField *fuel = nullptr, *flame = nullptr;
 };
 
 class GasSolver {
@@ -88,6 +101,8 @@ public:
         return none;
     }
     virtual double liquidVolume() const { return 0.0; }  // m^3
+    // The tiles of a sparse domain (null for a dense solver, whose host views hold the state).
+    virtual const SparseFields* sparse() const { return nullptr; }
 };
 
 }  // namespace stoke

@@ -24,6 +24,8 @@ using json = nlohmann::json;
 void readTime(const JsonReader& r, const JsonObject& root, TimeSettings* t);           // scene_time.cpp
 void readDomain(const JsonReader& r, const JsonObject& root, Scene* scene);           // scene_domain.cpp
 void readSparse(const JsonReader& r, const JsonObject& domain, Scene* scene);         // scene_sparse.cpp
+// Refuses what the sparse domain does not take yet (after every block is read).
+void checkSparse(const JsonReader& r, const JsonObject& root, const Scene& scene);  // scene_sparse.cpp
 void readGas(const JsonReader& r, const JsonObject& root, GasSettings* gas);           // scene_gas.cpp
 void readPressure(const JsonReader& r, const JsonObject& root, PressureSettings* ps);  // scene_pressure.cpp
 void readFire(const JsonReader& r, const JsonObject& root, FireSettings* fire);        // scene_fire.cpp

@@ -81,6 +81,7 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
     readLiquid(r, root, &scene);
     readSources(r, root, &scene);
     readColliders(r, root, &scene);
+    checkSparse(r, root, scene);
     if (scene.fire.enabled) {
         const bool fuelled = std::any_of(scene.sources.begin(), scene.sources.end(),
                                          [](const Source& src) { return src.fuel > 0.f; }) ||

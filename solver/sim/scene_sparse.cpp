@@ -1,6 +1,6 @@
-// The domain's "sparse" block (docs/scenes.md, "Sparse domain"): the tiles and the activity rules
-// of solver/step/tile_activity.h, which stats.jsonl's active_tiles count. The sparse solver itself
-// is not there yet, so "enabled": true is refused rather than ignored.
+// The domain's "sparse" block (docs/scenes.md, "Sparse"): whether the gas runs on the sparse domain
+// (solver/sim/sparse_smoke_solver.h), its tiles and the activity rules of
+// solver/step/tile_activity.h, which stats.jsonl's active_tiles count in dense runs too.
 #include "solver/sim/scene_blocks.h"
 
 #include <cmath>
@@ -17,18 +17,14 @@ void readSparse(const JsonReader& r, const JsonObject& domain, Scene* scene)
     if (!sv) return;
     const std::string ptr = domain.child("sparse");
     SparseSettings& s = scene->sparse;
-    const char* notYet = "the sparse solver is not available yet: give false (the activity rules below still set what "
-                         "stats.jsonl's active_tiles count)";
     if (sv->is_boolean()) {
-        if (sv->get<bool>()) r.fail(ptr, notYet);
+        s.enabled = sv->get<bool>();
         return;
     }
     const JsonObject o(r, *sv, ptr,
                        {"enabled", "tile", "padding", "threshold", "threshold_temperature", "threshold_speed"},
                        "a JSON object or a boolean");
-    if (const json* e = o.find("enabled")) {
-        if (r.boolean(*e, o.child("enabled"))) r.fail(o.child("enabled"), notYet);
-    }
+    if (const json* e = o.find("enabled")) s.enabled = r.boolean(*e, o.child("enabled"));
     readOptional(o, "tile", &s.tile, [&](const json& v, const std::string& p) {
         const long long t = r.integer(v, p, "8 or 16 (cells a tile side)", 8, 16);
         if (t != 8 && t != 16) r.expected(p, "8 or 16 (cells a tile side)", v);
@@ -50,6 +46,20 @@ void readSparse(const JsonReader& r, const JsonObject& domain, Scene* scene)
                         " cells) must cover what a substep carries: at least ceil(time.cfl) + 2 = " +
                         formatNumber(std::ceil(double(scene->time.cfl)) + 2.0) + " cells");
     }
+}
+
+void checkSparse(const JsonReader& r, const JsonObject& root, const Scene& scene)
+{
+    if (!scene.sparse.enabled) return;
+    const std::string off = ": set domain.sparse.enabled to false (or remove domain.sparse) to run it dense";
+    if (scene.liquid.enabled)
+        r.fail(root.child("liquid"), "a liquid cannot run on the sparse domain yet (liquids stay dense)" + off);
+    if (!scene.colliders.empty())
+        r.fail(root.child("colliders"), "colliders cannot run on the sparse domain yet" + off);
+    if (scene.gas.viscosity > 0.f)
+        r.fail(root.child("gas") + "/viscosity", "viscosity cannot run on the sparse domain yet" + off);
+    if (scene.fire.enabled && scene.fire.embers.enabled)
+        r.fail(root.child("fire") + "/embers", "embers cannot run on the sparse domain yet" + off);
 }
 
 }  // namespace scene_blocks

@@ -23,6 +23,7 @@
 #include "solver/sim/sparse_activity.h"
 #include "solver/sim/step_lists.h"
 #include "solver/liquid/liquid_solver.h"
+#include "solver/sim/sparse_smoke_solver.h"
 
 #ifndef STOKE_VERSION
 #define STOKE_VERSION "0.0.0"
@@ -123,6 +124,13 @@ Json settingsJson(const Scene& sc)
     j["pressure"] = {{"solver", sc.pressure.solver == PressureSolverType::Mgpcg ? "mgpcg" : "pcg"},
                      {"tolerance", sc.pressure.tolerance},
                      {"max_iterations", sc.pressure.maxIterations}};
+    // Only when on: a dense run's settings (and so its caches' bytes) do not depend on the block.
+    if (sc.sparse.enabled)
+        j["sparse"] = {{"tile", sc.sparse.tile},
+                       {"padding", sc.sparse.padding},
+                       {"threshold", sc.sparse.threshold},
+                       {"threshold_temperature", sc.sparse.thresholdTemperatureK},
+                       {"threshold_speed", sc.sparse.thresholdSpeed}};
     Json sources = Json::array();
     for (const Source& s : sc.sources) {
         Json o = {{"name", s.name}, {"shape", shapeJson(s.shape)},
@@ -236,6 +244,7 @@ std::string frameStatsJson(const FrameStats& s)
 std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene)
 {
     if (scene.liquid.enabled) return std::make_unique<LiquidSolver>(scene);
+    if (scene.sparse.enabled) return std::make_unique<SparseSmokeSolver>(scene);
     return std::make_unique<SmokeSolver>(scene);
 }
 
@@ -278,6 +287,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     std::vector<std::string> fields = scene.output.fields.empty() ? sceneFieldNames(scene) : scene.output.fields;
     auto wants = [&](const char* name) { return std::find(fields.begin(), fields.end(), name) != fields.end(); };
     Array3<Vec3> cellVelocity;
+    TiledArray<Vec3> tiledVelocity;
     Array3f colliderSdf;
 
     for (int frame = first; frame <= result.lastFrame; ++frame) {
@@ -347,6 +357,10 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             st.liquid = true;
             st.particleCount = lp->size();
             st.liquidVolume = solver.liquidVolume();
+        } else if (const SparseFields* sp = solver.sparse()) {
+            st.tiles = true;
+            st.activeTiles = sp->grid->cells().slotCount();
+            st.activeFraction = double(st.activeTiles) / double(sp->grid->cells().latticeSize());
         } else {
             // What the sparse domain's rules make active (docs/scenes.md, domain.sparse).
             const TileMask tiles =
@@ -359,11 +373,17 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         const auto w0 = Clock::now();
         FrameFields ff;
         ff.grid = g;
-        if (wants("density")) ff.scalars.push_back({"density", &density, 0.f, 1e-5f});
+        const SparseFields* sp = solver.sparse();
+        auto scalar = [&](const char* name, const Array3f* dense, const TiledField* tiles, float bg, float tol) {
+            ScalarField f{name, sp ? nullptr : dense, bg, tol};
+            f.tiles = sp ? tiles : nullptr;
+            ff.scalars.push_back(f);
+        };
+        if (wants("density")) scalar("density", &density, sp ? sp->density : nullptr, 0.f, 1e-5f);
         if (wants("temperature"))
-            ff.scalars.push_back({"temperature", &temperature, scene.gas.ambientTemperature, 1e-3f});
-        if (fuel && wants("fuel")) ff.scalars.push_back({"fuel", fuel, 0.f, 1e-5f});
-        if (flame && wants("flame")) ff.scalars.push_back({"flame", flame, 0.f, 1e-4f});
+            scalar("temperature", &temperature, sp ? sp->temperature : nullptr, scene.gas.ambientTemperature, 1e-3f);
+        if (solver.burns() && wants("fuel")) scalar("fuel", fuel, sp ? sp->fuel : nullptr, 0.f, 1e-5f);
+        if (solver.burns() && wants("flame")) scalar("flame", flame, sp ? sp->flame : nullptr, 0.f, 1e-4f);
         if (solver.embers() && wants("embers")) ff.points.push_back(embersPointsField(solver.embers()->particles()));
         if (const LiquidParticles* lp = solver.liquidParticles()) {
             if (wants("surface")) {
@@ -373,14 +393,19 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             }
             if (wants("liquid")) ff.points.push_back(liquidPointsField(*lp));
         }
-        if (wants("collider")) {
+        if (wants("collider") && !sp) {  // the sparse domain takes no colliders yet
             // A narrow band of three voxels each side, as OpenVDB's level-set tools expect.
             colliderDistance(g, solver.colliders(), 3.f * g.dx, &colliderSdf);
             ScalarField f{"collider", &colliderSdf, 3.f * g.dx, 0.f};
             f.levelSet = true;
             ff.scalars.push_back(f);
         }
-        if (wants("vel")) {
+        if (wants("vel") && sp) {
+            tiledCellVelocity(*sp->grid, *sp->velocity, &tiledVelocity);
+            VectorField f{"vel", nullptr, 1e-5f};
+            f.tiles = &tiledVelocity;
+            ff.vectors.push_back(f);
+        } else if (wants("vel")) {
             cellVelocity.resize(g.nx, g.ny, g.nz);
             const MacVelocity& v = velocity;
             parallelFor(g.nz, [&](int k) {

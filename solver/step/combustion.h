@@ -30,4 +30,11 @@ void coolGas(const GridSpec& grid, const FireSettings& fire, float ambientK, flo
 // expansion * burned / dt.
 void expansionDivergence(const GridSpec& grid, const FireSettings& fire, float dt, Array3f* burnedToDivergence);
 
+// The cell updates above over n consecutive samples of plain arrays: the dense grid's slabs, or a
+// tile of the sparse domain's pool (flags null: no solid cells). burnSpan adds to *fuelBurned
+// (fuel units, not yet times the cell volume) and *burningCells.
+void burnSpan(const FireSettings& fire, float dt, size_t n, const uint8_t* flags, float* fuel, float* flame,
+              float* density, float* temperatureK, float* burned, double* fuelBurned, size_t* burningCells);
+void coolSpan(const FireSettings& fire, float ambientK, float dt, size_t n, float* temperatureK);
+
 }  // namespace stoke

@@ -4,21 +4,27 @@
 
 namespace stoke {
 
+void dissipateSpan(size_t count, const uint8_t* flags, float keepDensity, float keepHeat, float ambient,
+                   float* d, float* t, float* fuel, float* flame)
+{
+    const bool fire = fuel && flame;
+    for (size_t n = 0; n < count; ++n) {
+        const bool solid = flags && isSolid(flags[n]);
+        d[n] = solid ? 0.f : d[n] * keepDensity;
+        t[n] = solid ? ambient : ambient + (t[n] - ambient) * keepHeat;
+        if (fire && solid) fuel[n] = flame[n] = 0.f;
+    }
+}
+
 void dissipate(const GridSpec& g, const FlagGrid& flags, float keepDensity, float keepHeat, float ambient,
                Array3f* density, Array3f* temperature, Array3f* fuel, Array3f* flame)
 {
-    Array3f& d = *density;
-    Array3f& t = *temperature;
+    const size_t slab = size_t(g.nx) * size_t(g.ny);
     const bool fire = fuel && flame;
     parallelFor(g.nz, [&](int k) {
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                const size_t n = d.index(i, j, k);
-                const bool solid = isSolid(flags[n]);
-                d[n] = solid ? 0.f : d[n] * keepDensity;
-                t[n] = solid ? ambient : ambient + (t[n] - ambient) * keepHeat;
-                if (fire && solid) (*fuel)[n] = (*flame)[n] = 0.f;
-            }
+        const size_t o = slab * size_t(k);
+        dissipateSpan(slab, flags.data() + o, keepDensity, keepHeat, ambient, density->data() + o,
+                      temperature->data() + o, fire ? fuel->data() + o : nullptr, fire ? flame->data() + o : nullptr);
     });
 }
 

@@ -14,4 +14,9 @@ namespace stoke {
 void dissipate(const GridSpec& grid, const FlagGrid& flags, float keepDensity, float keepHeat, float ambientK,
                Array3f* density, Array3f* temperatureK, Array3f* fuel, Array3f* flame);
 
+// The same over n consecutive samples of plain arrays: the dense grid's slabs, or a tile of the
+// sparse domain's pool. flags may be null (no solid cells); fuel and flame null without fire.
+void dissipateSpan(size_t n, const uint8_t* flags, float keepDensity, float keepHeat, float ambientK, float* density,
+                   float* temperatureK, float* fuel, float* flame);
+
 }  // namespace stoke

@@ -13,6 +13,7 @@
 
 #include "kernels/layout.h"
 #include "solver/core/parallel.h"
+#include "solver/step/force_terms.h"
 #include "solver/step/transport_faces.h"
 
 namespace stoke {
@@ -141,8 +142,8 @@ void addBuoyancy(const GridSpec& grid, const FlagGrid& flags, const Array3f& den
             const float *rl = rho + lo, *rh = rho + hi, *tl = temp + lo, *th = temp + hi;
             const uint8_t *fl = flag + lo, *fh = flag + hi;
             for (int i = 0; i < count; ++i) {
-                const float aLo = -alpha * rl[i] + beta * (tl[i] - ambientK);
-                const float aHi = -alpha * rh[i] + beta * (th[i] - ambientK);
+                const float aLo = force::buoyancy(alpha, beta, rl[i], tl[i], ambientK);
+                const float aHi = force::buoyancy(alpha, beta, rh[i], th[i], ambientK);
                 c[i] += keepOrZero(scale * (0.5f * (aLo + aHi)), !eitherSolid(fl[i], fh[i]));
             }
         });
@@ -223,13 +224,8 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
                             vcIm = 0.5f * (vC[im] + vC[im + dv]);
                 const float ucJp = 0.5f * (uJp[i] + uJp[i + 1]),
                             ucJm = 0.5f * (uJm[i] + uJm[i + 1]);
-                const float a = (wcJp - wcJm) * sy - (vcKp - vcKm) * sz;
-                const float b = (ucKp - ucKm) * sz - (wcIp - wcIm) * sx;
-                const float c = (vcIp - vcIm) * sx - (ucJp - ucJm) * sy;
-                ox[i] = a;
-                oy[i] = b;
-                oz[i] = c;
-                om[i] = std::sqrt(a * a + b * b + c * c);
+                om[i] = force::curl(wcJp, wcJm, vcKp, vcKm, ucKp, ucKm, wcIp, wcIm, vcIp, vcIm, ucJp, ucJm, sx, sy,
+                                    sz, &ox[i], &oy[i], &oz[i]);
             };
             curl(0, 0, std::min(1, nx - 1), span(0, std::min(1, nx - 1)) * invDx);
             // The interior, the same arithmetic as curl(), in a function of its own so that it
@@ -267,14 +263,12 @@ void VorticityConfinement::apply(const FlagGrid& flags, float epsilon, float dt,
                 const float ex = (mC[ip] - mC[im]) * sx;
                 const float ey = (mYp[i] - mYm[i]) * sy;
                 const float ez = (mZp[i] - mZm[i]) * sz;
-                const float inv = 1.f / (std::sqrt(ex * ex + ey * ey + ez * ez) + 1e-20f);
-                const float nX = ex * inv, nY = ey * inv, nZ = ez * inv;
-                const float a = ox[i], b = oy[i], c = oz[i];
                 const bool fluid = !isSolid(fl[i]);  // no force inside solids
                 const float s = bst ? strength + boostStrength * bst[i] : strength;
-                ox[i] = keepOrZero(s * (nY * c - nZ * b), fluid);
-                oy[i] = keepOrZero(s * (nZ * a - nX * c), fluid);
-                oz[i] = keepOrZero(s * (nX * b - nY * a), fluid);
+                force::confinement(ex, ey, ez, s, &ox[i], &oy[i], &oz[i]);
+                ox[i] = keepOrZero(ox[i], fluid);
+                oy[i] = keepOrZero(oy[i], fluid);
+                oz[i] = keepOrZero(oz[i], fluid);
             };
             force(0, 0, std::min(1, nx - 1), span(0, std::min(1, nx - 1)));
             // The interior, the same arithmetic as force(), vectorised (see curlInterior).

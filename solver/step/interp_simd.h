@@ -451,10 +451,7 @@ template <bool kVector>
 void correctRow(const float* fwd, const float* src, const float* back, const float* lo,
                 const float* hi, int n, float* out)
 {
-    auto scalarAt = [&](int m) {
-        const float phi = fwd[m] + 0.5f * (src[m] - back[m]);
-        out[m] = (phi < lo[m] || phi > hi[m]) ? fwd[m] : phi;
-    };
+    auto scalarAt = [&](int m) { out[m] = interp::macCormack(fwd[m], src[m], back[m], lo[m], hi[m]); };
     auto vectorAt = [&](int m) {
         const VecF f = loadV(fwd + m);
         const VecF phi = f + splat(0.5f) * (loadV(src + m) - loadV(back + m));

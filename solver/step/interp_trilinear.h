@@ -11,6 +11,8 @@
 #include "kernels/layout.h"
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_array.h"
+#include "solver/core/tiled_mac.h"
 
 // The samplers sit in the innermost loops of every advection sweep; GCC will not inline them on
 // its own heuristics, and the calls cost more than the arithmetic.
@@ -132,6 +134,14 @@ STOKE_INTERP_INLINE float sampleAt(const Lattice& f, float gx, float gy, float g
     return trilinear<kUnitX>(f, bracket(f.x, gx), bracket(f.y, gy), bracket(f.z, gz));
 }
 
+// MacCormack's correction from the backward step, limited to the forward step's bounds: outside
+// them the correction has created a new extremum, and the stable forward value is kept.
+STOKE_INTERP_INLINE float macCormack(float fwd, float src, float back, float lo, float hi)
+{
+    const float phi = fwd + 0.5f * (src - back);
+    return (phi < lo || phi > hi) ? fwd : phi;
+}
+
 // The three face lattices of a MAC velocity.
 struct VelocityLattice {
     Lattice u, v, w;
@@ -142,9 +152,9 @@ struct VelocityLattice {
 // Velocity (in the field's own units) at a point q in cell-index space (cell centres at integers),
 // each component from its own faces: u-face i sits at cell-index x = i - 1/2. The cell-space and
 // face-space brackets along each axis are shared between the components that use them.
-template <bool kUnitX = false>
-STOKE_INTERP_INLINE void velocityAtCellIndex(const VelocityLattice& vel, float qx, float qy,
-                                             float qz, float* ux, float* uy, float* uz)
+template <bool kUnitX = false, typename Vel = VelocityLattice>
+STOKE_INTERP_INLINE void velocityAtCellIndex(const Vel& vel, float qx, float qy, float qz, float* ux,
+                                             float* uy, float* uz)
 {
     const Bracket cx = bracket(vel.v.x, qx), fx = bracket(vel.u.x, qx + 0.5f);
     const Bracket cy = bracket(vel.u.y, qy), fy = bracket(vel.v.y, qy + 0.5f);
@@ -190,39 +200,42 @@ STOKE_INTERP_INLINE float trilinear(const RingLattice& f, const Bracket& x, cons
 // the general sampler: at a cell centre each component is the mean of 2 faces, at a face its own
 // component is stored there and the other two are the mean of 4 faces (indices clamped as the
 // sampler would).
+// Face sample (i, j, k) of component kAxis of a dense velocity.
 template <int kAxis>
-STOKE_INTERP_INLINE void velocityAtSample(const VelocityLattice& vel, int i, int j, int k, float* ux,
-                                          float* uy, float* uz)
+STOKE_INTERP_INLINE float faceSample(const VelocityLattice& vel, int i, int j, int k)
+{
+    const Lattice& c = kAxis == 0 ? vel.u : (kAxis == 1 ? vel.v : vel.w);
+    return c.data[stoke_face_index(kAxis, i, j, k, vel.v.nx, vel.u.ny)];
+}
+
+template <int kAxis, typename Vel = VelocityLattice>
+STOKE_INTERP_INLINE void velocityAtSample(const Vel& vel, int i, int j, int k, float* ux, float* uy,
+                                          float* uz)
 {
     const int nx = vel.v.nx, ny = vel.u.ny, nz = vel.u.nz;
-    const float* u = vel.u.data;
-    const float* v = vel.v.data;
-    const float* w = vel.w.data;
-    auto iu = [&](int a, int b, int c) { return stoke_face_index(0, a, b, c, nx, ny); };
-    auto iv = [&](int a, int b, int c) { return stoke_face_index(1, a, b, c, nx, ny); };
-    auto iw = [&](int a, int b, int c) { return stoke_face_index(2, a, b, c, nx, ny); };
-    auto mean4 = [](const float* f, size_t a, size_t b, size_t c, size_t d) {
-        return lerp(lerp(f[a], f[b], 0.5f), lerp(f[c], f[d], 0.5f), 0.5f);
-    };
+    auto u = [&](int a, int b, int c) { return faceSample<0>(vel, a, b, c); };
+    auto v = [&](int a, int b, int c) { return faceSample<1>(vel, a, b, c); };
+    auto w = [&](int a, int b, int c) { return faceSample<2>(vel, a, b, c); };
+    auto mean4 = [](float a, float b, float c, float d) { return lerp(lerp(a, b, 0.5f), lerp(c, d, 0.5f), 0.5f); };
     if constexpr (kAxis < 0) {
-        *ux = lerp(u[iu(i, j, k)], u[iu(i + 1, j, k)], 0.5f);
-        *uy = lerp(v[iv(i, j, k)], v[iv(i, j + 1, k)], 0.5f);
-        *uz = lerp(w[iw(i, j, k)], w[iw(i, j, k + 1)], 0.5f);
+        *ux = lerp(u(i, j, k), u(i + 1, j, k), 0.5f);
+        *uy = lerp(v(i, j, k), v(i, j + 1, k), 0.5f);
+        *uz = lerp(w(i, j, k), w(i, j, k + 1), 0.5f);
     } else if constexpr (kAxis == 0) {
         const int im = std::max(i - 1, 0), ip = std::min(i, nx - 1);
-        *ux = u[iu(i, j, k)];
-        *uy = mean4(v, iv(im, j, k), iv(ip, j, k), iv(im, j + 1, k), iv(ip, j + 1, k));
-        *uz = mean4(w, iw(im, j, k), iw(ip, j, k), iw(im, j, k + 1), iw(ip, j, k + 1));
+        *ux = u(i, j, k);
+        *uy = mean4(v(im, j, k), v(ip, j, k), v(im, j + 1, k), v(ip, j + 1, k));
+        *uz = mean4(w(im, j, k), w(ip, j, k), w(im, j, k + 1), w(ip, j, k + 1));
     } else if constexpr (kAxis == 1) {
         const int jm = std::max(j - 1, 0), jp = std::min(j, ny - 1);
-        *ux = mean4(u, iu(i, jm, k), iu(i + 1, jm, k), iu(i, jp, k), iu(i + 1, jp, k));
-        *uy = v[iv(i, j, k)];
-        *uz = mean4(w, iw(i, jm, k), iw(i, jm, k + 1), iw(i, jp, k), iw(i, jp, k + 1));
+        *ux = mean4(u(i, jm, k), u(i + 1, jm, k), u(i, jp, k), u(i + 1, jp, k));
+        *uy = v(i, j, k);
+        *uz = mean4(w(i, jm, k), w(i, jm, k + 1), w(i, jp, k), w(i, jp, k + 1));
     } else {
         const int km = std::max(k - 1, 0), kp = std::min(k, nz - 1);
-        *ux = mean4(u, iu(i, j, km), iu(i + 1, j, km), iu(i, j, kp), iu(i + 1, j, kp));
-        *uy = mean4(v, iv(i, j, km), iv(i, j + 1, km), iv(i, j, kp), iv(i, j + 1, kp));
-        *uz = w[iw(i, j, k)];
+        *ux = mean4(u(i, j, km), u(i + 1, j, km), u(i, j, kp), u(i + 1, j, kp));
+        *uy = mean4(v(i, j, km), v(i, j + 1, km), v(i, j, kp), v(i, j + 1, kp));
+        *uz = w(i, j, k);
     }
 }
 
@@ -230,23 +243,106 @@ STOKE_INTERP_INLINE void velocityAtSample(const VelocityLattice& vel, int i, int
 // field's own sample-index space, after travelling s = dt / dx cells per (m/s) of velocity: the
 // velocity at the sample carries it half way back, the velocity there the whole way. halfS must be
 // 0.5f * s (passed in so that the sweeps compute it once).
-template <int kAxis, bool kUnitX = false>
-STOKE_INTERP_INLINE void departureAt(const VelocityLattice& vel, float s, float halfS, int i, int j,
-                                     int k, float* gx, float* gy, float* gz)
+template <int kAxis, bool kUnitX = false, typename Vel = VelocityLattice>
+STOKE_INTERP_INLINE void departureAt(const Vel& vel, float s, float halfS, int i, int j, int k, float* gx,
+                                     float* gy, float* gz)
 {
     // A face sample sits half a cell below its index along its axis, in cell-index space.
     const float qx = float(i) + (kAxis == 0 ? -0.5f : 0.f);
     const float qy = float(j) + (kAxis == 1 ? -0.5f : 0.f);
     const float qz = float(k) + (kAxis == 2 ? -0.5f : 0.f);
     float ux, uy, uz;
-    velocityAtSample<kAxis>(vel, i, j, k, &ux, &uy, &uz);
+    velocityAtSample<kAxis, Vel>(vel, i, j, k, &ux, &uy, &uz);
     float mx, my, mz;
-    velocityAtCellIndex<kUnitX>(vel, qx - halfS * ux, qy - halfS * uy, qz - halfS * uz, &mx, &my,
-                                &mz);
+    velocityAtCellIndex<kUnitX>(vel, qx - halfS * ux, qy - halfS * uy, qz - halfS * uz, &mx, &my, &mz);
     // The departure point shifted back by the face offset: the field's index space.
     *gx = float(i) - s * mx;
     *gy = float(j) - s * my;
     *gz = float(k) - s * mz;
+}
+
+// A field stored in tiles (the sparse domain, tiled_array.h), read as a lattice: the same brackets
+// and blends as a dense Lattice, so a sample where every corner is stored has the dense bits;
+// corners in inactive tiles read the background (ambient air at rest).
+struct TiledLattice {
+    const TiledField* field = nullptr;
+    int nx = 0, ny = 0, nz = 0;
+    Axis x, y, z;
+
+    TiledLattice() = default;
+    explicit TiledLattice(const TiledField& f)
+        : field(&f), nx(f.index().samples(0)), ny(f.index().samples(1)), nz(f.index().samples(2)),
+          x(nx, 1), y(ny, 1), z(nz, 1)
+    {
+    }
+    // The 8 corners of the bracket at (i, j, k): one tile lookup when they share a tile, as most do.
+    STOKE_INTERP_INLINE void corners(int i, int j, int k, float s[8]) const
+    {
+        const TileIndex& x0 = field->index();
+        const int di = x.step ? 1 : 0, dj = y.step ? 1 : 0, dk = z.step ? 1 : 0;
+        const int m = x0.tile() - 1;
+        if ((i & m) + di <= m && (j & m) + dj <= m && (k & m) + dk <= m) {
+            const int32_t slot = x0.slotOfSample(i, j, k);
+            if (slot < 0) {
+                for (int n = 0; n < 8; ++n) s[n] = field->background();
+                return;
+            }
+            const float* p = field->tile(size_t(slot)) + x0.offsetInTile(i, j, k);
+            const size_t sy = size_t(x0.tile()) * size_t(dj), sz = size_t(x0.tile()) * size_t(x0.tile()) * size_t(dk);
+            s[0] = p[0], s[1] = p[di], s[2] = p[sy], s[3] = p[sy + size_t(di)];
+            s[4] = p[sz], s[5] = p[sz + size_t(di)], s[6] = p[sz + sy], s[7] = p[sz + sy + size_t(di)];
+            return;
+        }
+        s[0] = field->at(i, j, k), s[1] = field->at(i + di, j, k);
+        s[2] = field->at(i, j + dj, k), s[3] = field->at(i + di, j + dj, k);
+        s[4] = field->at(i, j, k + dk), s[5] = field->at(i + di, j, k + dk);
+        s[6] = field->at(i, j + dj, k + dk), s[7] = field->at(i + di, j + dj, k + dk);
+    }
+};
+
+template <bool kUnitX = false>
+STOKE_INTERP_INLINE float trilinear(const TiledLattice& f, const Bracket& x, const Bracket& y, const Bracket& z)
+{
+    float s[8];
+    f.corners(x.i, y.i, z.i, s);
+    const float c00 = lerp(s[0], s[1], x.t);
+    const float c10 = lerp(s[2], s[3], x.t);
+    const float c01 = lerp(s[4], s[5], x.t);
+    const float c11 = lerp(s[6], s[7], x.t);
+    return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
+}
+
+template <bool kUnitX = false>
+STOKE_INTERP_INLINE float trilinearMinMax(const TiledLattice& f, const Bracket& x, const Bracket& y,
+                                          const Bracket& z, float* lo, float* hi)
+{
+    float s[8];
+    f.corners(x.i, y.i, z.i, s);
+    *lo = std::min(std::min(std::min(s[0], s[1]), std::min(s[2], s[3])),
+                   std::min(std::min(s[4], s[5]), std::min(s[6], s[7])));
+    *hi = std::max(std::max(std::max(s[0], s[1]), std::max(s[2], s[3])),
+                   std::max(std::max(s[4], s[5]), std::max(s[6], s[7])));
+    const float c00 = lerp(s[0], s[1], x.t);
+    const float c10 = lerp(s[2], s[3], x.t);
+    const float c01 = lerp(s[4], s[5], x.t);
+    const float c11 = lerp(s[6], s[7], x.t);
+    return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
+}
+
+// The three face lattices of a tiled MAC velocity.
+struct TiledVelocityLattice {
+    TiledLattice u, v, w;
+    explicit TiledVelocityLattice(const TiledMac& vel)
+        : u(vel.component(0)), v(vel.component(1)), w(vel.component(2))
+    {
+    }
+};
+
+template <int kAxis>
+STOKE_INTERP_INLINE float faceSample(const TiledVelocityLattice& vel, int i, int j, int k)
+{
+    const TiledLattice& c = kAxis == 0 ? vel.u : (kAxis == 1 ? vel.v : vel.w);
+    return c.field->at(i, j, k);
 }
 
 }  // namespace interp

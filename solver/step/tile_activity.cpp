@@ -75,19 +75,41 @@ void markFieldActivity(const SparseSettings& s, float ambientK, const Array3f& d
                 for (int j = tj * T; j < std::min(ny, (tj + 1) * T) && !on; ++j)
                     for (int i = ti * T; i < std::min(nx, (ti + 1) * T) && !on; ++i) {
                         const size_t n = density.index(i, j, k);
-                        on = density[n] > s.threshold ||
-                             std::fabs(temperature[n] - ambientK) > s.thresholdTemperatureK ||
-                             (fuel && (*fuel)[n] > s.threshold) || (flame && (*flame)[n] > s.threshold) ||
-                             std::fabs(vel.u(i, j, k)) > s.thresholdSpeed ||
-                             std::fabs(vel.u(i + 1, j, k)) > s.thresholdSpeed ||
-                             std::fabs(vel.v(i, j, k)) > s.thresholdSpeed ||
-                             std::fabs(vel.v(i, j + 1, k)) > s.thresholdSpeed ||
-                             std::fabs(vel.w(i, j, k)) > s.thresholdSpeed ||
-                             std::fabs(vel.w(i, j, k + 1)) > s.thresholdSpeed;
+                        const float faces[6] = {vel.u(i, j, k), vel.u(i + 1, j, k), vel.v(i, j, k),
+                                                vel.v(i, j + 1, k), vel.w(i, j, k), vel.w(i, j, k + 1)};
+                        on = cellIsActive(s, ambientK, density[n], temperature[n], fuel ? (*fuel)[n] : 0.f,
+                                          flame ? (*flame)[n] : 0.f, faces);
                     }
             if (on) mask->setActive(ti, tj, tk);
         }
     });
+}
+
+void markTiledActivity(const SparseSettings& s, float ambientK, const TiledField& density,
+                       const TiledField& temperature, const TiledField* fuel, const TiledField* flame,
+                       const TiledMac& vel, TileMask* mask)
+{
+    const TileIndex& cells = density.index();
+    const TiledField &u = vel.component(0), &v = vel.component(1), &w = vel.component(2);
+    std::vector<uint8_t> on(cells.slotCount(), 0);
+    forEachTile(cells, [&](size_t slot, int i0, int j0, int k0, int ni, int nj, int nk) {
+        const float* d = density.tile(slot);
+        const float* t = temperature.tile(slot);
+        const float* f = fuel ? fuel->tile(slot) : nullptr;
+        const float* fl = flame ? flame->tile(slot) : nullptr;
+        bool any = false;
+        for (int k = k0; k < k0 + nk && !any; ++k)
+            for (int j = j0; j < j0 + nj && !any; ++j)
+                for (int i = i0; i < i0 + ni && !any; ++i) {
+                    const size_t n = cells.offsetInTile(i, j, k);
+                    const float faces[6] = {u.at(i, j, k), u.at(i + 1, j, k), v.at(i, j, k),
+                                            v.at(i, j + 1, k), w.at(i, j, k), w.at(i, j, k + 1)};
+                    any = cellIsActive(s, ambientK, d[n], t[n], f ? f[n] : 0.f, fl ? fl[n] : 0.f, faces);
+                }
+        on[slot] = uint8_t(any);
+    });
+    for (size_t slot = 0; slot < on.size(); ++slot)
+        if (on[slot]) mask->setActive(cells.coords(slot)[0], cells.coords(slot)[1], cells.coords(slot)[2]);
 }
 
 bool sparsePaddingCovers(int tile, int padding, float cfl)

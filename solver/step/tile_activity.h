@@ -8,6 +8,7 @@
 // substep (sparsePaddingCovers).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_mac.h"
 #include "solver/step/sparse_settings.h"
 
 namespace stoke {
@@ -54,6 +56,22 @@ private:
 // fuel and flame may be null (no fire). Deterministic for any thread count.
 void markFieldActivity(const SparseSettings& s, float ambientK, const Array3f& density, const Array3f& temperatureK,
                        const Array3f* fuel, const Array3f* flame, const MacVelocity& vel, TileMask* mask);
+
+// The same over the sparse domain's stored tiles (inactive ones hold ambient air at rest, which
+// no threshold >= 0 makes active).
+void markTiledActivity(const SparseSettings& s, float ambientK, const TiledField& density,
+                       const TiledField& temperatureK, const TiledField* fuel, const TiledField* flame,
+                       const TiledMac& vel, TileMask* mask);
+
+// The activity rule of one cell: its scalars and the six faces around it.
+inline bool cellIsActive(const SparseSettings& s, float ambientK, float density, float temperatureK, float fuel,
+                         float flame, const float faces[6])
+{
+    bool on = density > s.threshold || std::fabs(temperatureK - ambientK) > s.thresholdTemperatureK ||
+              fuel > s.threshold || flame > s.threshold;
+    for (int f = 0; f < 6; ++f) on = on || std::fabs(faces[f]) > s.thresholdSpeed;
+    return on;
+}
 
 // Whether `padding` tiles of `tile` cells hold what a substep can carry: the CFL planner moves
 // nothing further than cfl cells a substep, and the advection stencils read one cell beyond

@@ -1,0 +1,322 @@
+#include "solver/sim/sparse_smoke_solver.h"
+
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+
+#include "solver/core/errors.h"
+#include "solver/core/parallel.h"
+#include "solver/sim/emitter.h"
+#include "solver/sim/sparse_activity.h"
+#include "solver/step/combustion.h"
+#include "solver/step/dissipation.h"
+#include "solver/step/sparse_advection.h"
+#include "solver/step/sparse_forces.h"
+
+namespace stoke {
+namespace {
+
+// What the sparse domain does not take yet, as the scene key that asks for it.
+void requireSupported(const Scene& s)
+{
+    auto refuse = [&](const std::string& key, const std::string& what) {
+        throw std::invalid_argument(s.path + ": " + key + ": " + what +
+                                    " is not available on the sparse domain yet; set domain.sparse.enabled to false");
+    };
+    if (s.liquid.enabled) refuse("liquid", "a liquid");
+    if (!s.colliders.empty()) refuse("colliders", "a collider");
+    if (s.gas.viscosity > 0.f) refuse("gas.viscosity", "viscosity");
+    if (s.fire.enabled && s.fire.embers.enabled) refuse("fire.embers", "embers");
+}
+
+// The largest |value| of a tiled field.
+double maxAbs(const TiledField& f)
+{
+    const std::vector<float>& v = f.values();
+    constexpr size_t kChunk = 65536;
+    return parallelMax(int((v.size() + kChunk - 1) / kChunk), [&](int b) {
+        float m = 0.f;
+        for (size_t n = size_t(b) * kChunk, e = std::min(v.size(), n + kChunk); n < e; ++n)
+            m = std::max(m, std::fabs(v[n]));
+        return double(m);
+    });
+}
+
+// Sum over the stored samples, tile by tile in slot order (the same bytes for any thread count).
+double tiledSum(const TiledField& f)
+{
+    const size_t per = f.index().valuesPerTile();
+    return deterministicSum(int(f.tileCount()), [&](int s) {
+        const float* t = f.tile(size_t(s));
+        double sum = 0.0;
+        for (size_t n = 0; n < per; ++n) sum += double(t[n]);
+        return sum;
+    });
+}
+
+template <typename Body>
+void forEachPoolTile(TiledField* f, const Body& body)
+{
+    const size_t per = f->index().valuesPerTile();
+    parallelFor(int(f->tileCount()), [&](int s) { body(size_t(s), per); });
+}
+
+template <typename T>
+void put(std::ostream& os, const T& v)
+{
+    os.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <typename T>
+void get(std::istream& is, T* v)
+{
+    is.read(reinterpret_cast<char*>(v), sizeof *v);
+}
+
+}  // namespace
+
+SparseSmokeSolver::SparseSmokeSolver(const Scene& scene)
+    : mScene((requireSupported(scene), scene)), mColliders(makeColliders(scene)), mGrid(scene.grid, scene.sparse.tile)
+{
+    const float ambient = scene.gas.ambientTemperature;
+    for (int a = 0; a < 3; ++a) {
+        mVel.component(a).reset(&mGrid.faces(a), 0.f);
+        mVelScratch.component(a).reset(&mGrid.faces(a), 0.f);
+    }
+    mDensity.reset(&mGrid.cells(), 0.f);
+    mTemperature.reset(&mGrid.cells(), ambient);
+    mPressure.reset(&mGrid.cells(), 0.f);
+    if (burns()) {
+        mFuel.reset(&mGrid.cells(), 0.f);
+        mFlame.reset(&mGrid.cells(), 0.f);
+        mBurned.reset(&mGrid.cells(), 0.f);
+    }
+    mView.grid = &mGrid;
+    mView.velocity = &mVel;
+    mView.density = &mDensity;
+    mView.temperature = &mTemperature;
+    mView.pressure = &mPressure;
+    mView.fuel = burns() ? &mFuel : nullptr;
+    mView.flame = burns() ? &mFlame : nullptr;
+}
+
+std::vector<TiledField*> SparseSmokeSolver::cellFields()
+{
+    std::vector<TiledField*> f = {&mDensity, &mTemperature, &mPressure};
+    if (burns()) f.insert(f.end(), {&mFuel, &mFlame, &mBurned});
+    return f;
+}
+
+void SparseSmokeSolver::activate(const TileMask& mask)
+{
+    if (!mGrid.activate(mask, cellFields(), &mVel)) return;
+    // The scratch copy holds nothing between stages: it only follows the new layout's size.
+    for (int a = 0; a < 3; ++a) mVelScratch.component(a).reset(&mGrid.faces(a), 0.f);
+}
+
+float SparseSmokeSolver::speedBound(int frame) const
+{
+    return gasSpeedBound(mScene, mColliders, frame, maxAbs(mVel.component(0)), maxAbs(mVel.component(1)),
+                         maxAbs(mVel.component(2)));
+}
+
+SubstepReport SparseSmokeSolver::step(float dt, double timeEnd, int frame)
+{
+    SubstepReport report;
+    report.dt = dt;
+    const StepContext ctx{dt, timeEnd, frame, &report};
+    runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
+    ++mStepIndex;
+    return report;
+}
+
+void SparseSmokeSolver::sources(const StepContext& c)
+{
+    // Activity first, so that every tile a source writes is stored before it writes.
+    const SparseSettings& s = mScene.sparse;
+    TileMask mask(mScene.grid, s.tile);
+    markTiledActivity(s, mScene.gas.ambientTemperature, mDensity, mTemperature, burns() ? &mFuel : nullptr,
+                      burns() ? &mFlame : nullptr, mVel, &mask);
+    markSceneActivity(mScene, mColliders, c.frame, &mask);
+    mask.dilate(s.padding);
+    activate(mask);
+    applySources(mScene, mScene.grid, c.frame, c.timeEnd, c.dt, &mDensity, &mTemperature,
+                 burns() ? &mFuel : nullptr, &mVel);
+}
+
+void SparseSmokeSolver::advect(const StepContext& c)
+{
+    const GasSettings& gas = mScene.gas;
+    const float dx = mScene.grid.dx;
+    for (TiledField* f : {&mDensity, &mTemperature}) advectTiledScalar(gas.advection, mVel, c.dt, dx, f);
+    if (burns())
+        for (TiledField* f : {&mFuel, &mFlame}) advectTiledScalar(gas.advection, mVel, c.dt, dx, f);
+    advectTiledVelocity(gas.advection, mVel, c.dt, dx, &mVelScratch);
+    for (int a = 0; a < 3; ++a) mVel.component(a).values().swap(mVelScratch.component(a).values());
+    const float keepD = std::exp(-gas.dissipationDensity * c.dt), keepT = std::exp(-gas.dissipationTemperature * c.dt);
+    forEachPoolTile(&mDensity, [&](size_t s, size_t per) {
+        dissipateSpan(per, nullptr, keepD, keepT, gas.ambientTemperature, mDensity.tile(s), mTemperature.tile(s),
+                      burns() ? mFuel.tile(s) : nullptr, burns() ? mFlame.tile(s) : nullptr);
+    });
+}
+
+void SparseSmokeSolver::combust(const StepContext& c)
+{
+    const FireSettings& fire = mScene.fire;
+    std::vector<size_t> burning(mDensity.tileCount(), 0);
+    const size_t per = mGrid.cells().valuesPerTile();
+    const double burned = deterministicSum(int(mDensity.tileCount()), [&](int si) {
+        const size_t s = size_t(si);
+        double sum = 0.0;
+        burnSpan(fire, c.dt, per, nullptr, mFuel.tile(s), mFlame.tile(s), mDensity.tile(s), mTemperature.tile(s),
+                 mBurned.tile(s), &sum, &burning[s]);
+        coolSpan(fire, mScene.gas.ambientTemperature, c.dt, per, mTemperature.tile(s));
+        return sum;
+    });
+    const double dx = mScene.grid.dx;
+    c.report->combustion.fuelBurned = burned * dx * dx * dx;
+    for (size_t b : burning) c.report->combustion.burningCells += b;
+}
+
+void SparseSmokeSolver::forces(const StepContext& c)
+{
+    const GasSettings& gas = mScene.gas;
+    const Vec3 up = -normalize(mScene.gravity);
+    addTiledBuoyancy(mScene.grid, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
+                     gas.buoyancyTemperature, up, c.dt, &mVel);
+    const float flameBoost = burns() ? mScene.fire.flameVorticity : 0.f;
+    addTiledConfinement(mScene.grid, mGrid.cells(), gas.vorticity, c.dt, flameBoost > 0.f ? &mFlame : nullptr,
+                        flameBoost, &mVel);
+}
+
+void SparseSmokeSolver::diffuse(const StepContext&)
+{
+    throw std::logic_error("sparse domain: viscosity is refused when the solver is made");
+}
+
+void SparseSmokeSolver::project(const StepContext& c)
+{
+    const bool expands = burns() && mScene.fire.expansion > 0.f;
+    if (expands) {
+        const float scale = mScene.fire.expansion / c.dt;
+        for (float& b : mBurned.values()) b *= scale;
+    }
+    c.report->pressure = mProjection.project(mScene.pressure, mScene.grid, mScene.boundary, mGrid.cells(), c.dt,
+                                             &mVel, &mPressure, expands ? &mBurned : nullptr);
+}
+
+void SparseSmokeSolver::moveEmbers(const StepContext&)
+{
+    throw std::logic_error("sparse domain: embers are refused when the solver is made");
+}
+
+void SparseSmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
+{
+    const TiledField* fields[kGasFieldCount] = {&mVel.component(0), &mVel.component(1), &mVel.component(2),
+                                                &mDensity, &mTemperature, &mPressure, &mFuel, &mFlame};
+    for (int f = 0; f < kGasFieldCount; ++f) {
+        if (!scansGasField(f, writes, burns())) continue;
+        const TiledField& a = *fields[f];
+        const float lowest = gasField(f).lowest;
+        const std::vector<float>& v = a.values();
+        size_t bad = std::numeric_limits<size_t>::max();
+        for (size_t n = 0; n < v.size() && bad == std::numeric_limits<size_t>::max(); ++n)
+            if (!(v[n] >= lowest) || !std::isfinite(v[n])) bad = n;
+        if (bad == std::numeric_limits<size_t>::max()) continue;
+        const TileIndex& x = a.index();
+        const size_t per = x.valuesPerTile(), o = bad % per;
+        const auto& t = x.coords(bad / per);
+        const int T = x.tile();
+        throw SimulationError(invalidSampleMessage(frame, stage, gasField(f).name, v[bad], t[0] * T + int(o % T),
+                                                   t[1] * T + int((o / T) % T), t[2] * T + int(o / (T * T))));
+    }
+}
+
+double SparseSmokeSolver::maxDivergence() const
+{
+    const bool expands = burns() && mScene.fire.expansion > 0.f;
+    return maxTiledDivergence(mScene.grid, mGrid.cells(), mVel, expands ? &mBurned : nullptr);
+}
+
+double SparseSmokeSolver::totalDensity() const
+{
+    const double dx = mScene.grid.dx;
+    return tiledSum(mDensity) * dx * dx * dx;
+}
+
+double SparseSmokeSolver::totalFuel() const
+{
+    const double dx = mScene.grid.dx;
+    return burns() ? tiledSum(mFuel) * dx * dx * dx : 0.0;
+}
+
+void SparseSmokeSolver::restore(const SolverState& st, const EmberSystem* embers)
+{
+    if (embers) throw std::invalid_argument("restore: embers given to a scene without them");
+    mStepIndex = st.stepIndex;
+}
+
+void SparseSmokeSolver::writeExtra(std::ostream& os) const
+{
+    const TileIndex& cells = mGrid.cells();
+    put(os, int32_t(cells.tile()));
+    put(os, uint64_t(cells.slotCount()));
+    for (size_t s = 0; s < cells.slotCount(); ++s) {
+        const auto& c = cells.coords(s);
+        put(os, uint32_t(cells.latticeIndex(c[0], c[1], c[2])));
+    }
+    auto values = [&](const TiledField& f) {
+        os.write(reinterpret_cast<const char*>(f.values().data()), std::streamsize(f.values().size() * sizeof(float)));
+    };
+    for (int a = 0; a < 3; ++a) values(mVel.component(a));
+    for (const TiledField* f : {&mDensity, &mTemperature, &mPressure}) values(*f);
+    if (burns())
+        for (const TiledField* f : {&mFuel, &mFlame, &mBurned}) values(*f);
+}
+
+void SparseSmokeSolver::readExtra(std::istream& is, const std::string& path)
+{
+    int32_t tile = 0;
+    uint64_t count = 0;
+    get(is, &tile);
+    get(is, &count);
+    const TileIndex& cells = mGrid.cells();
+    if (!is || tile != cells.tile() || count > cells.latticeSize())
+        throw IoError(path + ": the checkpoint's tiles do not match the scene's domain.sparse; run without --resume");
+    TileMask mask(mScene.grid, tile);
+    std::vector<uint8_t> bytes(cells.latticeSize(), 0);
+    for (uint64_t n = 0; n < count; ++n) {
+        uint32_t at = 0;
+        get(is, &at);
+        if (!is) throw IoError(path + ": checkpoint is truncated");
+        if (at >= bytes.size()) throw IoError(path + ": the checkpoint's tiles do not match the scene's grid");
+        const int ti = int(at % uint32_t(cells.tiles(0)));
+        const int tj = int((at / uint32_t(cells.tiles(0))) % uint32_t(cells.tiles(1)));
+        const int tk = int(at / (uint32_t(cells.tiles(0)) * uint32_t(cells.tiles(1))));
+        mask.setActive(ti, tj, tk);
+    }
+    activate(mask);
+    auto values = [&](TiledField* f) {
+        is.read(reinterpret_cast<char*>(f->values().data()), std::streamsize(f->values().size() * sizeof(float)));
+        if (!is) throw IoError(path + ": checkpoint is truncated");
+    };
+    for (int a = 0; a < 3; ++a) values(&mVel.component(a));
+    for (TiledField* f : {&mDensity, &mTemperature, &mPressure}) values(f);
+    if (burns())
+        for (TiledField* f : {&mFuel, &mFlame, &mBurned}) values(f);
+}
+
+size_t estimateSparseSolverBytes(const Scene& scene, size_t activeCells, size_t boxCells)
+{
+    // Per active cell: velocity and its advection copy (6), density, temperature, pressure (3), the
+    // advection's two scratch fields (2), the confinement's vorticity and magnitude (4); fire adds
+    // fuel, flame and burned (3). Per projection box cell: the gathered faces and the zero solid
+    // velocity (6), the warm start and the target (2), the dense solver with its levels (about 8),
+    // one byte of flags.
+    const size_t perActive = 6 + 3 + 2 + 4 + (scene.fire.enabled ? 3 : 0);
+    return activeCells * perActive * sizeof(float) + boxCells * (16 * sizeof(float) + 1);
+}
+
+}  // namespace stoke

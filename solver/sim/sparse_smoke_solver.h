@@ -1,0 +1,86 @@
+// The sparse domain's CPU backend (issue 15, docs/scenes.md domain.sparse): the gas stage list
+// (gas_stages.h) run over the active tiles only, every field stored in a tile pool
+// (solver/core/tiled_array.h), so that memory and time grow with the smoke, not with the box.
+// Activity is recomputed at the start of every substep, before the sources write (the sources'
+// tiles are switched on first); a newly active tile starts as ambient air at rest.
+// The dense host views are empty: the frame loop, the cache and the checkpoint read sparse().
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "solver/core/tiled_mac.h"
+#include "solver/sim/collider.h"
+#include "solver/sim/gas_solver.h"
+#include "solver/sim/gas_stages.h"
+#include "solver/sim/scene.h"
+#include "solver/step/sparse_grid.h"
+#include "solver/step/sparse_projection.h"
+
+namespace stoke {
+
+class SparseSmokeSolver final : public GasSolver, private GasStageOps {
+public:
+    // Throws std::invalid_argument naming the scene key of what the sparse domain does not take
+    // yet (colliders, viscosity, embers, liquids).
+    explicit SparseSmokeSolver(const Scene& scene);
+
+    const char* backend() const override { return "cpu"; }
+    const Scene& scene() const override { return mScene; }
+    bool burns() const override { return mScene.fire.enabled; }
+    float speedBound(int frame) const override;
+    SubstepReport step(float dt, double timeEnd, int frame) override;
+    double maxDivergence() const override;
+    double totalDensity() const override;
+    double totalFuel() const override;
+
+    const MacVelocity& velocity() const override { return mNoVelocity; }
+    const Array3f& density() const override { return mNone; }
+    const Array3f& temperature() const override { return mNone; }
+    const Array3f& pressure() const override { return mNone; }
+    const Array3f& fuel() const override { return mNone; }
+    const Array3f& flame() const override { return mNone; }
+    const EmberSystem* embers() const override { return nullptr; }
+    const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
+    uint64_t stepIndex() const override { return mStepIndex; }
+    void restore(const SolverState& state, const EmberSystem* embers) override;
+    // The tile set and the tiles' values (the checkpoint's part beyond the empty dense arrays).
+    void writeExtra(std::ostream& os) const override;
+    void readExtra(std::istream& is, const std::string& path) override;
+    const SparseFields* sparse() const override { return &mView; }
+
+    // Makes the tiles `mask` holds the active ones (tests start a state this way).
+    void activate(const TileMask& mask);
+    TiledMac& tiledVelocity() { return mVel; }
+    TiledField& tiledDensity() { return mDensity; }
+    TiledField& tiledTemperature() { return mTemperature; }
+    const SparseGrid& sparseGrid() const { return mGrid; }
+
+private:
+    void sources(const StepContext& ctx) override;
+    void advect(const StepContext& ctx) override;
+    void combust(const StepContext& ctx) override;
+    void forces(const StepContext& ctx) override;
+    void diffuse(const StepContext& ctx) override;
+    void project(const StepContext& ctx) override;
+    void moveEmbers(const StepContext& ctx) override;
+    void checkWrites(int frame, StageId stage, unsigned writes) const override;
+    std::vector<TiledField*> cellFields();
+
+    Scene mScene;
+    std::vector<std::unique_ptr<Collider>> mColliders;
+    SparseGrid mGrid;
+    TiledMac mVel, mVelScratch;
+    TiledField mDensity, mTemperature, mPressure, mFuel, mFlame, mBurned;
+    TiledProjection mProjection;
+    uint64_t mStepIndex = 0;
+    SparseFields mView;
+    MacVelocity mNoVelocity;
+    Array3f mNone;
+};
+
+// Bytes a sparse solver needs at peak for `activeCells` cells in active tiles and a projection box
+// of `boxCells` cells (fields and scratch per active cell, the dense solve per box cell).
+size_t estimateSparseSolverBytes(const Scene& scene, size_t activeCells, size_t boxCells);
+
+}  // namespace stoke

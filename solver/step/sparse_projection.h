@@ -1,0 +1,53 @@
+// The pressure projection of the sparse domain (issue 15). The boundary between active and
+// inactive space is open (p = 0 in inactive cells, docs/scenes.md): gas leaves the active region
+// freely. This first form solves on the smallest box of whole tiles holding every active tile,
+// with the dense solver (pressure.h, MGPCG or MIC(0)-PCG), its inactive cells empty (Dirichlet):
+// the projection's memory and time grow with that box, not with the domain. The tiles are
+// gathered into the box and the projected faces scattered back; a stored face beside no active
+// cell is air at rest (0).
+#pragma once
+
+#include <array>
+#include <memory>
+
+#include "solver/core/array3.h"
+#include "solver/core/boundary.h"
+#include "solver/core/cell_flags.h"
+#include "solver/core/grid_spec.h"
+#include "solver/core/mac_grid.h"
+#include "solver/core/tiled_mac.h"
+#include "solver/step/conjugate_gradient.h"
+#include "solver/step/pressure_settings.h"
+
+namespace stoke {
+
+class PressureSolver;
+
+class TiledProjection {
+public:
+    TiledProjection();
+    ~TiledProjection();
+
+    // Projects vel over dt (s); `pressure` (kinematic, m^2/s^2) is the warm start and the result;
+    // targetDivergence (1/s, fire's expansion) may be null.
+    SolveStats project(const PressureSettings& settings, const GridSpec& grid, const DomainBoundary& boundary,
+                       const TileIndex& cells, float dt, TiledMac* vel, TiledField* pressure,
+                       const TiledField* targetDivergence);
+
+    // Cells of the box the last solve ran on.
+    size_t boxCells() const { return mBoxGrid.cellCount(); }
+
+private:
+    std::array<int, 3> mLo{}, mHi{};  // the box, cells [lo, hi)
+    GridSpec mBoxGrid;
+    std::unique_ptr<PressureSolver> mSolver;
+    FlagGrid mFlags;
+    MacVelocity mVel, mSolid;
+    Array3f mPressure, mTarget;
+};
+
+// max |div u - prescribed| over the active cells (1/s); prescribed may be null.
+double maxTiledDivergence(const GridSpec& grid, const TileIndex& cells, const TiledMac& vel,
+                          const TiledField* prescribed);
+
+}  // namespace stoke

@@ -1,0 +1,208 @@
+// Whole runs on the sparse domain (issue 15) against the dense solver, which stays the reference:
+// the plume's mass frame by frame, its bounding box and its L1 difference; a puff carried across
+// tile borders by a wind keeps its mass; the same bytes for any thread count and across a stop and
+// --resume; the caches hold the active tiles only.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <array>
+#include <atomic>
+#include <cmath>
+
+#include "solver/io/vdb_cache.h"
+#include "solver/sim/checkpoint.h"
+#include "solver/sim/simulation.h"
+#include "solver/sim/sparse_smoke_solver.h"
+#include "tests/run_test_support.h"
+#include "tests/sim_test_scenes.h"
+
+namespace stoke {
+namespace {
+
+using test::readBytes;
+using test::readStats;
+using SparseDomainTest = test::RunDirTest;
+
+// scenes/plume.json on a 2x coarser grid (0.0625 m cells, 32 x 48 x 32).
+Scene coarsePlume()
+{
+    Scene sc = loadScene(std::string(STOKE_SOURCE_DIR) + "/scenes/plume.json");
+    sc.grid.dx = 0.0625f;
+    sc.grid.nx = 32;
+    sc.grid.ny = 48;
+    sc.grid.nz = 32;
+    sc.output.fields = {"density", "vel"};
+    return sc;
+}
+
+// The cells (inclusive index box) where density > 1e-4, as [lo, hi] per axis.
+std::array<std::array<int, 2>, 3> densityBox(const Array3f& d)
+{
+    std::array<std::array<int, 2>, 3> b{{{1 << 30, -1}, {1 << 30, -1}, {1 << 30, -1}}};
+    for (int k = 0; k < d.nz(); ++k)
+        for (int j = 0; j < d.ny(); ++j)
+            for (int i = 0; i < d.nx(); ++i)
+                if (d(i, j, k) > 1e-4f) {
+                    const int c[3] = {i, j, k};
+                    for (int a = 0; a < 3; ++a) {
+                        b[size_t(a)][0] = std::min(b[size_t(a)][0], c[a]);
+                        b[size_t(a)][1] = std::max(b[size_t(a)][1], c[a]);
+                    }
+                }
+    return b;
+}
+
+void expectMatchesDense(const std::string& denseDir, const std::string& sparseDir, const Scene& sc, int frames,
+                        double massTol, double l1Tol)
+{
+    const auto dense = readStats(denseDir), sparse = readStats(sparseDir);
+    ASSERT_EQ(size_t(frames), dense.size());
+    ASSERT_EQ(size_t(frames), sparse.size());
+    for (int f = 0; f < frames; ++f) {
+        const double a = dense[size_t(f)]["total_density"].get<double>();
+        const double b = sparse[size_t(f)]["total_density"].get<double>();
+        EXPECT_NEAR(a, b, massTol * a) << "frame " << f + 1;
+    }
+    const Array3f a = readVdbFloatGrid(cacheFramePath(denseDir, sc.name, frames), "density", sc.grid);
+    const Array3f b = readVdbFloatGrid(cacheFramePath(sparseDir, sc.name, frames), "density", sc.grid);
+    double diff = 0.0, norm = 0.0;
+    for (size_t n = 0; n < a.size(); ++n) {
+        diff += std::fabs(double(a[n]) - double(b[n]));
+        norm += std::fabs(double(a[n]));
+    }
+    EXPECT_LT(diff, l1Tol * norm) << "L1 difference " << diff / norm << " of the dense density's L1 norm";
+    const auto boxA = densityBox(a), boxB = densityBox(b);
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side)
+            EXPECT_LE(std::abs(boxA[size_t(axis)][size_t(side)] - boxB[size_t(axis)][size_t(side)]), sc.sparse.tile)
+                << "axis " << axis << " side " << side;
+}
+
+TEST_F(SparseDomainTest, PlumeMatchesTheDenseRun)
+{
+    Scene sc = coarsePlume();
+    RunOptions o;
+    o.lastFrame = 24;
+    o.outDir = dir("dense");
+    runSimulation(sc, o);
+    sc.sparse.enabled = true;
+    o.outDir = dir("sparse");
+    runSimulation(sc, o);
+    // Within 1% of the dense mass at every frame, the box within a tile, the L1 difference below 5%.
+    expectMatchesDense(dir("dense"), dir("sparse"), sc, 24, 0.01, 0.05);
+    // The sparse run's active tiles grow with the plume: at frame 1 the source's tiles and their
+    // padding, half of this small box; by frame 24 more.
+    const auto stats = readStats(dir("sparse"));
+    EXPECT_LE(stats[0]["active_fraction"].get<double>(), 0.5);
+    EXPECT_GT(stats[23]["active_fraction"].get<double>(), stats[0]["active_fraction"].get<double>());
+}
+
+// A puff of smoke in a wind: it crosses tile borders and leaves the tiles it started in, which go
+// inactive behind it. Its mass must stay the dense run's.
+TEST_F(SparseDomainTest, PuffCarriedAcrossTilesKeepsItsMass)
+{
+    Scene sc = test::closedBox(48, 16, 16, 1e-6);
+    sc.grid.dx = 1.f / 16.f;
+    sc.boundary.faces[kXMinus].type = BoundaryType::Inflow;
+    sc.boundary.faces[kXMinus].velocity = Vec3(0.6f, 0.f, 0.f);
+    sc.boundary.faces[kXPlus].type = BoundaryType::Open;
+    sc.gas.vorticity = 0.f;
+    sc.gas.buoyancyDensity = 0.f;
+    sc.gas.buoyancyTemperature = 0.f;
+    sc.gas.dissipationDensity = 0.f;
+    Source puff;
+    puff.name = "puff";
+    puff.shape.type = ShapeType::Sphere;
+    puff.shape.center = Vec3(0.6f, 0.5f, 0.5f);
+    puff.shape.radius = 0.15f;
+    puff.density = 20.f;
+    puff.velocity = Vec3(0.6f, 0.f, 0.f);
+    puff.startFrame = puff.endFrame = 1;
+    sc.sources.push_back(puff);
+    sc.time.endFrame = 24;
+    sc.time.cfl = 1.f;
+    RunOptions o;
+    o.outDir = dir("dense");
+    runSimulation(sc, o);
+    sc.sparse.enabled = true;
+    o.outDir = dir("sparse");
+    runSimulation(sc, o);
+    const auto dense = readStats(dir("dense")), sparse = readStats(dir("sparse"));
+    ASSERT_EQ(24u, sparse.size());
+    for (size_t f = 0; f < 24; ++f)
+        EXPECT_NEAR(dense[f]["total_density"].get<double>(), sparse[f]["total_density"].get<double>(),
+                    0.01 * dense[f]["total_density"].get<double>())
+            << "frame " << f + 1;
+    // At frame 1 the inflow's layer of tiles and the puff's are active, not the whole box; the wind
+    // then sets all the air moving, and the speed rule switches every tile on as it arrives.
+    EXPECT_LT(sparse[0]["active_fraction"].get<double>(), 0.75);
+}
+
+TEST_F(SparseDomainTest, SameBytesForAnyThreadCountAndAcrossResume)
+{
+    Scene sc = coarsePlume();
+    sc.sparse.enabled = true;
+    sc.time.cfl = 0.5f;  // several substeps a frame, so that the cut falls inside frame 3
+    RunOptions o;
+    o.lastFrame = 4;
+    o.outDir = dir("two");
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        runSimulation(sc, o);
+    }
+    o.outDir = dir("one");
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        runSimulation(sc, o);
+    }
+    std::atomic<bool> cancel{false};
+    RunOptions cut = o;
+    cut.outDir = dir("resumed");
+    cut.cancel = &cancel;
+    cut.onProgress = [&](const ProgressEvent& ev) {
+        if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
+    };
+    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
+    RunOptions again = o;
+    again.outDir = dir("resumed");
+    again.resume = true;
+    runSimulation(sc, again);
+    for (int f = 1; f <= 4; ++f) {
+        const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
+        ASSERT_FALSE(a.empty());
+        EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
+        EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
+    }
+}
+
+// The cache holds the active tiles' voxels only and reads back as the solver's fields.
+TEST_F(SparseDomainTest, CacheHoldsTheTilesAndReadsBackAsTheFields)
+{
+    Scene sc = coarsePlume();
+    sc.sparse.enabled = true;
+    sc.output.fields = {"density", "temperature", "vel"};
+    SparseSmokeSolver solver(sc);
+    for (int n = 0; n < 3; ++n) solver.step(0.02f, 0.02 * (n + 1), 1);
+    FrameFields ff;
+    ff.grid = sc.grid;
+    ScalarField d{"density", nullptr, 0.f, 0.f};
+    d.tiles = &solver.tiledDensity();
+    ff.scalars.push_back(d);
+    const std::string path = dir("f.vdb");
+    writeFrameVdb(path, ff, false, Compression::Zip);
+    const Array3f back = readVdbFloatGrid(path, "density", sc.grid);
+    const Array3f want = solver.tiledDensity().toDense();
+    size_t nonzero = 0;
+    for (size_t n = 0; n < want.size(); ++n) {
+        ASSERT_EQ(want[n], back[n]) << "cell " << n;
+        nonzero += want[n] != 0.f;
+    }
+    EXPECT_GT(nonzero, 0u);
+    const auto grids = listVdbGrids(path);
+    ASSERT_EQ(1u, grids.size());
+    EXPECT_EQ(nonzero, grids[0].activeVoxels);
+    EXPECT_LE(grids[0].activeVoxels, solver.sparseGrid().activeCells());
+}
+
+}  // namespace
+}  // namespace stoke

@@ -1,0 +1,191 @@
+// The sparse domain's storage and stages against the dense ones (issue 15): the tile pool keeps
+// what both sets share when the active set changes; with every tile active, advection, buoyancy and
+// confinement over the tiles give the dense stages' bits (one set of formulas, interp_trilinear.h
+// and force_terms.h); where a backtrace leaves the active region it reads ambient air.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "solver/step/advection.h"
+#include "solver/step/forces.h"
+#include "solver/step/sparse_advection.h"
+#include "solver/step/sparse_forces.h"
+#include "solver/step/sparse_grid.h"
+
+using namespace stoke;
+
+namespace {
+
+GridSpec grid(int nx, int ny, int nz, float dx = 0.1f)
+{
+    GridSpec g;
+    g.nx = nx;
+    g.ny = ny;
+    g.nz = nz;
+    g.dx = dx;
+    return g;
+}
+
+TileMask allTiles(const GridSpec& g, int tile)
+{
+    TileMask m(g, tile);
+    for (int k = 0; k < m.count(2); ++k)
+        for (int j = 0; j < m.count(1); ++j)
+            for (int i = 0; i < m.count(0); ++i) m.setActive(i, j, k);
+    return m;
+}
+
+void randomFill(Array3f* a, std::mt19937* rng, float lo, float hi)
+{
+    std::uniform_real_distribution<float> d(lo, hi);
+    for (size_t n = 0; n < a->size(); ++n) (*a)[n] = d(*rng);
+}
+
+// A random velocity of up to 1.5 cells per 0.1 s substep, and the same in tiles.
+struct Fields {
+    SparseGrid sg;
+    MacVelocity vel;
+    TiledMac tiled;
+    Fields(const GridSpec& g, int tile, std::mt19937* rng) : sg(g, tile), vel(g)
+    {
+        for (int a = 0; a < 3; ++a) tiled.component(a).reset(&sg.faces(a), 0.f);
+        sg.activate(allTiles(g, tile), {}, &tiled);
+        for (int a = 0; a < 3; ++a) {
+            randomFill(&vel.component(a), rng, -1.5f, 1.5f);
+            tiled.component(a).fromDense(vel.component(a));
+        }
+    }
+};
+
+bool sameBits(const Array3f& a, const Array3f& b)
+{
+    return a.sameShape(b) && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST(TiledArray, RemapKeepsSharedTilesAndStartsNewOnesFromTheBackground)
+{
+    const GridSpec g = grid(20, 12, 9);  // partial tiles on every axis
+    SparseGrid sg(g, 8);
+    TiledField f(&sg.cells(), 293.15f);
+    TileMask first(g, 8);
+    first.setActive(0, 0, 0);
+    first.setActive(2, 1, 0);
+    sg.activate(first, {&f}, nullptr);
+    ASSERT_EQ(2u, f.tileCount());
+    *f.find(17, 9, 3) = 400.f;
+    *f.find(1, 2, 3) = 350.f;
+    EXPECT_EQ(nullptr, f.find(9, 0, 0));
+    EXPECT_FLOAT_EQ(293.15f, f.at(9, 0, 0));
+
+    TileMask second(g, 8);
+    second.setActive(2, 1, 0);
+    second.setActive(1, 0, 1);
+    sg.activate(second, {&f}, nullptr);
+    ASSERT_EQ(2u, f.tileCount());
+    EXPECT_FLOAT_EQ(400.f, f.at(17, 9, 3));    // kept
+    EXPECT_FLOAT_EQ(293.15f, f.at(1, 2, 3));   // dropped: background again
+    EXPECT_FLOAT_EQ(293.15f, f.at(12, 3, 8));  // new: background
+    EXPECT_NE(nullptr, f.find(12, 3, 8));
+    // The dense copy reads the same everywhere.
+    const Array3f d = f.toDense();
+    EXPECT_FLOAT_EQ(400.f, d(17, 9, 3));
+    EXPECT_FLOAT_EQ(293.15f, d(0, 0, 0));
+}
+
+TEST(SparseGrid, StoresEveryFaceOfAnActiveCell)
+{
+    const GridSpec g = grid(16, 16, 16);
+    SparseGrid sg(g, 8);
+    TileMask m(g, 8);
+    m.setActive(0, 1, 0);
+    sg.activate(m, {}, nullptr);
+    // Cell tile (0, 1, 0) holds cells x 0..7, y 8..15, z 0..7; their upper x faces reach x = 8,
+    // which lives in face tile 1 along x.
+    EXPECT_GE(sg.faces(0).slotOfSample(8, 8, 0), 0);
+    EXPECT_GE(sg.faces(1).slotOfSample(0, 16, 7), 0);
+    EXPECT_GE(sg.faces(2).slotOfSample(7, 15, 8), 0);
+    EXPECT_LT(sg.faces(0).slotOfSample(8, 7, 0), 0);
+    EXPECT_EQ(size_t(8 * 8 * 8), sg.activeCells());
+}
+
+class TiledAdvection : public ::testing::TestWithParam<AdvectionScheme> {};
+
+TEST_P(TiledAdvection, AllTilesActiveGivesTheDenseBits)
+{
+    std::mt19937 rng(5);
+    const GridSpec g = grid(19, 17, 12);
+    Fields f(g, 8, &rng);
+    Array3f scalar(g.nx, g.ny, g.nz);
+    randomFill(&scalar, &rng, 0.f, 3.f);
+    TiledField tiledScalar(&f.sg.cells(), 0.f);
+    tiledScalar.fromDense(scalar);
+
+    Advector adv(g);
+    adv.useKernels(AdvectionKernels::Scalar);
+    const float dt = 0.1f;
+    Array3f denseOut(g.nx, g.ny, g.nz);
+    adv.advectScalar(GetParam(), f.vel, dt, scalar, &denseOut);
+    advectTiledScalar(GetParam(), f.tiled, dt, g.dx, &tiledScalar);
+    EXPECT_TRUE(sameBits(denseOut, tiledScalar.toDense()));
+
+    MacVelocity denseVel(g);
+    adv.advectVelocity(GetParam(), f.vel, dt, &denseVel);
+    TiledMac tiledVel;
+    for (int a = 0; a < 3; ++a) tiledVel.component(a).reset(&f.sg.faces(a), 0.f);
+    advectTiledVelocity(GetParam(), f.tiled, dt, g.dx, &tiledVel);
+    for (int a = 0; a < 3; ++a)
+        EXPECT_TRUE(sameBits(denseVel.component(a), tiledVel.component(a).toDense())) << "component " << a;
+}
+
+INSTANTIATE_TEST_SUITE_P(Schemes, TiledAdvection,
+                         ::testing::Values(AdvectionScheme::SemiLagrangian, AdvectionScheme::MacCormack));
+
+// A backtrace into inactive space reads ambient air: a uniform wind carrying a field whose upwind
+// tiles are inactive brings in the background (here 0) and nothing else.
+TEST(TiledAdvection, BacktracesLeavingTheActiveRegionReadAmbient)
+{
+    const GridSpec g = grid(32, 8, 8);
+    SparseGrid sg(g, 8);
+    TiledMac vel;
+    for (int a = 0; a < 3; ++a) vel.component(a).reset(&sg.faces(a), 0.f);
+    TiledField d(&sg.cells(), 0.f);
+    TileMask m(g, 8);
+    m.setActive(2, 0, 0);
+    sg.activate(m, {&d}, &vel);
+    for (float& u : vel.component(0).values()) u = 1.f;  // 1 m/s along +x: 1 cell per 0.1 s
+    std::fill(d.values().begin(), d.values().end(), 2.f);
+    advectTiledScalar(AdvectionScheme::SemiLagrangian, vel, 0.2f, g.dx, &d);
+    // Two cells of the tile's upwind side now hold air from the inactive tile; the rest is kept.
+    EXPECT_FLOAT_EQ(0.f, d.at(16, 3, 3));
+    EXPECT_FLOAT_EQ(0.f, d.at(17, 3, 3));
+    EXPECT_FLOAT_EQ(2.f, d.at(18, 3, 3));
+    EXPECT_FLOAT_EQ(2.f, d.at(23, 3, 3));
+}
+
+TEST(TiledForces, AllTilesActiveGiveTheDenseBits)
+{
+    std::mt19937 rng(9);
+    const GridSpec g = grid(19, 17, 12);
+    Fields f(g, 8, &rng);
+    Array3f density(g.nx, g.ny, g.nz), temperature(g.nx, g.ny, g.nz), flame(g.nx, g.ny, g.nz);
+    randomFill(&density, &rng, 0.f, 2.f);
+    randomFill(&temperature, &rng, 280.f, 900.f);
+    randomFill(&flame, &rng, 0.f, 1.f);
+    TiledField td(&f.sg.cells(), 0.f), tt(&f.sg.cells(), 293.15f), tf(&f.sg.cells(), 0.f);
+    td.fromDense(density);
+    tt.fromDense(temperature);
+    tf.fromDense(flame);
+    const FlagGrid flags(g.nx, g.ny, g.nz, uint8_t(kCellFluid));
+    const Vec3 up(0.f, 1.f, 0.f);
+    addBuoyancy(g, flags, density, temperature, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.vel);
+    addTiledBuoyancy(g, td, tt, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.tiled);
+    VorticityConfinement conf(g);
+    conf.apply(flags, 0.3f, 0.04f, &f.vel, &flame, 1.f);
+    addTiledConfinement(g, f.sg.cells(), 0.3f, 0.04f, &tf, 1.f, &f.tiled);
+    for (int a = 0; a < 3; ++a)
+        EXPECT_TRUE(sameBits(f.vel.component(a), f.tiled.component(a).toDense())) << "component " << a;
+}
