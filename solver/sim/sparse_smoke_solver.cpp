@@ -258,6 +258,23 @@ void SparseSmokeSolver::restore(const SolverState& st, const EmberSystem* embers
     mStepIndex = st.stepIndex;
 }
 
+SolverState SparseSmokeSolver::denseState() const
+{
+    SolverState st;
+    st.velocity.u = mVel.component(0).toDense();
+    st.velocity.v = mVel.component(1).toDense();
+    st.velocity.w = mVel.component(2).toDense();
+    st.density = mDensity.toDense();
+    st.temperature = mTemperature.toDense();
+    st.pressure = mPressure.toDense();
+    if (burns()) {
+        st.fuel = mFuel.toDense();
+        st.flame = mFlame.toDense();
+    }
+    st.stepIndex = mStepIndex;
+    return st;
+}
+
 void SparseSmokeSolver::writeExtra(std::ostream& os) const
 {
     const TileIndex& cells = mGrid.cells();

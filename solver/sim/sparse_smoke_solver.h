@@ -51,6 +51,9 @@ public:
 
     // Makes the tiles `mask` holds the active ones (tests start a state this way).
     void activate(const TileMask& mask);
+    // The state as dense arrays (inactive space as ambient air at rest), for a dense solver's
+    // restore(): the bench times both from one state. Needs the dense grid's memory.
+    SolverState denseState() const;
     TiledMac& tiledVelocity() { return mVel; }
     TiledField& tiledDensity() { return mDensity; }
     TiledField& tiledTemperature() { return mTemperature; }
