@@ -476,10 +476,6 @@ TEST(SceneSparse, ReadsTheActivityRulesAndTheSwitch)
         {"liquid",
          withSparse("true", R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]})"),
          expect("/liquid: a liquid cannot run on the sparse domain yet (liquids stay dense)" + off)},
-        {"colliders",
-         withSparse("true",
-                    R"("colliders": [{"shape": {"type": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.2}}])"),
-         expect("/colliders: colliders cannot run on the sparse domain yet" + off)},
         {"viscosity", withSparse("true", R"("gas": {"viscosity": 0.001})"),
          expect("/gas/viscosity: viscosity cannot run on the sparse domain yet" + off)},
     });

@@ -179,13 +179,24 @@ TEST(TiledForces, AllTilesActiveGiveTheDenseBits)
     td.fromDense(density);
     tt.fromDense(temperature);
     tf.fromDense(flame);
-    const FlagGrid flags(g.nx, g.ny, g.nz, uint8_t(kCellFluid));
+    // A solid block across a tile border: no force in it, none on the faces touching it.
+    FlagGrid flags(g.nx, g.ny, g.nz, uint8_t(kCellFluid));
+    for (int k = 3; k < 6; ++k)
+        for (int j = 6; j < 10; ++j)
+            for (int i = 5; i < 11; ++i) flags(i, j, k) = kCellSolid;
+    TiledArray<uint8_t> tflags(&f.sg.cells(), kCellFluid);
+    tflags.fromDense(flags);
     const Vec3 up(0.f, 1.f, 0.f);
     addBuoyancy(g, flags, density, temperature, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.vel);
-    addTiledBuoyancy(g, td, tt, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.tiled);
+    addTiledBuoyancy(g, &tflags, td, tt, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.tiled);
     VorticityConfinement conf(g);
     conf.apply(flags, 0.3f, 0.04f, &f.vel, &flame, 1.f);
-    addTiledConfinement(g, f.sg.cells(), 0.3f, 0.04f, &tf, 1.f, &f.tiled);
-    for (int a = 0; a < 3; ++a)
-        EXPECT_TRUE(sameBits(f.vel.component(a), f.tiled.component(a).toDense())) << "component " << a;
+    addTiledConfinement(g, f.sg.cells(), &tflags, 0.3f, 0.04f, &tf, 1.f, &f.tiled);
+    // Equal values (a face beside a solid may hold -0 in one and +0 in the other: the dense stage
+    // adds a zero there, the tiled one skips it).
+    for (int a = 0; a < 3; ++a) {
+        const Array3f tiled = f.tiled.component(a).toDense();
+        for (size_t n = 0; n < tiled.size(); ++n)
+            ASSERT_EQ(f.vel.component(a)[n], tiled[n]) << "component " << a << " sample " << n;
+    }
 }

@@ -63,4 +63,45 @@ private:
     std::vector<std::array<int, 3>> mCoords;
 };
 
+// The slots of the 3 x 3 x 3 tiles around one tile of an index: what a tile's samples read while
+// they are advected (a backtrace within the padding stays inside it), looked up once a tile
+// instead of once a read. Reads further away take the index's own lookup.
+struct TileWindow {
+    const TileIndex* index = nullptr;
+    int shift = 3, mask = 7;
+    int t0[3] = {0, 0, 0};  // tile coordinates of the window's lowest corner
+    int32_t slot[27];
+
+    TileWindow() = default;
+    TileWindow(const TileIndex& x, int ti, int tj, int tk)
+        : index(&x), shift(x.shift()), mask(x.tile() - 1), t0{ti - 1, tj - 1, tk - 1}
+    {
+        for (int c = 0; c < 3; ++c)
+            for (int b = 0; b < 3; ++b)
+                for (int a = 0; a < 3; ++a) {
+                    const int u = t0[0] + a, v = t0[1] + b, w = t0[2] + c;
+                    const bool in = u >= 0 && v >= 0 && w >= 0 && u < x.tiles(0) && v < x.tiles(1) && w < x.tiles(2);
+                    slot[a + 3 * (b + 3 * c)] = in ? x.slot(u, v, w) : -1;
+                }
+    }
+    inline int32_t slotOf(int i, int j, int k) const
+    {
+        const unsigned a = unsigned((i >> shift) - t0[0]), b = unsigned((j >> shift) - t0[1]),
+                       c = unsigned((k >> shift) - t0[2]);
+        if (a < 3u && b < 3u && c < 3u) return slot[a + 3u * (b + 3u * c)];
+        return index->slotOfSample(i, j, k);
+    }
+    // Where sample (i, j, k) lies in its tile's values (TileIndex::offsetInTile, by shifts).
+    inline size_t offset(int i, int j, int k) const
+    {
+        return size_t(i & mask) | (size_t(j & mask) << shift) | (size_t(k & mask) << (2 * shift));
+    }
+    // Where sample (i, j, k) lies in the pool, or -1 in an inactive tile.
+    inline ptrdiff_t at(int i, int j, int k) const
+    {
+        const int32_t s = slotOf(i, j, k);
+        return s < 0 ? -1 : (ptrdiff_t(s) << (3 * shift)) + ptrdiff_t(offset(i, j, k));
+    }
+};
+
 }  // namespace stoke

@@ -103,6 +103,24 @@ private:
 
 using TiledField = TiledArray<float>;
 
+// Reads of a tiled field through a tile's window (TileWindow): what a stage working on one tile
+// reads of it and its neighbours, without the index's lookup per read.
+template <typename T>
+struct TileReader {
+    const T* data;
+    T background;
+    const TileWindow* window;
+    TileReader(const TiledArray<T>& f, const TileWindow& w) : data(f.values().data()), background(f.background()),
+                                                             window(&w)
+    {
+    }
+    T at(int i, int j, int k) const
+    {
+        const ptrdiff_t n = window->at(i, j, k);
+        return n < 0 ? background : data[n];
+    }
+};
+
 // Calls body(slot, i0, j0, k0, ni, nj, nk) for every active tile in parallel: (i0, j0, k0) its first
 // sample, (ni, nj, nk) how many of its samples lie inside the lattice (the last tile along an
 // axis may be partial). Each call may write only its own tile.

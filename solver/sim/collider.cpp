@@ -122,14 +122,37 @@ std::vector<std::unique_ptr<Collider>> makeColliders(const Scene& scene)
     return out;
 }
 
-size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
-                         FlagGrid* flags, MacVelocity* solidVelocity)
-{
-    flags->resize(grid.nx, grid.ny, grid.nz, kCellFluid);
-    solidVelocity->resize(grid);
-    solidVelocity->fill(0.f);
-    if (colliders.empty()) return 0;
+namespace {
 
+// Where voxelisation writes: dense arrays, or the sparse domain's tiles (cells and faces of
+// inactive tiles are not stored, and skipped before any distance is evaluated).
+struct DenseSolids {
+    FlagGrid* flags;
+    MacVelocity* velocity;
+    bool stored(int, int, int) const { return true; }
+    void setSolid(int i, int j, int k) const { (*flags)(i, j, k) = kCellSolid; }
+    bool solid(int i, int j, int k) const { return isSolid((*flags)(i, j, k)); }
+    bool faceStored(int, int, int, int) const { return true; }
+    void setFace(int axis, int i, int j, int k, float v) const { velocity->component(axis)(i, j, k) = v; }
+};
+struct TiledSolids {
+    TiledArray<uint8_t>* flags;
+    TiledMac* velocity;
+    bool stored(int i, int j, int k) const { return flags->find(i, j, k) != nullptr; }
+    void setSolid(int i, int j, int k) const { *flags->find(i, j, k) = kCellSolid; }
+    bool solid(int i, int j, int k) const { return isSolid(flags->at(i, j, k)); }
+    bool faceStored(int axis, int i, int j, int k) const
+    {
+        return velocity->component(axis).find(i, j, k) != nullptr;
+    }
+    void setFace(int axis, int i, int j, int k, float v) const { *velocity->component(axis).find(i, j, k) = v; }
+};
+
+template <typename Solids>
+size_t voxelizeInto(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
+                    const Solids& out)
+{
+    if (colliders.empty()) return 0;
     // The first collider that contains a point owns it (colliders should not overlap).
     auto owner = [&](const Vec3& p) -> const Collider* {
         for (const auto& c : colliders)
@@ -152,36 +175,55 @@ size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr
         double count = 0;
         for (int j = lo[1]; j <= hi[1]; ++j)
             for (int i = lo[0]; i <= hi[0]; ++i)
-                if (owner(grid.cellCentreWorld(i, j, k))) {
-                    (*flags)(i, j, k) = kCellSolid;
+                if (out.stored(i, j, k) && owner(grid.cellCentreWorld(i, j, k))) {
+                    out.setSolid(i, j, k);
                     ++count;
                 }
         return count;
     });
     // Faces on a solid cell carry the velocity of the solid at the face centre.
     for (int axis = 0; axis < 3; ++axis) {
-        Array3f& comp = solidVelocity->component(axis);
         int flo[3] = {lo[0], lo[1], lo[2]}, fhi[3] = {hi[0], hi[1], hi[2]};
         fhi[axis] += 1;  // the faces on both sides of the box's cells
         parallelFor(fhi[2] - flo[2] + 1, [&](int kk) {
             const int k = flo[2] + kk;
             for (int j = flo[1]; j <= fhi[1]; ++j)
                 for (int i = flo[0]; i <= fhi[0]; ++i) {
+                    if (!out.faceStored(axis, i, j, k)) continue;
                     int a[3] = {i, j, k};
                     int b[3] = {i, j, k};
                     a[axis] -= 1;
-                    const bool loSolid = a[axis] >= 0 && isSolid((*flags)(a[0], a[1], a[2]));
-                    const bool hiSolid = b[axis] < grid.count(axis) && isSolid((*flags)(b[0], b[1], b[2]));
+                    const bool loSolid = a[axis] >= 0 && out.solid(a[0], a[1], a[2]);
+                    const bool hiSolid = b[axis] < grid.count(axis) && out.solid(b[0], b[1], b[2]);
                     if (!loSolid && !hiSolid) continue;
                     const Vec3 p = grid.faceCentreWorld(axis, i, j, k);
                     const Collider* c = owner(p);
                     if (!c) c = owner(grid.cellCentreWorld(loSolid ? a[0] : b[0], loSolid ? a[1] : b[1],
                                                            loSolid ? a[2] : b[2]));
-                    if (c) comp(i, j, k) = c->velocityAt(p)[axis];
+                    if (c) out.setFace(axis, i, j, k, c->velocityAt(p)[axis]);
                 }
         });
     }
     return size_t(solid);
+}
+
+}  // namespace
+
+size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
+                         FlagGrid* flags, MacVelocity* solidVelocity)
+{
+    flags->resize(grid.nx, grid.ny, grid.nz, kCellFluid);
+    solidVelocity->resize(grid);
+    solidVelocity->fill(0.f);
+    return voxelizeInto(grid, colliders, DenseSolids{flags, solidVelocity});
+}
+
+size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
+                         TiledArray<uint8_t>* flags, TiledMac* solidVelocity)
+{
+    flags->fill(kCellFluid);
+    for (int a = 0; a < 3; ++a) solidVelocity->component(a).fill(0.f);
+    return voxelizeInto(grid, colliders, TiledSolids{flags, solidVelocity});
 }
 
 void colliderDistance(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders, float band,
@@ -240,8 +282,11 @@ void colliderEmissionWeights(const GridSpec& g, const Collider& col, const int l
     });
 }
 
-void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
-                           float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel)
+namespace {
+
+template <typename CellAt>
+void emitFromColliders(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                       float dt, const CellAt& density, const CellAt& temperatureK, const CellAt& fuel)
 {
     const GridSpec& g = scene.grid;
     const float ambient = scene.gas.ambientTemperature;
@@ -255,17 +300,40 @@ void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr
             const int k = lo[2] + kk;
             for (int j = lo[1]; j <= hi[1]; ++j)
                 for (int i = lo[0]; i <= hi[0]; ++i) {
+                    float* d = density(i, j, k);
+                    if (!d) continue;  // a cell of an inactive tile (the activity rule stores the box)
                     const float w = colliderEmissionWeight(col.signedDistance(g.cellCentreWorld(i, j, k)), g.dx);
                     if (w <= 0.f) continue;
-                    (*density)(i, j, k) += emit->density * dt * w;
-                    if (fuel && emit->fuel > 0.f) (*fuel)(i, j, k) += emit->fuel * dt * w;
+                    *d += emit->density * dt * w;
+                    if (emit->fuel > 0.f)
+                        if (float* f = fuel(i, j, k)) *f += emit->fuel * dt * w;
                     if (emit->temperature) {
-                        float& t = (*temperatureK)(i, j, k);
+                        float& t = *temperatureK(i, j, k);
                         t = std::max(t, ambient + (*emit->temperature - ambient) * w);
                     }
                 }
         });
     }
+}
+
+}  // namespace
+
+void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                           float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel)
+{
+    auto at = [](Array3f* a) {
+        return [a](int i, int j, int k) { return a ? &(*a)(i, j, k) : nullptr; };
+    };
+    emitFromColliders(scene, colliders, frame, dt, at(density), at(temperatureK), at(fuel));
+}
+
+void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                           float dt, TiledField* density, TiledField* temperatureK, TiledField* fuel)
+{
+    auto at = [](TiledField* f) {
+        return [f](int i, int j, int k) { return f ? f->find(i, j, k) : nullptr; };
+    };
+    emitFromColliders(scene, colliders, frame, dt, at(density), at(temperatureK), at(fuel));
 }
 
 }  // namespace stoke

@@ -10,6 +10,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_mac.h"
 #include "solver/core/triangle_mesh.h"
 #include "solver/anim/keyframes.h"
 #include "solver/sim/scene.h"
@@ -97,6 +98,9 @@ double colliderSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<
 // outside their surface (colliders[i] is scene.colliders[i]); fuel may be null (no fire).
 void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
                            float dt, Array3f* density, Array3f* temperatureK, Array3f* fuel);
+// The same on the sparse domain's tiles (cells of inactive tiles are skipped).
+void applyColliderEmission(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
+                           float dt, TiledField* density, TiledField* temperatureK, TiledField* fuel);
 
 // What applyColliderEmission is made of, shared with the OpenCL backend so the two cannot drift.
 // The emit block of scene.colliders[c] if it emits during `frame`, else null.
@@ -123,5 +127,8 @@ void colliderDistance(const GridSpec& grid, const std::vector<std::unique_ptr<Co
 // touching a solid cell, the solid's velocity at the face centre. Returns the number of solid cells.
 size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
                          FlagGrid* flags, MacVelocity* solidVelocity);
+// The same over the sparse domain's stored cells and faces (the cells of inactive tiles are air).
+size_t voxelizeColliders(const GridSpec& grid, const std::vector<std::unique_ptr<Collider>>& colliders,
+                         TiledArray<uint8_t>* flags, TiledMac* solidVelocity);
 
 }  // namespace stoke

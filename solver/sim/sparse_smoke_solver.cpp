@@ -27,7 +27,6 @@ void requireSupported(const Scene& s)
                                     " is not available on the sparse domain yet; set domain.sparse.enabled to false");
     };
     if (s.liquid.enabled) refuse("liquid", "a liquid");
-    if (!s.colliders.empty()) refuse("colliders", "a collider");
     if (s.gas.viscosity > 0.f) refuse("gas.viscosity", "viscosity");
     if (s.fire.enabled && s.fire.embers.enabled) refuse("fire.embers", "embers");
 }
@@ -93,6 +92,11 @@ SparseSmokeSolver::SparseSmokeSolver(const Scene& scene)
         mFlame.reset(&mGrid.cells(), 0.f);
         mBurned.reset(&mGrid.cells(), 0.f);
     }
+    for (const auto& c : mColliders) mCollidersMove |= c->moves();
+    if (!mColliders.empty()) {
+        mFlags.reset(&mGrid.cells(), kCellFluid);
+        for (int a = 0; a < 3; ++a) mSolidVel.component(a).reset(&mGrid.faces(a), 0.f);
+    }
     mView.grid = &mGrid;
     mView.velocity = &mVel;
     mView.density = &mDensity;
@@ -114,6 +118,34 @@ void SparseSmokeSolver::activate(const TileMask& mask)
     if (!mGrid.activate(mask, cellFields(), &mVel)) return;
     // The scratch copy holds nothing between stages: it only follows the new layout's size.
     for (int a = 0; a < 3; ++a) mVelScratch.component(a).reset(&mGrid.faces(a), 0.f);
+    // Static colliders are voxelised again over the new tiles (moving ones are every substep).
+    if (!mColliders.empty()) voxelize();
+}
+
+void SparseSmokeSolver::voxelize()
+{
+    mFlags.reset(&mGrid.cells(), kCellFluid);
+    for (int a = 0; a < 3; ++a) mSolidVel.component(a).reset(&mGrid.faces(a), 0.f);
+    voxelizeColliders(mScene.grid, mColliders, &mFlags, &mSolidVel);
+}
+
+void SparseSmokeSolver::updateColliders(double t0, double t1)
+{
+    for (const auto& c : mColliders) c->update(t1, t1 - t0);
+    voxelize();
+    // Cells the solid moved into lose their smoke, heat and fuel: nothing is left inside a solid.
+    const float ambient = mScene.gas.ambientTemperature;
+    forEachPoolTile(&mDensity, [&](size_t s, size_t per) {
+        const uint8_t* f = mFlags.tile(s);
+        for (size_t n = 0; n < per; ++n)
+            if (isSolid(f[n])) {
+                mDensity.tile(s)[n] = 0.f;
+                mTemperature.tile(s)[n] = ambient;
+                if (burns()) mFuel.tile(s)[n] = mFlame.tile(s)[n] = 0.f;
+            }
+    });
+    // Faces on the solid move with it, so that advection near the wall sees the wall's motion.
+    enforceTiledSolidVelocity(mScene.grid, mFlags, mSolidVel, &mVel);
 }
 
 float SparseSmokeSolver::speedBound(int frame) const
@@ -142,22 +174,27 @@ void SparseSmokeSolver::sources(const StepContext& c)
     markSceneActivity(mScene, mColliders, c.frame, &mask);
     mask.dilate(s.padding);
     activate(mask);
-    applySources(mScene, mScene.grid, c.frame, c.timeEnd, c.dt, &mDensity, &mTemperature,
-                 burns() ? &mFuel : nullptr, &mVel);
+    if (mCollidersMove) updateColliders(c.timeEnd - double(c.dt), c.timeEnd);
+    TiledField* fuel = burns() ? &mFuel : nullptr;
+    applySources(mScene, mScene.grid, c.frame, c.timeEnd, c.dt, &mDensity, &mTemperature, fuel, &mVel);
+    applyColliderEmission(mScene, mColliders, c.frame, c.dt, &mDensity, &mTemperature, fuel);
 }
 
 void SparseSmokeSolver::advect(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
     const float dx = mScene.grid.dx;
-    for (TiledField* f : {&mDensity, &mTemperature}) advectTiledScalar(gas.advection, mVel, c.dt, dx, f);
+    // Every scalar shares one backtrace; each is advected in place.
     if (burns())
-        for (TiledField* f : {&mFuel, &mFlame}) advectTiledScalar(gas.advection, mVel, c.dt, dx, f);
+        advectTiledScalars(gas.advection, mVel, c.dt, dx, {&mDensity, &mTemperature, &mFuel, &mFlame});
+    else
+        advectTiledScalars(gas.advection, mVel, c.dt, dx, {&mDensity, &mTemperature});
     advectTiledVelocity(gas.advection, mVel, c.dt, dx, &mVelScratch);
     for (int a = 0; a < 3; ++a) mVel.component(a).values().swap(mVelScratch.component(a).values());
     const float keepD = std::exp(-gas.dissipationDensity * c.dt), keepT = std::exp(-gas.dissipationTemperature * c.dt);
     forEachPoolTile(&mDensity, [&](size_t s, size_t per) {
-        dissipateSpan(per, nullptr, keepD, keepT, gas.ambientTemperature, mDensity.tile(s), mTemperature.tile(s),
+        dissipateSpan(per, flags() ? mFlags.tile(s) : nullptr, keepD, keepT, gas.ambientTemperature, mDensity.tile(s),
+                      mTemperature.tile(s),
                       burns() ? mFuel.tile(s) : nullptr, burns() ? mFlame.tile(s) : nullptr);
     });
 }
@@ -170,7 +207,8 @@ void SparseSmokeSolver::combust(const StepContext& c)
     const double burned = deterministicSum(int(mDensity.tileCount()), [&](int si) {
         const size_t s = size_t(si);
         double sum = 0.0;
-        burnSpan(fire, c.dt, per, nullptr, mFuel.tile(s), mFlame.tile(s), mDensity.tile(s), mTemperature.tile(s),
+        burnSpan(fire, c.dt, per, flags() ? mFlags.tile(s) : nullptr, mFuel.tile(s), mFlame.tile(s), mDensity.tile(s),
+                 mTemperature.tile(s),
                  mBurned.tile(s), &sum, &burning[s]);
         coolSpan(fire, mScene.gas.ambientTemperature, c.dt, per, mTemperature.tile(s));
         return sum;
@@ -184,10 +222,10 @@ void SparseSmokeSolver::forces(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
     const Vec3 up = -normalize(mScene.gravity);
-    addTiledBuoyancy(mScene.grid, mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
+    addTiledBuoyancy(mScene.grid, flags(), mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
                      gas.buoyancyTemperature, up, c.dt, &mVel);
     const float flameBoost = burns() ? mScene.fire.flameVorticity : 0.f;
-    addTiledConfinement(mScene.grid, mGrid.cells(), gas.vorticity, c.dt, flameBoost > 0.f ? &mFlame : nullptr,
+    addTiledConfinement(mScene.grid, mGrid.cells(), flags(), gas.vorticity, c.dt, flameBoost > 0.f ? &mFlame : nullptr,
                         flameBoost, &mVel);
 }
 
@@ -203,8 +241,10 @@ void SparseSmokeSolver::project(const StepContext& c)
         const float scale = mScene.fire.expansion / c.dt;
         for (float& b : mBurned.values()) b *= scale;
     }
-    c.report->pressure = mProjection.project(mScene.pressure, mScene.grid, mScene.boundary, mGrid.cells(), c.dt,
-                                             &mVel, &mPressure, expands ? &mBurned : nullptr);
+    c.report->pressure =
+        mProjection.project(mScene.pressure, mScene.grid, mScene.boundary, mGrid.cells(), flags(),
+                            mColliders.empty() ? nullptr : &mSolidVel, c.dt, &mVel, &mPressure,
+                            expands ? &mBurned : nullptr);
 }
 
 void SparseSmokeSolver::moveEmbers(const StepContext&)
@@ -237,7 +277,7 @@ void SparseSmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) c
 double SparseSmokeSolver::maxDivergence() const
 {
     const bool expands = burns() && mScene.fire.expansion > 0.f;
-    return maxTiledDivergence(mScene.grid, mGrid.cells(), mVel, expands ? &mBurned : nullptr);
+    return maxTiledDivergence(mScene.grid, mGrid.cells(), flags(), mVel, expands ? &mBurned : nullptr);
 }
 
 double SparseSmokeSolver::totalDensity() const

@@ -69,12 +69,20 @@ private:
     void moveEmbers(const StepContext& ctx) override;
     void checkWrites(int frame, StageId stage, unsigned writes) const override;
     std::vector<TiledField*> cellFields();
+    // Solid cells and the solids' face velocities over the active tiles; for moving colliders
+    // posed at t1 (s), nothing left inside the solid, the faces on it moving with it.
+    void voxelize();
+    void updateColliders(double t0Seconds, double t1Seconds);
+    const TiledArray<uint8_t>* flags() const { return mColliders.empty() ? nullptr : &mFlags; }
 
     Scene mScene;
     std::vector<std::unique_ptr<Collider>> mColliders;
     SparseGrid mGrid;
     TiledMac mVel, mVelScratch;
     TiledField mDensity, mTemperature, mPressure, mFuel, mFlame, mBurned;
+    TiledArray<uint8_t> mFlags;  // with colliders only
+    TiledMac mSolidVel;          // with colliders only
+    bool mCollidersMove = false;
     TiledProjection mProjection;
     uint64_t mStepIndex = 0;
     SparseFields mView;

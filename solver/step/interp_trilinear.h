@@ -261,42 +261,57 @@ STOKE_INTERP_INLINE void departureAt(const Vel& vel, float s, float halfS, int i
     *gz = float(k) - s * mz;
 }
 
-// A field stored in tiles (the sparse domain, tiled_array.h), read as a lattice: the same brackets
-// and blends as a dense Lattice, so a sample where every corner is stored has the dense bits;
-// corners in inactive tiles read the background (ambient air at rest).
+// A field stored in tiles (the sparse domain, tiled_array.h), read as a lattice through the window
+// of the tile being worked on: the same brackets and blends as a dense Lattice, so a sample where
+// every corner is stored has the dense bits; corners in inactive tiles read the background
+// (ambient air at rest).
 struct TiledLattice {
-    const TiledField* field = nullptr;
+    const float* data = nullptr;
+    float background = 0.f;
+    TileWindow window;
     int nx = 0, ny = 0, nz = 0;
     Axis x, y, z;
 
     TiledLattice() = default;
-    explicit TiledLattice(const TiledField& f)
-        : field(&f), nx(f.index().samples(0)), ny(f.index().samples(1)), nz(f.index().samples(2)),
-          x(nx, 1), y(ny, 1), z(nz, 1)
+    // Reads of tile (ti, tj, tk) and its neighbours.
+    TiledLattice(const TiledField& f, int ti, int tj, int tk)
+        : data(f.values().data()), background(f.background()), window(f.index(), ti, tj, tk),
+          nx(f.index().samples(0)), ny(f.index().samples(1)), nz(f.index().samples(2)), x(nx, 1), y(ny, 1),
+          z(nz, 1)
     {
     }
-    // The 8 corners of the bracket at (i, j, k): one tile lookup when they share a tile, as most do.
+    // The same window over another field on the same index.
+    TiledLattice(const TiledField& f, const TiledLattice& like) : TiledLattice(like)
+    {
+        data = f.values().data();
+        background = f.background();
+    }
+    STOKE_INTERP_INLINE float at(int i, int j, int k) const
+    {
+        const ptrdiff_t n = window.at(i, j, k);
+        return n < 0 ? background : data[n];
+    }
+    // The 8 corners of the bracket at (i, j, k): one lookup when they share a tile, as most do.
     STOKE_INTERP_INLINE void corners(int i, int j, int k, float s[8]) const
     {
-        const TileIndex& x0 = field->index();
         const int di = x.step ? 1 : 0, dj = y.step ? 1 : 0, dk = z.step ? 1 : 0;
-        const int m = x0.tile() - 1;
+        const int m = window.mask, sh = window.shift;
         if ((i & m) + di <= m && (j & m) + dj <= m && (k & m) + dk <= m) {
-            const int32_t slot = x0.slotOfSample(i, j, k);
-            if (slot < 0) {
-                for (int n = 0; n < 8; ++n) s[n] = field->background();
+            const ptrdiff_t n = window.at(i, j, k);
+            if (n < 0) {
+                for (int c = 0; c < 8; ++c) s[c] = background;
                 return;
             }
-            const float* p = field->tile(size_t(slot)) + x0.offsetInTile(i, j, k);
-            const size_t sy = size_t(x0.tile()) * size_t(dj), sz = size_t(x0.tile()) * size_t(x0.tile()) * size_t(dk);
-            s[0] = p[0], s[1] = p[di], s[2] = p[sy], s[3] = p[sy + size_t(di)];
-            s[4] = p[sz], s[5] = p[sz + size_t(di)], s[6] = p[sz + sy], s[7] = p[sz + sy + size_t(di)];
+            const float* p = data + n;
+            const size_t sy = size_t(dj) << sh, sz = size_t(dk) << (2 * sh), sx = size_t(di);
+            s[0] = p[0], s[1] = p[sx], s[2] = p[sy], s[3] = p[sy + sx];
+            s[4] = p[sz], s[5] = p[sz + sx], s[6] = p[sz + sy], s[7] = p[sz + sy + sx];
             return;
         }
-        s[0] = field->at(i, j, k), s[1] = field->at(i + di, j, k);
-        s[2] = field->at(i, j + dj, k), s[3] = field->at(i + di, j + dj, k);
-        s[4] = field->at(i, j, k + dk), s[5] = field->at(i + di, j, k + dk);
-        s[6] = field->at(i, j + dj, k + dk), s[7] = field->at(i + di, j + dj, k + dk);
+        s[0] = at(i, j, k), s[1] = at(i + di, j, k);
+        s[2] = at(i, j + dj, k), s[3] = at(i + di, j + dj, k);
+        s[4] = at(i, j, k + dk), s[5] = at(i + di, j, k + dk);
+        s[6] = at(i, j + dj, k + dk), s[7] = at(i + di, j + dj, k + dk);
     }
 };
 
@@ -329,11 +344,11 @@ STOKE_INTERP_INLINE float trilinearMinMax(const TiledLattice& f, const Bracket& 
     return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
 }
 
-// The three face lattices of a tiled MAC velocity.
+// The three face lattices of a tiled MAC velocity, windowed on tile (ti, tj, tk).
 struct TiledVelocityLattice {
     TiledLattice u, v, w;
-    explicit TiledVelocityLattice(const TiledMac& vel)
-        : u(vel.component(0)), v(vel.component(1)), w(vel.component(2))
+    TiledVelocityLattice(const TiledMac& vel, int ti, int tj, int tk)
+        : u(vel.component(0), ti, tj, tk), v(vel.component(1), ti, tj, tk), w(vel.component(2), ti, tj, tk)
     {
     }
 };
@@ -342,7 +357,7 @@ template <int kAxis>
 STOKE_INTERP_INLINE float faceSample(const TiledVelocityLattice& vel, int i, int j, int k)
 {
     const TiledLattice& c = kAxis == 0 ? vel.u : (kAxis == 1 ? vel.v : vel.w);
-    return c.field->at(i, j, k);
+    return c.at(i, j, k);
 }
 
 }  // namespace interp

@@ -5,10 +5,17 @@
 // ambient values (the fields' backgrounds: air at rest).
 #pragma once
 
+#include <vector>
+
 #include "solver/core/tiled_mac.h"
 #include "solver/step/advection_scheme.h"
 
 namespace stoke {
+
+// Every field (all on one tile index) carried along `vel` for dt seconds on a grid of voxel size dx
+// (m), in place, sharing one backtrace; each gets the bits advectTiledScalar gives it.
+void advectTiledScalars(AdvectionScheme scheme, const TiledMac& vel, float dt, float dx,
+                        const std::vector<TiledField*>& fields);
 
 // `field` carried along `vel` for dt seconds on a grid of voxel size dx (m), in place.
 void advectTiledScalar(AdvectionScheme scheme, const TiledMac& vel, float dt, float dx, TiledField* field);

@@ -21,8 +21,9 @@ TiledProjection::TiledProjection() = default;
 TiledProjection::~TiledProjection() = default;
 
 SolveStats TiledProjection::project(const PressureSettings& settings, const GridSpec& grid,
-                                    const DomainBoundary& boundary, const TileIndex& cells, float dt, TiledMac* vel,
-                                    TiledField* pressure, const TiledField* target)
+                                    const DomainBoundary& boundary, const TileIndex& cells,
+                                    const TiledArray<uint8_t>* flags, const TiledMac* solidVelocity, float dt,
+                                    TiledMac* vel, TiledField* pressure, const TiledField* target)
 {
     if (cells.slotCount() == 0) return {};
     // The box of whole active tiles, clipped to the grid.
@@ -44,7 +45,6 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
         mSolver = std::make_unique<PressureSolver>(mBoxGrid);
         mVel.resize(mBoxGrid);
         mSolid.resize(mBoxGrid);
-        mSolid.fill(0.f);
         mFlags.resize(mBoxGrid.nx, mBoxGrid.ny, mBoxGrid.nz, 0);
         mPressure.resize(mBoxGrid.nx, mBoxGrid.ny, mBoxGrid.nz, 0.f);
     }
@@ -62,7 +62,8 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
             for (int i = 0; i < b.nx; ++i) {
                 const int gi = lo[0] + i, gj = lo[1] + j, gk = lo[2] + k;
                 const bool on = cells.slotOfSample(gi, gj, gk) >= 0;
-                mFlags(i, j, k) = on ? uint8_t(kCellFluid) : uint8_t(0);
+                const bool solid = on && flags && isSolid(flags->at(gi, gj, gk));
+                mFlags(i, j, k) = solid ? uint8_t(kCellSolid) : (on ? uint8_t(kCellFluid) : uint8_t(0));
                 mPressure(i, j, k) = on ? pressure->at(gi, gj, gk) : 0.f;
             }
     });
@@ -75,10 +76,15 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
     }
     for (int a = 0; a < 3; ++a) {
         Array3f& c = mVel.component(a);
+        Array3f& sc = mSolid.component(a);
         const TiledField& src = vel->component(a);
+        const TiledField* solid = solidVelocity ? &solidVelocity->component(a) : nullptr;
         parallelFor(c.nz(), [&](int k) {
             for (int j = 0; j < c.ny(); ++j)
-                for (int i = 0; i < c.nx(); ++i) c(i, j, k) = src.at(lo[0] + i, lo[1] + j, lo[2] + k);
+                for (int i = 0; i < c.nx(); ++i) {
+                    c(i, j, k) = src.at(lo[0] + i, lo[1] + j, lo[2] + k);
+                    sc(i, j, k) = solid ? solid->at(lo[0] + i, lo[1] + j, lo[2] + k) : 0.f;
+                }
         });
     }
     const SolveStats stats = mSolver->project(settings, mFlags, box, mSolid, dt, &mVel, &mPressure,
@@ -111,8 +117,8 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
     return stats;
 }
 
-double maxTiledDivergence(const GridSpec& g, const TileIndex& cells, const TiledMac& vel,
-                          const TiledField* prescribed)
+double maxTiledDivergence(const GridSpec& g, const TileIndex& cells, const TiledArray<uint8_t>* flags,
+                          const TiledMac& vel, const TiledField* prescribed)
 {
     const TiledField &u = vel.component(0), &v = vel.component(1), &w = vel.component(2);
     std::vector<double> partial(cells.slotCount(), 0.0);
@@ -121,6 +127,7 @@ double maxTiledDivergence(const GridSpec& g, const TileIndex& cells, const Tiled
         for (int k = k0; k < k0 + nk; ++k)
             for (int j = j0; j < j0 + nj; ++j)
                 for (int i = i0; i < i0 + ni; ++i) {
+                    if (flags && isSolid(flags->at(i, j, k))) continue;
                     const double d = (double(u.at(i + 1, j, k)) - u.at(i, j, k) + v.at(i, j + 1, k) - v.at(i, j, k) +
                                       w.at(i, j, k + 1) - w.at(i, j, k)) /
                                      g.dx;
@@ -132,6 +139,32 @@ double maxTiledDivergence(const GridSpec& g, const TileIndex& cells, const Tiled
     double m = 0.0;
     for (double p : partial) m = std::max(m, p);
     return m;
+}
+
+void enforceTiledSolidVelocity(const GridSpec& g, const TiledArray<uint8_t>& flags, const TiledMac& solidVelocity,
+                               TiledMac* vel)
+{
+    for (int a = 0; a < 3; ++a) {
+        TiledField& dst = vel->component(a);
+        const TiledField& solid = solidVelocity.component(a);
+        const TileIndex& index = dst.index();
+        const int n = g.count(a);
+        forEachTile(index, [&](size_t slot, int i0, int j0, int k0, int ni, int nj, int nk) {
+            float* t = dst.tile(slot);
+            const float* s = solid.tile(slot);
+            for (int k = k0; k < k0 + nk; ++k)
+                for (int j = j0; j < j0 + nj; ++j)
+                    for (int i = i0; i < i0 + ni; ++i) {
+                        int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+                        lo[a] = std::max(lo[a] - 1, 0);
+                        hi[a] = std::min(hi[a], n - 1);
+                        if (isSolid(uint8_t(flags.at(lo[0], lo[1], lo[2]) | flags.at(hi[0], hi[1], hi[2])))) {
+                            const size_t o = index.offsetInTile(i, j, k);
+                            t[o] = s[o];
+                        }
+                    }
+        });
+    }
 }
 
 }  // namespace stoke

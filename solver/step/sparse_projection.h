@@ -29,10 +29,11 @@ public:
     ~TiledProjection();
 
     // Projects vel over dt (s); `pressure` (kinematic, m^2/s^2) is the warm start and the result;
-    // targetDivergence (1/s, fire's expansion) may be null.
+    // targetDivergence (1/s, fire's expansion) may be null. flags and solidVelocity (null without
+    // colliders): solid cells and the velocity of the faces touching them.
     SolveStats project(const PressureSettings& settings, const GridSpec& grid, const DomainBoundary& boundary,
-                       const TileIndex& cells, float dt, TiledMac* vel, TiledField* pressure,
-                       const TiledField* targetDivergence);
+                       const TileIndex& cells, const TiledArray<uint8_t>* flags, const TiledMac* solidVelocity,
+                       float dt, TiledMac* vel, TiledField* pressure, const TiledField* targetDivergence);
 
     // Cells of the box the last solve ran on.
     size_t boxCells() const { return mBoxGrid.cellCount(); }
@@ -46,8 +47,12 @@ private:
     Array3f mPressure, mTarget;
 };
 
-// max |div u - prescribed| over the active cells (1/s); prescribed may be null.
-double maxTiledDivergence(const GridSpec& grid, const TileIndex& cells, const TiledMac& vel,
-                          const TiledField* prescribed);
+// max |div u - prescribed| over the active fluid cells (1/s); prescribed and flags may be null.
+double maxTiledDivergence(const GridSpec& grid, const TileIndex& cells, const TiledArray<uint8_t>* flags,
+                          const TiledMac& vel, const TiledField* prescribed);
+
+// Faces touching a solid cell take the solid's velocity (the wall moves the gas beside it).
+void enforceTiledSolidVelocity(const GridSpec& grid, const TiledArray<uint8_t>& flags, const TiledMac& solidVelocity,
+                               TiledMac* vel);
 
 }  // namespace stoke
