@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -34,6 +35,7 @@
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/embers.h"
 #include "solver/step/advection.h"
+#include "solver/step/sparse_grid.h"
 
 namespace fs = std::filesystem;
 
@@ -361,11 +363,11 @@ TEST(Embers, NoParticleIsAliveOutsideTheDomain)
 // ---- emission ------------------------------------------------------------------------------------
 
 struct EmissionScene {
-    GridSpec grid = makeGrid(32, 0.05f, Vec3(-0.8f, 0.f, -0.8f));
+    GridSpec grid;
     MacVelocity vel;
     Array3f burned, temperature;
 
-    EmissionScene()
+    explicit EmissionScene(int n = 32) : grid(makeGrid(n, 0.05f, Vec3(-0.8f, 0.f, -0.8f)))
     {
         fillVelocity(grid, &vel, swirl);
         burned.resize(grid.nx, grid.ny, grid.nz);
@@ -510,6 +512,116 @@ TEST(Embers, VectorStepsGiveTheScalarBits)
         EXPECT_EQ(vec.second, scalar.second) << "kernels " << int(k);
         EXPECT_TRUE(sameBits(vec.first, scalar.first)) << "kernels " << int(k);
     }
+}
+
+// ---- the sparse domain's tiles ---------------------------------------------------------------------
+
+// The emission scene stored in tiles of 8 (the grid of 28 cells ends in partial tiles), the tiles
+// `mask` holds active.
+struct TiledEmissionScene {
+    SparseGrid sparse;
+    TiledField burned, temperature;
+    TiledMac vel;
+
+    TiledEmissionScene(const EmissionScene& scene, const TileMask& mask) : sparse(scene.grid, 8)
+    {
+        burned.reset(&sparse.cells(), 0.f);
+        temperature.reset(&sparse.cells(), 293.f);
+        for (int a = 0; a < 3; ++a) vel.component(a).reset(&sparse.faces(a), 0.f);
+        sparse.activate(mask, {&burned, &temperature}, &vel);
+        burned.fromDense(scene.burned);
+        temperature.fromDense(scene.temperature);
+        for (int a = 0; a < 3; ++a) vel.component(a).fromDense(scene.vel.component(a));
+    }
+};
+
+// The particles ordered by their bits (ids aside), so that two emissions that visit the cells in
+// different orders compare as sets.
+std::vector<std::array<uint32_t, 9>> sortedBits(const ParticleSoA& p)
+{
+    std::vector<std::array<uint32_t, 9>> r(p.size());
+    for (size_t n = 0; n < p.size(); ++n) {
+        const float f[9] = {p.px[n], p.py[n], p.pz[n], p.vx[n], p.vy[n], p.vz[n], p.temperatureK[n], p.age[n],
+                            p.lifetime[n]};
+        std::memcpy(r[n].data(), f, sizeof f);
+    }
+    std::sort(r.begin(), r.end());
+    return r;
+}
+
+// With every tile active the tiles hold the dense arrays' values: emission gives the dense particles
+// (in tile order, so as a set), and every instruction set advances them through the tiles to the
+// dense bits.
+TEST(Embers, EveryTileActiveGivesTheDenseParticles)
+{
+    const EmissionScene scene(28);
+    TileMask all(scene.grid, 8);
+    for (int tk = 0; tk < all.count(2); ++tk)
+        for (int tj = 0; tj < all.count(1); ++tj)
+            for (int ti = 0; ti < all.count(0); ++ti) all.setActive(ti, tj, tk);
+    const TiledEmissionScene tiles(scene, all);
+    EmberSettings s;
+    s.rate = 6000.f;
+    s.buoyancy = 0.05f;
+    s.coolingRate = 3.f;
+    s.deathTemperatureK = 600.f;
+    EmberSystem dense(scene.grid, s), tiled(scene.grid, s);
+    dense.emit(scene.burned, scene.temperature, scene.vel, 0.02f, 3);
+    tiled.emit(tiles.burned, tiles.temperature, tiles.vel, 0.02f, 3);
+    ASSERT_GT(dense.particles().size(), 1000u);
+    EXPECT_EQ(dense.particles().size(), tiled.particles().size());
+    EXPECT_TRUE(sortedBits(dense.particles()) == sortedBits(tiled.particles())) << "the same particles";
+    EXPECT_EQ(dense.nextId(), tiled.nextId());
+    for (AdvectionKernels k : {AdvectionKernels::Scalar, AdvectionKernels::Sse2, AdvectionKernels::Avx2}) {
+        EmberSystem a = tiled, b = tiled;  // the same particles in the same order
+        if (!a.useKernels(k) || !b.useKernels(k)) continue;
+        for (int step = 0; step < 6; ++step) {
+            a.advance(scene.vel, 293.f, Vec3(0.f, 1.f, 0.f), 0.05f);
+            b.advance(tiles.vel, 293.f, Vec3(0.f, 1.f, 0.f), 0.05f);
+        }
+        EXPECT_LT(a.particles().size(), tiled.particles().size()) << "some died";
+        EXPECT_TRUE(sameBits(a.particles(), b.particles())) << "kernels " << int(k);
+    }
+}
+
+// Only the active tiles emit; a particle in an inactive tile is in air at rest: with no drag and no
+// buoyancy it keeps its velocity and moves in a straight line.
+TEST(Embers, InactiveTilesEmitNothingAndReadAirAtRest)
+{
+    const EmissionScene scene(28);
+    TileMask half(scene.grid, 8);
+    for (int tk = 0; tk < half.count(2); ++tk)
+        for (int tj = 0; tj < half.count(1); ++tj)
+            for (int ti = 0; ti < 2; ++ti) half.setActive(ti, tj, tk);  // cells i < 16
+    const TiledEmissionScene tiles(scene, half);
+    EmberSettings s;
+    s.rate = 6000.f;
+    EmberSystem dense(scene.grid, s), tiled(scene.grid, s);
+    dense.emit(scene.burned, scene.temperature, scene.vel, 0.02f, 3);
+    tiled.emit(tiles.burned, tiles.temperature, tiles.vel, 0.02f, 3);
+    const float split = scene.grid.origin.x + 16.f * scene.grid.dx;
+    std::vector<float> want, got;
+    for (size_t n = 0; n < dense.particles().size(); ++n)
+        if (dense.particles().px[n] < split) want.push_back(dense.particles().px[n]);
+    for (float x : tiled.particles().px) got.push_back(x);
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());
+    ASSERT_GT(got.size(), 500u);
+    EXPECT_TRUE(want == got) << "the dense emission's particles in the active tiles, and only those";
+
+    EmberSettings free = tracerSettings(ParticleIntegrator::Rk3);
+    EmberSystem drifter(scene.grid, free);
+    // 10 cells into the inactive half: past the u faces of the tile beyond the last active cells,
+    // which are stored (sparse_grid.h) and here hold the dense values.
+    const Vec3 x0(split + 0.5f, 0.6f, 0.f), v0(0.2f, -0.1f, 0.3f);
+    addParticle(&drifter.particles(), x0, v0, 1000.f, 1e9f, 0);
+    for (int step = 0; step < 4; ++step) drifter.advance(tiles.vel, 293.f, Vec3(0.f, 1.f, 0.f), 0.05f);
+    ASSERT_EQ(1u, drifter.particles().size());
+    EXPECT_EQ(v0.x, drifter.particles().vx[0]);
+    EXPECT_EQ(v0.y, drifter.particles().vy[0]);
+    EXPECT_EQ(v0.z, drifter.particles().vz[0]);
+    EXPECT_NEAR(x0.x + 0.2f * 0.2f, drifter.particles().px[0], 1e-5f);
+    EXPECT_NEAR(x0.z + 0.2f * 0.3f, drifter.particles().pz[0], 1e-5f);
 }
 
 TEST(Embers, EmissionStopsAtMaxParticlesAndCountsTheRest)

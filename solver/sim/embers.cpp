@@ -6,6 +6,9 @@
 // exactly, T(t) = T_a + (T_0 - T_a) exp(-c t), so the stages see it at their own times. Random
 // numbers are a counter-based hash (SplitMix64's finaliser, kernels/random.h) of seed,
 // substep, cell and draw: no generator state, so any thread count and any resume draw the same.
+// What reads the grid is a template parameter of the one emission and the one step: the dense
+// arrays (z-slices, strided lattices) or the sparse domain's tiles (active tiles in slot order,
+// samples through TiledField::at, so an inactive tile reads as air at rest).
 #include "solver/sim/embers.h"
 
 #include <algorithm>
@@ -67,6 +70,16 @@ struct LatticeAxis {
     size_t step = 0;                    // distance to the next sample; 0 where n = 1
 };
 
+LatticeAxis latticeAxis(int n, size_t stride)
+{
+    LatticeAxis r;
+    r.last = float(n - 1);
+    r.lastLower = float(n > 1 ? n - 2 : 0);
+    r.step = n > 1 ? stride : 0;
+    return r;
+}
+
+// A dense array's samples.
 struct Lattice {
     const float* data = nullptr;
     LatticeAxis x, y, z;
@@ -75,18 +88,26 @@ struct Lattice {
     explicit Lattice(const Array3f& a) : data(a.data())
     {
         const size_t sy = size_t(a.nx()), sz = size_t(a.nx()) * size_t(a.ny());
-        auto axis = [](int n, size_t stride) {
-            LatticeAxis r;
-            r.last = float(n - 1);
-            r.lastLower = float(n > 1 ? n - 2 : 0);
-            r.step = n > 1 ? stride : 0;
-            return r;
-        };
-        x = axis(a.nx(), 1);
-        y = axis(a.ny(), sy);
-        z = axis(a.nz(), sz);
+        x = latticeAxis(a.nx(), 1);
+        y = latticeAxis(a.ny(), sy);
+        z = latticeAxis(a.nz(), sz);
         strideY = sy;
         strideZ = sz;
+    }
+};
+
+// A tiled field's samples, read through TiledField::at: the background (0 m/s for a velocity)
+// where a tile is inactive. The axes are the dense lattice's; a step is 1 sample or 0.
+struct TiledFieldLattice {
+    const TiledField* field = nullptr;
+    LatticeAxis x, y, z;
+
+    explicit TiledFieldLattice(const TiledField& a) : field(&a)
+    {
+        const TileIndex& t = a.index();
+        x = latticeAxis(t.samples(0), 1);
+        y = latticeAxis(t.samples(1), 1);
+        z = latticeAxis(t.samples(2), 1);
     }
 };
 
@@ -120,14 +141,30 @@ STOKE_EMBERS_INLINE float trilinear(const Lattice& f, const Bracket& x, const Br
     return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
 }
 
+// trilinear() on a tiled field: the same corners, lerps and order.
+STOKE_EMBERS_INLINE float trilinear(const TiledFieldLattice& f, const Bracket& x, const Bracket& y, const Bracket& z)
+{
+    const TiledField& a = *f.field;
+    const int i0 = int(x.i), j0 = int(y.i), k0 = int(z.i);
+    const int i1 = i0 + int(f.x.step), j1 = j0 + int(f.y.step), k1 = k0 + int(f.z.step);
+    const float c00 = lerp(a.at(i0, j0, k0), a.at(i1, j0, k0), x.t);
+    const float c10 = lerp(a.at(i0, j1, k0), a.at(i1, j1, k0), x.t);
+    const float c01 = lerp(a.at(i0, j0, k1), a.at(i1, j0, k1), x.t);
+    const float c11 = lerp(a.at(i0, j1, k1), a.at(i1, j1, k1), x.t);
+    return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
+}
+
 // Velocity at a world point: u-face i sits at cell-index x = i - 1/2, so each axis has a cell
-// bracket and a face bracket, shared by the components that use them.
-struct VelocitySampler {
-    Lattice u, v, w;
+// bracket and a face bracket, shared by the components that use them. L is a component's
+// lattice: Lattice (the dense arrays) or TiledFieldLattice (the tiles).
+template <typename L>
+struct VelocitySamplerOf {
+    L u, v, w;
     float ox, oy, oz, dx;
 
-    VelocitySampler(const GridSpec& g, const MacVelocity& vel)
-        : u(vel.u), v(vel.v), w(vel.w), ox(g.origin.x), oy(g.origin.y), oz(g.origin.z), dx(g.dx)
+    template <typename Component>
+    VelocitySamplerOf(const GridSpec& g, const Component& cu, const Component& cv, const Component& cw)
+        : u(cu), v(cv), w(cw), ox(g.origin.x), oy(g.origin.y), oz(g.origin.z), dx(g.dx)
     {
     }
     STOKE_EMBERS_INLINE void operator()(float x, float y, float z, float* ux, float* uy,
@@ -141,6 +178,67 @@ struct VelocitySampler {
         *ux = trilinear(u, fx, cy, cz);
         *uy = trilinear(v, cx, fy, cz);
         *uz = trilinear(w, cx, cy, fz);
+    }
+};
+
+using VelocitySampler = VelocitySamplerOf<Lattice>;
+using TiledVelocitySampler = VelocitySamplerOf<TiledFieldLattice>;
+
+// ---- the cells emission reads -------------------------------------------------------------------------
+//
+// Units of cells, one task each, visited in unit order: visit(unit, f) calls f(cell, i, j, k,
+// burned, temperatureK) for the unit's cells in order until f returns false; cell is the dense
+// linear index, which keys the random numbers.
+
+// The dense arrays: a unit is a z-slice.
+struct SliceCells {
+    const float* burned;
+    const float* temperatureK;
+    int nx, ny, nz;
+
+    int units() const { return nz; }
+    template <typename Visit>
+    STOKE_EMBERS_INLINE void visit(int k, const Visit& f) const
+    {
+        const size_t slice = size_t(nx) * size_t(ny) * size_t(k);
+        const float* b = burned + slice;
+        const float* tk = temperatureK + slice;
+        for (int j = 0; j < ny; ++j) {
+            for (int i = 0; i < nx; ++i) {
+                const size_t inSlice = size_t(i) + size_t(nx) * size_t(j);
+                if (!f(size_t(stoke_linear_index(i, j, k, nx, ny)), i, j, k, b[inSlice], tk[inSlice])) return;
+            }
+        }
+    }
+};
+
+// The tiles: a unit is an active tile, in slot order, and only its cells inside the grid (the last
+// tile along an axis may be partial); inactive tiles hold no burning cells.
+struct TileCells {
+    const TiledField& burned;
+    const TiledField& temperatureK;
+    int nx, ny, nz;
+
+    int units() const { return int(burned.tileCount()); }
+    template <typename Visit>
+    STOKE_EMBERS_INLINE void visit(int slot, const Visit& f) const
+    {
+        const TileIndex& x = burned.index();
+        const int T = x.tile();
+        const auto& c = x.coords(size_t(slot));
+        const int i0 = c[0] * T, j0 = c[1] * T, k0 = c[2] * T;
+        const int ni = std::min(T, nx - i0), nj = std::min(T, ny - j0), nk = std::min(T, nz - k0);
+        const float* b = burned.tile(size_t(slot));
+        const float* tk = temperatureK.tile(size_t(slot));
+        for (int k = 0; k < nk; ++k) {
+            for (int j = 0; j < nj; ++j) {
+                for (int i = 0; i < ni; ++i) {
+                    const size_t o = x.offsetInTile(i, j, k);
+                    const int gi = i0 + i, gj = j0 + j, gk = k0 + k;
+                    if (!f(size_t(stoke_linear_index(gi, gj, gk, nx, ny)), gi, gj, gk, b[o], tk[o])) return;
+                }
+            }
+        }
     }
 };
 
@@ -166,6 +264,23 @@ void requireVelocity(const GridSpec& g, const MacVelocity& vel)
     requireShape(vel.u, g.nx + 1, g.ny, g.nz, "velocity.u");
     requireShape(vel.v, g.nx, g.ny + 1, g.nz, "velocity.v");
     requireShape(vel.w, g.nx, g.ny, g.nz + 1, "velocity.w");
+}
+
+void requireTiles(const TiledField& a, int nx, int ny, int nz, const char* what)
+{
+    const TileIndex& t = a.index();
+    if (t.samples(0) == nx && t.samples(1) == ny && t.samples(2) == nz) return;
+    throw std::invalid_argument("embers: " + std::string(what) + " has " + std::to_string(t.samples(0)) + " x " +
+                                std::to_string(t.samples(1)) + " x " + std::to_string(t.samples(2)) +
+                                " samples, the grid needs " + std::to_string(nx) + " x " + std::to_string(ny) + " x " +
+                                std::to_string(nz));
+}
+
+void requireVelocity(const GridSpec& g, const TiledMac& vel)
+{
+    requireTiles(vel.component(0), g.nx + 1, g.ny, g.nz, "velocity.u");
+    requireTiles(vel.component(1), g.nx, g.ny + 1, g.nz, "velocity.v");
+    requireTiles(vel.component(2), g.nx, g.ny, g.nz + 1, "velocity.w");
 }
 
 // The constants of one substep, the same for every particle, computed once so both lane types
@@ -272,7 +387,6 @@ EmberSystem::EmberSystem(const GridSpec& grid, const EmberSettings& settings)
                    "deathTemperatureK must be finite and >= 0.");
     requireSetting(std::isfinite(s.speedJitter) && s.speedJitter >= 0.f,
                    "speedJitter must be finite and >= 0.");
-    mSliceCounts.assign(size_t(grid.nz), 0);
     mKernels = bestAdvectionKernels();
 }
 
@@ -298,12 +412,32 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
     requireShape(burned, g.nx, g.ny, g.nz, "burned");
     requireShape(temperatureK, g.nx, g.ny, g.nz, "temperatureK");
     requireVelocity(g, vel);
+    const SliceCells cells{burned.data(), temperatureK.data(), g.nx, g.ny, g.nz};
+    emitFrom(cells, VelocitySampler(g, vel.u, vel.v, vel.w), stepIndex);
+}
+
+void EmberSystem::emit(const TiledField& burned, const TiledField& temperatureK, const TiledMac& vel, float dt,
+                       uint64_t stepIndex)
+{
+    const GridSpec& g = mGrid;
+    requireTiles(burned, g.nx, g.ny, g.nz, "burned");
+    requireTiles(temperatureK, g.nx, g.ny, g.nz, "temperatureK");
+    if (!burned.index().sameTiles(temperatureK.index()))
+        throw std::invalid_argument("embers: burned and temperatureK are stored in different tiles.");
+    requireVelocity(g, vel);
+    const TileCells cells{burned, temperatureK, g.nx, g.ny, g.nz};
+    emitFrom(cells, TiledVelocitySampler(g, vel.component(0), vel.component(1), vel.component(2)), stepIndex);
+}
+
+template <typename Cells, typename Sampler>
+void EmberSystem::emitFrom(const Cells& cells, const Sampler& sample, uint64_t stepIndex)
+{
     if (!mParticles.consistent()) {
         throw std::invalid_argument("embers: the particle arrays have different lengths.");
     }
+    const GridSpec& g = mGrid;
     const EmberSettings& s = mSettings;
     const double perUnit = double(s.rate) * double(g.dx) * double(g.dx) * double(g.dx);
-    const int nx = g.nx, ny = g.ny, nz = g.nz;
     const uint32_t seed = s.seed;
 
     // The integer count of a cell (kernels/random.h, as the device computes it).
@@ -311,17 +445,20 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
         return size_t(stoke_ember_cell_count(seed, stepIndex, cell, b, perUnit, stoke_u64(s.maxParticles)));
     };
 
-    parallelFor(nz, [&](int k) {
+    const int units = cells.units();
+    mUnitCounts.resize(size_t(units));
+    parallelFor(units, [&](int u) {
         size_t count = 0;
-        const size_t slice = size_t(nx) * size_t(ny) * size_t(k);
-        const float* b = burned.data() + slice;
-        for (size_t n = 0; n < size_t(nx) * size_t(ny); ++n) count += cellCount(slice + n, b[n]);
-        mSliceCounts[size_t(k)] = count;
+        cells.visit(u, [&](size_t cell, int, int, int, float b, float) {
+            count += cellCount(cell, b);
+            return true;
+        });
+        mUnitCounts[size_t(u)] = count;
     });
     size_t total = 0;
-    for (size_t& c : mSliceCounts) {
+    for (size_t& c : mUnitCounts) {
         const size_t here = c;
-        c = total;  // exclusive prefix: where slice k's particles start among the new ones
+        c = total;  // exclusive prefix: where unit u's particles start among the new ones
         total += here;
     }
     const size_t base = mParticles.size();
@@ -331,52 +468,45 @@ void EmberSystem::emit(const Array3f& burned, const Array3f& temperatureK, const
     if (kept == 0) return;
     mParticles.resize(base + kept);
 
-    const VelocitySampler sample(g, vel);
     const float dx = g.dx, jitter = s.speedJitter, meanLife = s.lifetime;
     const uint32_t firstId = mNextId;
     ParticleSoA& p = mParticles;
-    parallelFor(nz, [&](int k) {
-        size_t out = mSliceCounts[size_t(k)];
+    parallelFor(units, [&](int u) {
+        size_t out = mUnitCounts[size_t(u)];
         if (out >= kept) return;
-        const float* b = burned.data() + size_t(nx) * size_t(ny) * size_t(k);
-        const float* tk = temperatureK.data() + size_t(nx) * size_t(ny) * size_t(k);
-        for (int j = 0; j < ny; ++j) {
-            for (int i = 0; i < nx; ++i) {
-                const size_t inSlice = size_t(i) + size_t(nx) * size_t(j);
-                const size_t cell = stoke_linear_index(i, j, k, nx, ny);
-                const size_t count = cellCount(cell, b[inSlice]);
-                if (count == 0) continue;
-                const uint64_t key = stoke_ember_cell_key(seed, stepIndex, cell);
-                for (size_t m = 0; m < count && out < kept; ++m, ++out) {
-                    auto draw = [&](uint64_t d) {
-                        return stoke_ember_uniform(key, 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * uint64_t(m) + d);
-                    };
-                    const float x = g.origin.x + (float(i) + draw(0)) * dx;
-                    const float y = g.origin.y + (float(j) + draw(1)) * dx;
-                    const float z = g.origin.z + (float(k) + draw(2)) * dx;
-                    // Uniform in the ball of radius `jitter`: direction on the sphere, radius
-                    // with density r^2.
-                    const float cz = 2.f * draw(3) - 1.f;
-                    const float phi = 6.2831853f * draw(4);
-                    const float sz = std::sqrt(std::max(0.f, 1.f - cz * cz));
-                    const float r = jitter * std::cbrt(draw(5));
-                    float u, v, w;
-                    sample(x, y, z, &u, &v, &w);
-                    const size_t n = base + out;
-                    p.px[n] = x;
-                    p.py[n] = y;
-                    p.pz[n] = z;
-                    p.vx[n] = u + r * sz * std::cos(phi);
-                    p.vy[n] = v + r * sz * std::sin(phi);
-                    p.vz[n] = w + r * cz;
-                    p.temperatureK[n] = tk[inSlice];
-                    p.age[n] = 0.f;
-                    p.lifetime[n] = meanLife * (0.5f + draw(6));
-                    p.id[n] = firstId + uint32_t(out);
-                }
-                if (out >= kept) return;
+        cells.visit(u, [&](size_t cell, int i, int j, int k, float b, float tk) {
+            const size_t count = cellCount(cell, b);
+            if (count == 0) return true;
+            const uint64_t key = stoke_ember_cell_key(seed, stepIndex, cell);
+            for (size_t m = 0; m < count && out < kept; ++m, ++out) {
+                auto draw = [&](uint64_t d) {
+                    return stoke_ember_uniform(key, 1 + STOKE_EMBER_DRAWS_PER_PARTICLE * uint64_t(m) + d);
+                };
+                const float x = g.origin.x + (float(i) + draw(0)) * dx;
+                const float y = g.origin.y + (float(j) + draw(1)) * dx;
+                const float z = g.origin.z + (float(k) + draw(2)) * dx;
+                // Uniform in the ball of radius `jitter`: direction on the sphere, radius
+                // with density r^2.
+                const float cz = 2.f * draw(3) - 1.f;
+                const float phi = 6.2831853f * draw(4);
+                const float sz = std::sqrt(std::max(0.f, 1.f - cz * cz));
+                const float r = jitter * std::cbrt(draw(5));
+                float ux, uy, uz;
+                sample(x, y, z, &ux, &uy, &uz);
+                const size_t n = base + out;
+                p.px[n] = x;
+                p.py[n] = y;
+                p.pz[n] = z;
+                p.vx[n] = ux + r * sz * std::cos(phi);
+                p.vy[n] = uy + r * sz * std::sin(phi);
+                p.vz[n] = uz + r * cz;
+                p.temperatureK[n] = tk;
+                p.age[n] = 0.f;
+                p.lifetime[n] = meanLife * (0.5f + draw(6));
+                p.id[n] = firstId + uint32_t(out);
             }
-        }
+            return out < kept;
+        });
     });
     mNextId = firstId + uint32_t(kept);
 }
@@ -414,6 +544,20 @@ void EmberSystem::advance(const MacVelocity& vel, float ambientK, const Vec3& up
 {
     const GridSpec& g = mGrid;
     requireVelocity(g, vel);
+    advanceThrough(VelocitySampler(g, vel.u, vel.v, vel.w), ambientK, up, dt);
+}
+
+void EmberSystem::advance(const TiledMac& vel, float ambientK, const Vec3& up, float dt)
+{
+    const GridSpec& g = mGrid;
+    requireVelocity(g, vel);
+    advanceThrough(TiledVelocitySampler(g, vel.component(0), vel.component(1), vel.component(2)), ambientK, up, dt);
+}
+
+template <typename Sampler>
+void EmberSystem::advanceThrough(const Sampler& sample, float ambientK, const Vec3& up, float dt)
+{
+    const GridSpec& g = mGrid;
     if (!mParticles.consistent()) {
         throw std::invalid_argument("embers: the particle arrays have different lengths.");
     }
@@ -423,7 +567,6 @@ void EmberSystem::advance(const MacVelocity& vel, float ambientK, const Vec3& up
     const EmberSettings& s = mSettings;
     const StokeEmberSubstep c = emberSubstep(s, g, ambientK, up, dt);
 
-    const VelocitySampler sample(g, vel);
     const size_t chunks = chunkCount(n);
     mAlive.resize(n);
     mChunkCounts.resize(chunks);

@@ -6,7 +6,9 @@
 // are integrated together with RK2 (midpoint) or Ralston's RK3 (Ralston 1962). Storage is
 // structure-of-arrays so a device backend can advect the same arrays; random numbers come from a
 // counter-based hash (Salmon et al. 2011, "Parallel random numbers: as easy as 1, 2, 3") keyed by
-// seed, substep and cell, so particles do not depend on threads or on a resume.
+// seed, substep and cell, so particles do not depend on threads or on a resume. The physics is written
+// once over what reads the grid: the dense arrays, or the sparse domain's tiles (issue 15), where
+// only the active tiles emit and inactive space reads as ambient air at rest.
 #pragma once
 
 #include <cstddef>
@@ -19,6 +21,8 @@
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/core/tiled_array.h"
+#include "solver/core/tiled_mac.h"
 #include "solver/core/vec3.h"
 #include "solver/io/frame_fields.h"
 #include "solver/sim/scene.h"
@@ -51,12 +55,20 @@ public:
     // the particles that would not fit are dropped in cell order and counted in droppedCount().
     void emit(const Array3f& burned, const Array3f& temperatureK, const MacVelocity& vel, float dt,
               uint64_t stepIndex);
+    // The same on the sparse domain's tiles (burned and temperatureK on the cells' tile index): the
+    // active tiles emit in slot order, each its cells in order, with the random numbers of the
+    // dense run's cells. The velocity reads 0 where a tile is inactive.
+    void emit(const TiledField& burned, const TiledField& temperatureK, const TiledMac& vel, float dt,
+              uint64_t stepIndex);
 
     // Moves, cools, ages and kills (colder than deathTemperatureK, older than their lifetime, or
     // outside the domain box), keeping the survivors in their order. The slip at the start is
     // v - u(x) in the velocity given, so a particle's velocity is continuous across fluid updates
     // and the slip takes up the fluid's change (then relaxes at the drag rate).
     void advance(const MacVelocity& vel, float ambientK, const Vec3& up, float dt);
+    // The same through the tiles: a particle in an inactive tile is in air at rest (velocity 0; the
+    // particle's own temperature relaxes towards ambientK as everywhere).
+    void advance(const TiledMac& vel, float ambientK, const Vec3& up, float dt);
 
     const ParticleSoA& particles() const { return mParticles; }
     ParticleSoA& particles() { return mParticles; }  // for checkpoint restore
@@ -82,13 +94,20 @@ public:
     void read(std::istream& is, const std::string& pathForErrors);
 
 private:
+    // The physics of emit() and advance(), over what reads the grid (embers.cpp: the dense arrays'
+    // z-slices or the active tiles as Cells, a velocity sampler of either).
+    template <typename Cells, typename Sampler>
+    void emitFrom(const Cells& cells, const Sampler& sample, uint64_t stepIndex);
+    template <typename Sampler>
+    void advanceThrough(const Sampler& sample, float ambientK, const Vec3& up, float dt);
+
     GridSpec mGrid;
     EmberSettings mSettings;
     ParticleSoA mParticles;
     ParticleSoA mScratch;               // compaction target, swapped with mParticles
     std::vector<uint8_t> mAlive;        // per particle, this advance
     std::vector<size_t> mChunkCounts;   // survivors per chunk, then their output offsets
-    std::vector<size_t> mSliceCounts;   // emitted per z-slice, then their output offsets
+    std::vector<size_t> mUnitCounts;    // emitted per z-slice or tile, then their output offsets
     AdvectionKernels mKernels = AdvectionKernels::Scalar;
     uint32_t mNextId = 0;
     uint64_t mDropped = 0;

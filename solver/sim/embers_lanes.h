@@ -8,9 +8,11 @@
 // embers.cpp includes this file once per instruction set, each time inside a namespace of its own
 // and, for AVX2, under `#pragma GCC target("avx2")` (as advection.cpp does with interp_simd.h), so
 // it has no include guard and includes nothing itself: the includer provides <immintrin.h>,
-// <cstring>, <algorithm>, STOKE_EMBERS_INLINE, Lattice, LatticeAxis, Bracket, bracket(), trilinear(), VelocitySampler,
-// StokeEmberSubstep and ParticleSoA. The vector path needs lattices with nx >= 2 (a bracket's two x
-// samples load as one 64-bit pair) and fewer than 2^31 samples (32-bit lane indices).
+// <cstring>, <algorithm>, STOKE_EMBERS_INLINE, Lattice, LatticeAxis, Bracket, bracket(), trilinear(),
+// VelocitySampler (the dense arrays' sampler), StokeEmberSubstep and ParticleSoA. The vector path
+// needs lattices with nx >= 2 (a bracket's two x samples load as one 64-bit pair) and fewer than
+// 2^31 samples (32-bit lane indices). Other samplers (the tiles') run their scalar sampling lane by
+// lane inside the vector step.
 
 #ifndef STOKE_EMBERS_LANES
 #error "embers_lanes.h is included by embers.cpp once per instruction set (STOKE_EMBERS_LANES)"
@@ -174,6 +176,39 @@ struct VelocitySamplerV {
         *uy = trilinearV(v, cx, fy, cz);
         *uz = trilinearV(w, cx, cy, fz);
     }
+};
+
+// Any other sampler (the tiles': their samples have no fixed strides to gather with) lane by lane,
+// each lane the scalar sampler's call.
+template <typename Sampler>
+struct LanewiseSampler {
+    const Sampler& scalar;
+
+    explicit LanewiseSampler(const Sampler& s) : scalar(s) {}
+    STOKE_EMBERS_INLINE void operator()(float x, float y, float z, float* ux, float* uy, float* uz) const
+    {
+        scalar(x, y, z, ux, uy, uz);
+    }
+    STOKE_EMBERS_INLINE void operator()(VecF x, VecF y, VecF z, VecF* ux, VecF* uy, VecF* uz) const
+    {
+        for (int l = 0; l < kLanes; ++l) {
+            float a, b, c;
+            scalar(x[l], y[l], z[l], &a, &b, &c);
+            (*ux)[l] = a;
+            (*uy)[l] = b;
+            (*uz)[l] = c;
+        }
+    }
+};
+
+// The vector form of a scalar sampler.
+template <typename Sampler>
+struct VectorSampler {
+    using Type = LanewiseSampler<Sampler>;
+};
+template <>
+struct VectorSampler<VelocitySampler> {
+    using Type = VelocitySamplerV;
 };
 
 // Vectors of particles that go through the stages together (see stepParticles): one, as measured
@@ -347,13 +382,13 @@ STOKE_EMBERS_INLINE int stepParticles(ParticleSoA& p, size_t n, uint8_t* alive,
 
 // One substep of particles [begin, end), kLanes at a time where `vector`, the rest one by one;
 // marks the survivors in alive and returns their count.
-template <ParticleIntegrator kScheme>
-size_t advanceRange(ParticleSoA& p, uint8_t* alive, size_t begin, size_t end,
-                    const VelocitySampler& sample, const StokeEmberSubstep& c, bool vector)
+template <ParticleIntegrator kScheme, typename Sampler>
+size_t advanceRange(ParticleSoA& p, uint8_t* alive, size_t begin, size_t end, const Sampler& sample,
+                    const StokeEmberSubstep& c, bool vector)
 {
     size_t n = begin, survivors = 0;
     if (vector && end - begin >= size_t(kLanes)) {
-        const VelocitySamplerV sampleV(sample);
+        const typename VectorSampler<Sampler>::Type sampleV(sample);
         const LaneConstants<VecF> cv(c);
         for (; n + kGroups * kLanes <= end; n += kGroups * kLanes)
             survivors += size_t(stepParticles<kScheme, kGroups>(p, n, alive, sampleV, cv));
