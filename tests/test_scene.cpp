@@ -457,6 +457,11 @@ TEST(SceneSparse, ReadsTheActivityRulesAndTheSwitch)
     EXPECT_EQ(errorOf(withSparse("false")), "no error");
     EXPECT_TRUE(parseScene(withSparse("true"), kPath).sparse.enabled) << "the shorthand";
     EXPECT_TRUE(parseScene(withSparse(R"({"enabled": true, "tile": 16})"), kPath).sparse.enabled);
+    EXPECT_EQ(errorOf(withSparse("true", R"("fire": {"embers": {"rate": 300}},
+                                          "sources": [{"shape": {"type": "sphere", "center": [0.5, 0.2, 0.5],
+                                                       "radius": 0.2}, "fuel": 2, "temperature": 1000}])")),
+              "no error")
+        << "embers run on the sparse domain";
     const std::string off = ": set domain.sparse.enabled to false (or remove domain.sparse) to run it dense";
     expectErrors({
         {"tile", withSparse(R"({"tile": 12})"),

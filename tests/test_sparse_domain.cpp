@@ -1,13 +1,15 @@
 // Whole runs on the sparse domain (issue 15) against the dense solver, which stays the reference:
 // the plume's mass frame by frame, its bounding box and its L1 difference; a puff carried across
-// tile borders by a wind keeps its mass; the same bytes for any thread count and across a stop and
-// --resume; the caches hold the active tiles only.
+// tile borders by a wind keeps its mass; the campfire's smoke, fuel and embers; the same bytes for
+// any thread count and across a stop and --resume, embers included; the caches hold the active
+// tiles only.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
@@ -167,6 +169,86 @@ TEST_F(SparseDomainTest, SameBytesForAnyThreadCountAndAcrossResume)
     again.outDir = dir("resumed");
     again.resume = true;
     runSimulation(sc, again);
+    for (int f = 1; f <= 4; ++f) {
+        const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
+        ASSERT_FALSE(a.empty());
+        EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
+        EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
+    }
+}
+
+// The campfire with embers, dense and sparse: the same smoke and fuel, and about as many embers.
+// The runs may differ slightly: while part of the box is inactive (frames 1 and 2 here; then the
+// speed rule has switched on every tile of this small box) the sparse run does not move the air
+// beyond the active tiles and its projection sees an open border there, and the burned fields
+// carry that difference on. Embers are born from the same cells with the same random numbers (keyed
+// by cell), so a count differs only where a cell's burned fuel crosses a rounding step of
+// floor(expected + u); the ember step itself is the dense one (test_embers: with every tile active
+// it gives the dense bits).
+TEST_F(SparseDomainTest, CampfireWithEmbersMatchesTheDenseRun)
+{
+    Scene sc = test::coarseCampfire();
+    RunOptions o;
+    o.lastFrame = 12;
+    o.outDir = dir("dense");
+    runSimulation(sc, o);
+    sc.sparse.enabled = true;
+    o.outDir = dir("sparse");
+    runSimulation(sc, o);
+    const auto dense = readStats(dir("dense")), sparse = readStats(dir("sparse"));
+    ASSERT_EQ(12u, dense.size());
+    ASSERT_EQ(12u, sparse.size());
+    EXPECT_LT(sparse[0]["active_fraction"].get<double>(), 1.0) << "the sparse run starts on part of the box";
+    for (size_t f = 0; f < 12; ++f) {
+        for (const char* key : {"total_density", "total_fuel"}) {
+            const double a = dense[f][key].get<double>(), b = sparse[f][key].get<double>();
+            EXPECT_NEAR(a, b, 0.01 * a) << key << ", frame " << f + 1;
+        }
+        std::printf("[ frame %2zu ] embers dense %d, sparse %d\n", f + 1, dense[f]["ember_count"].get<int>(),
+                    sparse[f]["ember_count"].get<int>());
+    }
+    const double a = dense[11]["ember_count"].get<double>(), b = sparse[11]["ember_count"].get<double>();
+    ASSERT_GT(a, 100.0) << "enough embers to compare";
+    EXPECT_NEAR(a, b, 0.05 * a) << "ember count at frame 12";
+    // The sparse cache holds them as the dense one does.
+    bool points = false;
+    for (const VdbGridInfo& g : listVdbGrids(cacheFramePath(dir("sparse"), sc.name, 12))) points |= g.name == "embers";
+    EXPECT_TRUE(points) << "an embers points grid in the sparse cache";
+}
+
+// Embers on the sparse domain keep the determinism standard: the tiles emit in slot order with
+// random numbers keyed by cell, so 1 and 2 threads give the same bytes, and a stop and --resume
+// too (the checkpoint holds the particles).
+TEST_F(SparseDomainTest, EmbersGiveTheSameBytesForAnyThreadCountAndAcrossResume)
+{
+    Scene sc = test::coarseCampfire();
+    sc.sparse.enabled = true;
+    sc.time.cfl = 1.f;  // several substeps a frame, so that the cut falls inside frame 3
+    RunOptions o;
+    o.lastFrame = 4;
+    o.outDir = dir("two");
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        runSimulation(sc, o);
+    }
+    o.outDir = dir("one");
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        runSimulation(sc, o);
+    }
+    std::atomic<bool> cancel{false};
+    RunOptions cut = o;
+    cut.outDir = dir("resumed");
+    cut.cancel = &cancel;
+    cut.onProgress = [&](const ProgressEvent& ev) {
+        if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
+    };
+    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
+    RunOptions again = o;
+    again.outDir = dir("resumed");
+    again.resume = true;
+    runSimulation(sc, again);
+    EXPECT_GT(readStats(dir("two"))[3]["ember_count"].get<int>(), 50) << "embers in flight";
     for (int f = 1; f <= 4; ++f) {
         const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
         ASSERT_FALSE(a.empty());

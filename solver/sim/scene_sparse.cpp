@@ -58,8 +58,6 @@ void checkSparse(const JsonReader& r, const JsonObject& root, const Scene& scene
         r.fail(root.child("colliders"), "colliders cannot run on the sparse domain yet" + off);
     if (scene.gas.viscosity > 0.f)
         r.fail(root.child("gas") + "/viscosity", "viscosity cannot run on the sparse domain yet" + off);
-    if (scene.fire.enabled && scene.fire.embers.enabled)
-        r.fail(root.child("fire") + "/embers", "embers cannot run on the sparse domain yet" + off);
 }
 
 }  // namespace scene_blocks

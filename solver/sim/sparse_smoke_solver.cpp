@@ -29,7 +29,6 @@ void requireSupported(const Scene& s)
     if (s.liquid.enabled) refuse("liquid", "a liquid");
     if (!s.colliders.empty()) refuse("colliders", "a collider");
     if (s.gas.viscosity > 0.f) refuse("gas.viscosity", "viscosity");
-    if (s.fire.enabled && s.fire.embers.enabled) refuse("fire.embers", "embers");
 }
 
 // The largest |value| of a tiled field.
@@ -92,6 +91,7 @@ SparseSmokeSolver::SparseSmokeSolver(const Scene& scene)
         mFuel.reset(&mGrid.cells(), 0.f);
         mFlame.reset(&mGrid.cells(), 0.f);
         mBurned.reset(&mGrid.cells(), 0.f);
+        if (scene.fire.embers.enabled) mEmbers = std::make_unique<EmberSystem>(scene.grid, scene.fire.embers);
     }
     mView.grid = &mGrid;
     mView.velocity = &mVel;
@@ -178,6 +178,9 @@ void SparseSmokeSolver::combust(const StepContext& c)
     const double dx = mScene.grid.dx;
     c.report->combustion.fuelBurned = burned * dx * dx * dx;
     for (size_t b : burning) c.report->combustion.burningCells += b;
+    // Embers are born where fuel burned this substep, at the gas's temperature there (the active
+    // tiles only: inactive ones burn nothing).
+    if (mEmbers) mEmbers->emit(mBurned, mTemperature, mVel, c.dt, mStepIndex);
 }
 
 void SparseSmokeSolver::forces(const StepContext& c)
@@ -207,9 +210,11 @@ void SparseSmokeSolver::project(const StepContext& c)
                                              &mVel, &mPressure, expands ? &mBurned : nullptr);
 }
 
-void SparseSmokeSolver::moveEmbers(const StepContext&)
+void SparseSmokeSolver::moveEmbers(const StepContext& c)
 {
-    throw std::logic_error("sparse domain: embers are refused when the solver is made");
+    // A particle that has left the active tiles flies on through air at rest.
+    mEmbers->advance(mVel, mScene.gas.ambientTemperature, -normalize(mScene.gravity), c.dt);
+    c.report->particles = mEmbers->particles().size();
 }
 
 void SparseSmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
@@ -254,8 +259,9 @@ double SparseSmokeSolver::totalFuel() const
 
 void SparseSmokeSolver::restore(const SolverState& st, const EmberSystem* embers)
 {
-    if (embers) throw std::invalid_argument("restore: embers given to a scene without them");
+    if (bool(embers) != bool(mEmbers)) throw std::invalid_argument("restore: embers given to a scene without them");
     mStepIndex = st.stepIndex;
+    if (embers) *mEmbers = *embers;
 }
 
 SolverState SparseSmokeSolver::denseState() const

@@ -11,6 +11,7 @@
 
 #include "solver/core/tiled_mac.h"
 #include "solver/sim/collider.h"
+#include "solver/sim/embers.h"
 #include "solver/sim/gas_solver.h"
 #include "solver/sim/gas_stages.h"
 #include "solver/sim/scene.h"
@@ -22,7 +23,7 @@ namespace stoke {
 class SparseSmokeSolver final : public GasSolver, private GasStageOps {
 public:
     // Throws std::invalid_argument naming the scene key of what the sparse domain does not take
-    // yet (colliders, viscosity, embers, liquids).
+    // yet (colliders, viscosity, liquids).
     explicit SparseSmokeSolver(const Scene& scene);
 
     const char* backend() const override { return "cpu"; }
@@ -40,7 +41,7 @@ public:
     const Array3f& pressure() const override { return mNone; }
     const Array3f& fuel() const override { return mNone; }
     const Array3f& flame() const override { return mNone; }
-    const EmberSystem* embers() const override { return nullptr; }
+    const EmberSystem* embers() const override { return mEmbers.get(); }
     const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     uint64_t stepIndex() const override { return mStepIndex; }
     void restore(const SolverState& state, const EmberSystem* embers) override;
@@ -76,6 +77,7 @@ private:
     TiledMac mVel, mVelScratch;
     TiledField mDensity, mTemperature, mPressure, mFuel, mFlame, mBurned;
     TiledProjection mProjection;
+    std::unique_ptr<EmberSystem> mEmbers;  // fire with an embers block only
     uint64_t mStepIndex = 0;
     SparseFields mView;
     MacVelocity mNoVelocity;
