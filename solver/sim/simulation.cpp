@@ -241,6 +241,17 @@ std::string frameStatsJson(const FrameStats& s)
     return j.dump();
 }
 
+double nextSubstepEnd(const Scene& scene, double t, double tEnd, float speed, int substepsLeft)
+{
+    const double remaining = tEnd - t;
+    const double dtCfl = speed > 0.f ? scene.time.cfl * scene.grid.dx / speed : remaining;
+    // Split what is left of the frame into equal substeps that each keep to the CFL limit, as many
+    // as the substep budget allows; equal steps leave no sliver at the frame's end.
+    const double needed = std::ceil(remaining / dtCfl * (1.0 - 1e-9));
+    const int pieces = int(std::clamp(needed, 1.0, double(std::max(substepsLeft, 1))));
+    return pieces == 1 ? tEnd : t + remaining / pieces;
+}
+
 std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene)
 {
     if (scene.liquid.enabled) return std::make_unique<LiquidSolver>(scene);
@@ -302,15 +313,8 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
                 result.cancelled = true;
                 return result;
             }
-            const double remaining = tEnd - t;
-            const int left = scene.time.maxSubsteps - st.substeps;
             const float speed = solver.speedBound(frame);
-            const double dtCfl = speed > 0.f ? scene.time.cfl * g.dx / speed : remaining;
-            // Split what is left of the frame into equal substeps that each keep to the CFL limit,
-            // as many as the substep budget allows; equal steps leave no sliver at the frame's end.
-            const double needed = std::ceil(remaining / dtCfl * (1.0 - 1e-9));
-            const int pieces = int(std::clamp(needed, 1.0, double(std::max(left, 1))));
-            const double tNext = pieces == 1 ? tEnd : t + remaining / pieces;
+            const double tNext = nextSubstepEnd(scene, t, tEnd, speed, scene.time.maxSubsteps - st.substeps);
             SubstepReport rep;
             try {
                 rep = solver.step(float(tNext - t), tNext, frame);

@@ -77,6 +77,10 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options);
 // smoke and fire solver otherwise.
 std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene);
 
+// The CFL planner: where the next substep from time t (s) ends, toward the frame's end tEnd, for
+// a speed bound `speed` (m/s) and `substepsLeft` of the frame's max_substeps still to take.
+double nextSubstepEnd(const Scene& scene, double t, double tEnd, float speed, int substepsLeft);
+
 // A hash of the settings that change the physics (not the frame range or the output), so that a
 // checkpoint is only resumed with the scene it was written for.
 uint64_t physicsSettingsHash(const Scene& scene);
