@@ -1,4 +1,5 @@
 // `stoke sim` and `stoke info`: run a scene into caches, or validate it and print its plans.
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -19,6 +20,9 @@
 #include "solver/core/errors.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/simulation.h"
+#include "solver/sim/smoke_solver.h"
+#include "solver/sim/sparse_activity.h"
+#include "solver/sim/sparse_smoke_solver.h"
 
 namespace stoke {
 namespace {
@@ -68,10 +72,45 @@ std::string formatBytes(double b)
     return buf;
 }
 
-// Refuses a scene whose estimated peak memory exceeds the machine's.
+// The sparse domain's memory at the scene's first frame: the tiles its sources and inflow faces
+// switch on before any gas exists, with the padding (the solver's own rule, sparse_activity.h),
+// and the box of whole tiles the projection solves on. Memory grows with the smoke from there.
+struct SparseEstimate {
+    size_t activeTiles = 0, tiles = 0, activeCells = 0, bytes = 0;
+    std::array<int, 3> box{};
+};
+
+SparseEstimate sparseEstimate(const Scene& scene)
+{
+    TileMask mask(scene.grid, scene.sparse.tile);
+    // No colliders: the sparse domain refuses them (with the key) when the solver is built.
+    markSceneActivity(scene, {}, scene.time.startFrame, &mask);
+    mask.dilate(scene.sparse.padding);
+    SparseEstimate e;
+    e.activeTiles = mask.activeCount();
+    e.tiles = mask.tileCount();
+    e.activeCells = e.activeTiles * size_t(scene.sparse.tile) * size_t(scene.sparse.tile) * size_t(scene.sparse.tile);
+    e.box = activeTileBox(mask, scene.grid);
+    e.bytes = estimateSparseSolverBytes(scene, e.activeCells, size_t(e.box[0]) * size_t(e.box[1]) * size_t(e.box[2]));
+    return e;
+}
+
+// Refuses a scene whose estimated peak memory exceeds the machine's: a sparse scene by its first
+// frame's active tiles, whatever its dense grid would need.
 void checkMemory(const Scene& scene)
 {
     const size_t need = estimateSmokeSolverBytes(scene), have = physicalMemoryBytes();
+    if (have > 0 && scene.sparse.enabled) {
+        const SparseEstimate e = sparseEstimate(scene);
+        if (e.bytes > have)
+            throw SceneError(scene.path + ": the sparse domain needs about " + formatBytes(double(e.bytes)) +
+                             " at its first frame (" + std::to_string(e.activeTiles) + " of " +
+                             std::to_string(e.tiles) + " tiles active), more than this machine's " +
+                             formatBytes(double(have)) + " (the dense grid of " +
+                             std::to_string(scene.grid.cellCount()) + " cells would need about " +
+                             formatBytes(double(need)) + "); use smaller sources or a larger voxel_size");
+        return;
+    }
     if (have > 0 && need > have)
         throw SceneError(scene.path + ": the grid of " + std::to_string(scene.grid.cellCount()) +
                          " cells needs about " + formatBytes(double(need)) + " at peak, more than this machine's " +
@@ -128,9 +167,19 @@ int cmdInfo(const std::string& path)
     std::printf(
         "grid      %d x %d x %d = %zu cells, voxel %.3g mm, domain (%.3g, %.3g, %.3g) to (%.3g, %.3g, %.3g) m\n", g.nx,
         g.ny, g.nz, g.cellCount(), g.dx * 1000.0, g.origin.x, g.origin.y, g.origin.z, hi.x, hi.y, hi.z);
-    std::printf("memory    about %s at peak (%.0f bytes per cell); this machine has %s\n",
-                formatBytes(double(bytes)).c_str(), double(bytes) / double(g.cellCount()),
-                formatBytes(double(physicalMemoryBytes())).c_str());
+    const size_t have = physicalMemoryBytes();
+    std::printf("memory    about %s at peak%s (%.0f bytes per cell); this machine has %s\n",
+                formatBytes(double(bytes)).c_str(), sc.sparse.enabled ? " on the dense grid" : "",
+                double(bytes) / double(g.cellCount()), formatBytes(double(have)).c_str());
+    if (sc.sparse.enabled) {
+        const SparseEstimate e = sparseEstimate(sc);
+        std::printf("sparse    about %s at the first frame on the sparse domain (tiles of %d cells, padding %d): %zu "
+                    "of %zu tiles active (%.3g%%, %zu cells), projection box %d x %d x %d cells; memory grows with "
+                    "the smoke from there%s\n",
+                    formatBytes(double(e.bytes)).c_str(), sc.sparse.tile, sc.sparse.padding, e.activeTiles, e.tiles,
+                    100.0 * double(e.activeTiles) / double(e.tiles), e.activeCells, e.box[0], e.box[1], e.box[2],
+                    have > 0 && bytes > have ? " (the dense grid would not fit this machine)" : "");
+    }
     const int frames = sc.time.endFrame - sc.time.startFrame + 1;
     std::printf("time      frames %d-%d (%d) at %g fps: t = %.4g s to %.4g s; substeps from CFL %g, 1 to %d a "
                 "frame (dt %.3g ms to %.3g ms)\n",

@@ -107,6 +107,53 @@ TEST_F(CliTest, SceneTooBigForTheMachineIsRefusedWithTheEstimate)
     EXPECT_NE(std::string::npos, r.output.find("more than this machine's")) << r.output;
 }
 
+// A 1 m box of 64^3 cells on tiles of 8 (512 tiles), a sphere of 0.1 m at (0.5, 0.2, 0.5): its cells
+// and one more each way (sparse_activity.cpp) lie in tiles 3-4 x 0-2 x 3-4, the padding makes them
+// 2-5 x 0-3 x 2-5, 64 tiles.
+const char* kSparseScene = R"({
+  "domain": {"min": [0, 0, 0], "max": [1, 1, 1], "voxel_size": 0.015625,
+             "boundary": {"y+": {"type": "open"}}, "sparse": true},
+  "time": {"fps": 24, "start_frame": 1, "end_frame": 2},
+  "sources": [{"shape": {"type": "sphere", "center": [0.5, 0.2, 0.5], "radius": 0.1},
+               "density": 2, "temperature": 600, "velocity": [0, 1, 0]}]
+})";
+
+TEST_F(CliTest, InfoPrintsTheDenseAndTheSparseEstimatesOfASparseScene)
+{
+    const Result info = run("info " + write("sparse.json", kSparseScene));
+    ASSERT_EQ(0, info.status) << info.output;
+    for (const char* words :
+         {"at peak on the dense grid", "at the first frame on the sparse domain (tiles of 8 cells, padding 1)",
+          "64 of 512 tiles active (12.5%, 32768 cells), projection box 32 x 32 x 32 cells",
+          "memory grows with the smoke"})
+        EXPECT_NE(std::string::npos, info.output.find(words)) << words << "\n" << info.output;
+    // The shipped 1024^3 box: its dense grid (about 113 GB) need not fit, its first frame's tiles do.
+    const Result tall = run("info " + std::string(STOKE_SOURCE_DIR) + "/scenes/tall_plume.json");
+    ASSERT_EQ(0, tall.status) << tall.output;
+    EXPECT_NE(std::string::npos, tall.output.find("1024 x 1024 x 1024 = 1073741824 cells")) << tall.output;
+    EXPECT_NE(std::string::npos, tall.output.find("of 2097152 tiles active")) << tall.output;
+    // A plain scene has the one estimate.
+    const Result dense = run("info " + write("tiny.json", kTinyScene));
+    EXPECT_EQ(std::string::npos, dense.output.find("sparse")) << dense.output;
+}
+
+TEST_F(CliTest, SparseSceneWhoseFirstFrameDoesNotFitIsRefusedWithBothEstimates)
+{
+    // A source filling the box switches every tile on at once.
+    const std::string path = write("full.json", R"({
+      "domain": {"min": [0,0,0], "max": [1,1,1], "resolution": [1000, 1000, 1000], "sparse": true,
+                 "boundary": {"y+": {"type": "open"}}},
+      "sources": [{"shape": {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1]}, "density": 1}]})");
+    const Result r = run("info " + path);
+    EXPECT_EQ(1, r.status);
+    EXPECT_NE(std::string::npos, r.output.find("stoke: error: " + path + ": the sparse domain needs about "))
+        << r.output;
+    EXPECT_NE(std::string::npos, r.output.find(" at its first frame (1953125 of 1953125 tiles active), more than this "
+                                               "machine's "))
+        << r.output;
+    EXPECT_NE(std::string::npos, r.output.find("(the dense grid of 1000000000 cells would need about ")) << r.output;
+}
+
 TEST_F(CliTest, BadFramesAndBackendAreRefused)
 {
     const std::string path = write("tiny.json", kTinyScene);

@@ -14,6 +14,8 @@ trap 'rm -rf "$WORK"' EXIT
 for scene in scenes/*.json; do
   # Liquids are outside the byte-identity promise (their CG stopping test may change).
   if grep -q '"liquid"' "$scene"; then continue; fi
+  # Sparse scenes run on the cpu backend only so far, and tall_plume's 1024^3 box is far too slow here.
+  if grep -q '"sparse": true' "$scene"; then continue; fi
   name=$(basename "$scene" .json)
   for backend in cpu opencl; do
     out="$WORK/$backend/$name"

@@ -1,5 +1,6 @@
 #include "solver/sim/sparse_activity.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "solver/sim/collider.h"
@@ -61,6 +62,25 @@ TileMask activeTiles(const Scene& scene, const Array3f& density, const Array3f& 
     markSceneActivity(scene, colliders, frame, &mask);
     mask.dilate(s.padding);
     return mask;
+}
+
+std::array<int, 3> activeTileBox(const TileMask& mask, const GridSpec& grid)
+{
+    std::array<int, 3> lo{mask.count(0), mask.count(1), mask.count(2)}, hi{0, 0, 0};
+    for (int tk = 0; tk < mask.count(2); ++tk)
+        for (int tj = 0; tj < mask.count(1); ++tj)
+            for (int ti = 0; ti < mask.count(0); ++ti) {
+                if (!mask.active(ti, tj, tk)) continue;
+                const int t[3] = {ti, tj, tk};
+                for (size_t a = 0; a < 3; ++a) {
+                    lo[a] = std::min(lo[a], t[a]);
+                    hi[a] = std::max(hi[a], t[a] + 1);
+                }
+            }
+    std::array<int, 3> cells{0, 0, 0};
+    for (size_t a = 0; a < 3; ++a)
+        if (hi[a] > lo[a]) cells[a] = std::min(grid.count(int(a)), hi[a] * mask.tile()) - lo[a] * mask.tile();
+    return cells;
 }
 
 }  // namespace stoke

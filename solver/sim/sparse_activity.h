@@ -3,6 +3,7 @@
 // fields make active, then the padding.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -22,5 +23,10 @@ TileMask activeTiles(const Scene& scene, const Array3f& density, const Array3f& 
 // The tiles the scene's sources, emitting or moving colliders and inflow faces touch during `frame`.
 void markSceneActivity(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders, int frame,
                        TileMask* mask);
+
+// The cells along each axis of the smallest box of whole tiles, clipped to the grid, that holds
+// every active tile of `mask`: what the sparse projection solves on (solver/step/sparse_projection.h).
+// {0, 0, 0} with no tile active.
+std::array<int, 3> activeTileBox(const TileMask& mask, const GridSpec& grid);
 
 }  // namespace stoke
