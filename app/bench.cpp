@@ -6,12 +6,14 @@
 
 #include "app/backend.h"
 #include "app/bench_collider.h"
+#include "app/bench_sparse.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,7 @@
 #include "solver/sim/embers.h"
 #include "solver/sim/smoke_solver.h"
 #include "solver/sim/step_lists.h"
+#include "solver/step/sparse_grid.h"
 
 namespace stoke {
 namespace {
@@ -40,20 +43,6 @@ double median(std::vector<double> v)
     std::sort(v.begin(), v.end());
     const size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// A scene file's step resampled so that its longest axis has `res` cells.
-Scene resampledScene(const std::string& path, int res)
-{
-    Scene s = loadScene(path);
-    const Vec3 size = s.grid.maxCorner() - s.grid.origin;
-    const float longest = std::max(size.x, std::max(size.y, size.z));
-    const float dx = longest / float(res);
-    s.grid.dx = dx;
-    s.grid.nx = std::max(4, int(size.x / dx + 0.5f));
-    s.grid.ny = std::max(4, int(size.y / dx + 0.5f));
-    s.grid.nz = std::max(4, int(size.z / dx + 0.5f));
-    return s;
 }
 
 // Ember advance: `count` particles spread over a 128^3 swirl, one RK3 substep each, median of 5
@@ -149,8 +138,22 @@ Json pairedRatio(const std::string& backend, int device, const Scene& scene, con
 
 }  // namespace
 
+Scene resampledScene(const std::string& path, int res)
+{
+    Scene s = loadScene(path);
+    const Vec3 size = s.grid.maxCorner() - s.grid.origin;
+    const float longest = std::max(size.x, std::max(size.y, size.z));
+    const float dx = longest / float(res);
+    s.grid.dx = dx;
+    s.grid.nx = std::max(4, int(size.x / dx + 0.5f));
+    s.grid.ny = std::max(4, int(size.y / dx + 0.5f));
+    s.grid.nz = std::max(4, int(size.z / dx + 0.5f));
+    return s;
+}
+
 int runBench(const BenchOptions& o)
 {
+    if (o.sparse) return runSparseBench(o);
     Json runs = Json::array();
     Json triads = Json::object();
     Json skipped = Json::array();
@@ -170,19 +173,25 @@ int runBench(const BenchOptions& o)
                 const Scene scene = benchScene(o, what, res);
                 resetPeakRss();
                 std::unique_ptr<GasSolver> solver;
+                std::string cannot;  // why a backend cannot run this scene yet
                 try {
                     solver = makeSolver(scene);
-                } catch (const SimulationError& e) {  // a backend that cannot run this scene yet
-                    std::printf("%s %d^3 (%s): skipped: %s\n", backend.c_str(), res, label.c_str(), e.what());
+                } catch (const SimulationError& e) {
+                    cannot = e.what();
+                } catch (const std::invalid_argument& e) {  // e.g. a sparse scene on opencl
+                    cannot = e.what();
+                }
+                if (!cannot.empty()) {
+                    std::printf("%s %d^3 (%s): skipped: %s\n", backend.c_str(), res, label.c_str(), cannot.c_str());
                     skipped.push_back(
-                        {{"backend", backend}, {"resolution", res}, {"scene", label}, {"reason", e.what()}});
+                        {{"backend", backend}, {"resolution", res}, {"scene", label}, {"reason", cannot}});
                     continue;
                 }
                 const float dt = float(scene.frameSeconds() / 2.0);
                 double t = 0.0;
                 const int frame = scene.time.startFrame;
                 for (int s = 0; s < o.warmupSteps; ++s) solver->step(dt, t += dt, frame);
-                std::vector<double> stepMs, iters;
+                std::vector<double> stepMs, iters, activeCells, activeTiles;
                 const std::vector<StageId> stageIds = sceneStages(scene);
                 std::vector<std::vector<double>> stageMs(kStageIdCount);
                 for (int s = 0; s < o.steps; ++s) {
@@ -193,12 +202,17 @@ int runBench(const BenchOptions& o)
                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
                     for (StageId id : stageIds) stageMs[size_t(id)].push_back(r.ms[id]);
                     iters.push_back(r.pressure.iterations);
+                    if (const SparseFields* sp = solver->sparse()) {  // a sparse scene: its active cells count
+                        activeCells.push_back(double(sp->grid->activeCells()));
+                        activeTiles.push_back(double(sp->grid->cells().slotCount()) /
+                                              double(sp->grid->cells().latticeSize()));
+                    }
                     if (!o.quiet)
                         std::fprintf(stderr, "\rbench %s %d^3 %s: step %d/%d", backend.c_str(), res, label.c_str(),
                                      s + 1, o.steps);
                 }
                 if (!o.quiet) std::fprintf(stderr, "\n");
-                const double cells = double(scene.grid.cellCount());
+                const double cells = activeCells.empty() ? double(scene.grid.cellCount()) : median(activeCells);
                 const int medIters = int(median(iters) + 0.5);
                 Json stages = Json::object();
                 for (StageId id : stageIds) {
@@ -223,6 +237,7 @@ int runBench(const BenchOptions& o)
                                 {"baseline_rss_mb", baselineRss},
                                 {"bytes_per_cell_at_peak", (rss - baselineRss) * 1048576.0 / cells},
                                 {"stages", stages}});
+                if (!activeTiles.empty()) runs.back()["active_fraction"] = median(activeTiles);
             }
         }
         // Each backend's triad runs after its solver runs, so that its 384 MB do not count in
@@ -261,6 +276,9 @@ int runBench(const BenchOptions& o)
                     r["step_ms_median"].get<double>(), r["cells_per_second"].get<double>(),
                     r["pressure_iterations"].get<int>(), r["peak_rss_mb"].get<double>(),
                     r["bytes_per_cell_at_peak"].get<double>(), r["baseline_rss_mb"].get<double>());
+        if (r.contains("active_fraction"))
+            std::printf("  (sparse domain: %.1f%% of the tiles active; cells/s, GB/s and B/cell count active cells)\n",
+                        100.0 * r["active_fraction"].get<double>());
         for (const auto& [name, st] : r["stages"].items()) {
             if (st["gb_s"].is_null())
                 std::printf("  %-16s %8.2f ms\n", name.c_str(), st["ms_median"].get<double>());

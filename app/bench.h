@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "solver/sim/scene.h"
+
 namespace stoke {
 
 struct BenchOptions {
@@ -20,7 +22,15 @@ struct BenchOptions {
     std::string colliderMesh = "scenes/assets/walker.gltf";  // the character of the collider run; empty skips it
     std::string colliderClip = "Walk";
     bool quiet = false;
+    // --sparse: the sparse domain's case (bench_sparse.h) instead of the standard steps; with
+    // scenePath, that scene on the sparse domain. Without --res, one resolution: 128.
+    bool sparse = false;
+    double sparseFraction = 0.10;  // grow the sparse case until this fraction of its tiles is active,
+    int sparseMaxFrames = 200;     // or for this many frames at most
 };
+
+// A scene file's step resampled so that its longest axis has `res` cells (its sparse block kept).
+Scene resampledScene(const std::string& path, int res);
 
 // Runs the benchmark, prints a table to stdout and writes the JSON if asked. Returns 0.
 int runBench(const BenchOptions& options);

@@ -64,7 +64,9 @@ Command addBenchCommand(CLI::App& parent)
     auto a = std::make_shared<BenchArgs>();
     CLI::App* c =
         parent.add_subcommand("bench", "Time the standard smoke and fire steps per stage beside a STREAM triad");
-    c->add_option("--res", a->resolutions, "Cubic resolutions, comma-separated")->capture_default_str();
+    CLI::Option* res = c->add_option("--res", a->resolutions,
+                                     "Cubic resolutions, comma-separated (--sparse: the plume's width, default 128)")
+                           ->capture_default_str();
     c->add_option("--backend", a->backends,
                   "Backends, comma-separated, from: " + commaList(availableBackends()) +
                       " (with cpu and another, their ratio also comes from paired steps, one of each in turn)")
@@ -86,8 +88,18 @@ Command addBenchCommand(CLI::App& parent)
                   "glTF character for the collider run (pose, distance field, voxelisation per substep); \"\" skips it")
         ->capture_default_str();
     c->add_option("--collider-clip", a->options.colliderClip, "Its animation clip")->capture_default_str();
+    c->add_flag("--sparse", a->options.sparse,
+                "Time the sparse domain against the dense grid on one state instead: a tall plume (width x 4 width x "
+                "width), or --scene's file on the sparse domain, grown until --sparse-fraction of its tiles is active");
+    c->add_option("--sparse-fraction", a->options.sparseFraction, "Active fraction of the tiles to grow --sparse to")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--sparse-frames", a->options.sparseMaxFrames, "The most frames --sparse grows for")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
     c->add_flag("-q,--quiet", a->options.quiet, "No progress output");
-    return {c, [a] {
+    return {c, [a, res] {
+                if (a->options.sparse && res->count() == 0) a->resolutions = "128";
                 a->options.resolutions = parseIntList(a->resolutions, "--res");
                 a->options.backends = parseList(a->backends, "--backend", availableBackends());
                 a->options.kinds = parseList(a->kinds, "--kind", {"smoke", "fire"});

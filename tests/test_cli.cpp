@@ -73,7 +73,8 @@ TEST_F(CliTest, VersionAndHelpListEveryFlag)
         EXPECT_NE(std::string::npos, sim.output.find(flag)) << flag;
     const Result bench = run("bench --help");
     for (const char* flag :
-         {"--res", "--backend", "--device", "--steps", "--warmup", "--kind", "--particles", "--scene", "--json"})
+         {"--res", "--backend", "--device", "--steps", "--warmup", "--kind", "--particles", "--scene", "--json",
+          "--sparse", "--sparse-fraction", "--sparse-frames"})
         EXPECT_NE(std::string::npos, bench.output.find(flag)) << flag;
     EXPECT_EQ(0, run("info --help").status);
     EXPECT_NE(0, run("").status) << "a subcommand is required";
@@ -152,6 +153,56 @@ TEST_F(CliTest, SparseSceneWhoseFirstFrameDoesNotFitIsRefusedWithBothEstimates)
                                                "machine's "))
         << r.output;
     EXPECT_NE(std::string::npos, r.output.find("(the dense grid of 1000000000 cells would need about ")) << r.output;
+}
+
+// `stoke bench --sparse` on a small tall plume (16 x 64 x 16): both solvers timed from one state,
+// the ratios in the JSON; a sparse --scene on the ordinary bench counts its active cells.
+TEST_F(CliTest, BenchTimesTheSparseDomainAgainstTheDenseGrid)
+{
+    const std::string json = (mDir / "sparse.json").string();
+    Result r = run("bench --sparse --res 16 --steps 2 --warmup 1 --quiet --json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    EXPECT_NE(std::string::npos, r.output.find("sparse case: tall plume 16x64x16 (tiles of 8 cells, padding 1)"))
+        << r.output;
+    nlohmann::json doc = nlohmann::json::parse(std::ifstream(json));
+    ASSERT_EQ(1u, doc["sparse"].size());
+    const nlohmann::json& c = doc["sparse"][0];
+    EXPECT_EQ((std::vector<int>{16, 64, 16}), c["resolution"].get<std::vector<int>>());
+    EXPECT_TRUE(c["growth"]["reached"].get<bool>());
+    EXPECT_GE(c["growth"]["active_fraction"].get<double>(), 0.1);
+    EXPECT_GT(c["sparse"]["active_cells"].get<double>(), 0.0);
+    EXPECT_LT(c["sparse"]["active_cells"].get<double>(), 16.0 * 64 * 16);
+    EXPECT_EQ(1.0, c["dense"]["active_fraction"].get<double>());
+    for (const char* key : {"sparse_over_dense_step", "sparse_over_dense_ms_per_million_cells",
+                            "sparse_peak_bytes_per_active_cell", "sparse_peak_over_active_cells_at_dense_bytes"})
+        EXPECT_GT(c["ratios"][key].get<double>(), 0.0) << key;
+    for (const char* stage : {"sources", "advection", "forces", "pressure"}) {
+        EXPECT_TRUE(c["sparse"]["stages"].contains(stage)) << stage;
+        EXPECT_TRUE(c["dense"]["stages"].contains(stage)) << stage;
+    }
+
+    // A sparse scene file through --sparse, and through the ordinary --scene bench.
+    const std::string scene = write("scene.json", kSparseScene);
+    r = run("bench --sparse --scene " + scene + " --res 32 --steps 1 --warmup 0 --quiet --json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    doc = nlohmann::json::parse(std::ifstream(json));
+    EXPECT_EQ((std::vector<int>{32, 32, 32}), doc["sparse"][0]["resolution"].get<std::vector<int>>());
+    r = run("bench --scene " + scene + " --res 32 --steps 1 --warmup 0 --particles 0 --collider-mesh \"\" --quiet "
+            "--json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    doc = nlohmann::json::parse(std::ifstream(json));
+    const double fraction = doc["runs"][0]["active_fraction"].get<double>();
+    EXPECT_GT(fraction, 0.0);
+    EXPECT_LE(fraction, 1.0);
+
+    // The sparse domain is CPU-only so far: another backend is skipped with its reason.
+    r = run("bench --sparse --res 16 --backend opencl --steps 1 --warmup 0 --quiet --json " + json);
+    if (r.output.find("not available in this build") != std::string::npos) return;
+    ASSERT_EQ(0, r.status) << r.output;
+    EXPECT_NE(std::string::npos, r.output.find("opencl 16x64x16 (tall plume, sparse): skipped: ")) << r.output;
+    doc = nlohmann::json::parse(std::ifstream(json));
+    ASSERT_EQ(1u, doc["skipped"].size());
+    EXPECT_NE(std::string::npos, doc["skipped"][0]["reason"].get<std::string>().find("cpu backend only"));
 }
 
 TEST_F(CliTest, BadFramesAndBackendAreRefused)

@@ -42,4 +42,35 @@ Scene standardFireScene(int res)
     return s;
 }
 
+Scene tallPlumeScene(int width)
+{
+    Scene s;
+    s.path = "<tall plume>";
+    s.name = "bench_tall_plume";
+    const float dx = 1.f / float(width);
+    s.grid = {width, 4 * width, width, dx, Vec3(0.f, 0.f, 0.f)};
+    s.boundary.faces[kYPlus].type = BoundaryType::Open;
+    s.gas.advection = AdvectionScheme::MacCormack;
+    s.gas.vorticity = 0.2f;
+    s.pressure.solver = PressureSolverType::Mgpcg;
+    s.pressure.tolerance = 1e-5;
+    s.sparse.enabled = true;
+    s.sparse.tile = 8;
+    s.sparse.padding = 1;
+    Source src;
+    src.name = "hot_sphere";
+    src.shape.type = ShapeType::Sphere;
+    src.shape.center = Vec3(0.5f, 0.2f, 0.5f);
+    src.shape.radius = 0.08f;
+    src.density = 2.f;
+    src.temperature = 700.f;
+    src.velocity = Vec3(0.f, 1.f, 0.f);
+    src.noise.amplitude = 0.5f;
+    src.noise.scale = 0.05f;
+    src.noise.speed = 2.f;
+    src.noise.seed = 7;
+    s.sources.push_back(src);
+    return s;
+}
+
 }  // namespace stoke

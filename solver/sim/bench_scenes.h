@@ -14,4 +14,11 @@ Scene standardSmokeScene(int res);
 // confinement and embers, so that every fire stage is in the timing.
 Scene standardFireScene(int res);
 
+// The sparse domain's standard case (`stoke bench --sparse`): a tall plume, width x 4 width x
+// width cells over a 1 m x 4 m x 1 m box (dx = 1 / width m), open top, free-slip walls elsewhere,
+// a small hot sphere source with noise near the floor's centre, MacCormack advection, vorticity
+// confinement, MGPCG to 1e-5, on tiles of 8 cells with one tile of padding. Tall, so that the
+// column fills a small part of the box's tiles for many frames, the case a sparse domain is for.
+Scene tallPlumeScene(int width);
+
 }  // namespace stoke
