@@ -11,6 +11,14 @@
 #include <cstdint>
 #include <vector>
 
+// The window's lookups sit in the innermost loops of the sparse stages; GCC will not inline them
+// on its own heuristics.
+#if defined(__GNUC__)
+#define STOKE_TILE_INLINE inline __attribute__((always_inline))
+#else
+#define STOKE_TILE_INLINE inline
+#endif
+
 namespace stoke {
 
 class TileIndex {
@@ -84,7 +92,7 @@ struct TileWindow {
                     slot[a + 3 * (b + 3 * c)] = in ? x.slot(u, v, w) : -1;
                 }
     }
-    inline int32_t slotOf(int i, int j, int k) const
+    STOKE_TILE_INLINE int32_t slotOf(int i, int j, int k) const
     {
         const unsigned a = unsigned((i >> shift) - t0[0]), b = unsigned((j >> shift) - t0[1]),
                        c = unsigned((k >> shift) - t0[2]);
@@ -92,12 +100,12 @@ struct TileWindow {
         return index->slotOfSample(i, j, k);
     }
     // Where sample (i, j, k) lies in its tile's values (TileIndex::offsetInTile, by shifts).
-    inline size_t offset(int i, int j, int k) const
+    STOKE_TILE_INLINE size_t offset(int i, int j, int k) const
     {
         return size_t(i & mask) | (size_t(j & mask) << shift) | (size_t(k & mask) << (2 * shift));
     }
     // Where sample (i, j, k) lies in the pool, or -1 in an inactive tile.
-    inline ptrdiff_t at(int i, int j, int k) const
+    STOKE_TILE_INLINE ptrdiff_t at(int i, int j, int k) const
     {
         const int32_t s = slotOf(i, j, k);
         return s < 0 ? -1 : (ptrdiff_t(s) << (3 * shift)) + ptrdiff_t(offset(i, j, k));

@@ -114,7 +114,7 @@ struct TileReader {
                                                              window(&w)
     {
     }
-    T at(int i, int j, int k) const
+    STOKE_TILE_INLINE T at(int i, int j, int k) const
     {
         const ptrdiff_t n = window->at(i, j, k);
         return n < 0 ? background : data[n];
