@@ -72,6 +72,7 @@ add_library(stoke_transport STATIC
   solver/step/tile_activity.cpp
   solver/step/sparse_grid.cpp
   solver/step/sparse_advection.cpp
+  solver/step/tile_bricks.cpp
   solver/step/sparse_forces.cpp
   solver/step/sparse_projection.cpp
   solver/step/forces.cpp

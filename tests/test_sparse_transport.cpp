@@ -1,11 +1,13 @@
 // The sparse domain's storage and stages against the dense ones (issue 15): the tile pool keeps
-// what both sets share when the active set changes; with every tile active, advection, buoyancy and
-// confinement over the tiles give the dense stages' bits (one set of formulas, interp_trilinear.h
-// and force_terms.h); where a backtrace leaves the active region it reads ambient air.
+// what both sets share when the active set changes; advection, buoyancy and confinement run the
+// dense stages over bricks of tiles and give their bits (to rounding of the departure points for
+// advection across several bricks); where a backtrace leaves the active region it reads ambient air.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
+#include <array>
 #include <random>
 
 #include "solver/step/advection.h"
@@ -114,31 +116,67 @@ TEST(SparseGrid, StoresEveryFaceOfAnActiveCell)
 
 class TiledAdvection : public ::testing::TestWithParam<AdvectionScheme> {};
 
-TEST_P(TiledAdvection, AllTilesActiveGivesTheDenseBits)
+// One dense advection of a scalar and the velocity, and the same through the tiles.
+struct AdvectionPair {
+    Array3f dense, tiled;
+    MacVelocity denseVel;
+    std::array<Array3f, 3> tiledVel;
+};
+
+AdvectionPair advectBoth(AdvectionScheme scheme, const GridSpec& g, Fields* f, const Array3f& scalar, float dt)
+{
+    AdvectionPair r;
+    Advector adv(g);
+    r.dense.resize(g.nx, g.ny, g.nz);
+    adv.advectScalar(scheme, f->vel, dt, scalar, &r.dense);
+    r.denseVel.resize(g);
+    adv.advectVelocity(scheme, f->vel, dt, &r.denseVel);
+    TiledField tiledScalar(&f->sg.cells(), 0.f);
+    tiledScalar.fromDense(scalar);
+    TiledMac tiledVel;
+    for (int a = 0; a < 3; ++a) tiledVel.component(a).reset(&f->sg.faces(a), 0.f);
+    advectTiled(scheme, g, f->sg.cells(), f->tiled, dt, {&tiledScalar}, &tiledVel);
+    r.tiled = tiledScalar.toDense();
+    for (int a = 0; a < 3; ++a) r.tiledVel[size_t(a)] = tiledVel.component(a).toDense();
+    return r;
+}
+
+// A grid smaller than a brick is one box, laid out as the grid itself: the dense bits.
+TEST_P(TiledAdvection, OneBrickGivesTheDenseBits)
 {
     std::mt19937 rng(5);
     const GridSpec g = grid(19, 17, 12);
     Fields f(g, 8, &rng);
     Array3f scalar(g.nx, g.ny, g.nz);
     randomFill(&scalar, &rng, 0.f, 3.f);
-    TiledField tiledScalar(&f.sg.cells(), 0.f);
-    tiledScalar.fromDense(scalar);
-
-    Advector adv(g);
-    adv.useKernels(AdvectionKernels::Scalar);
-    const float dt = 0.1f;
-    Array3f denseOut(g.nx, g.ny, g.nz);
-    adv.advectScalar(GetParam(), f.vel, dt, scalar, &denseOut);
-    advectTiledScalar(GetParam(), f.tiled, dt, g.dx, &tiledScalar);
-    EXPECT_TRUE(sameBits(denseOut, tiledScalar.toDense()));
-
-    MacVelocity denseVel(g);
-    adv.advectVelocity(GetParam(), f.vel, dt, &denseVel);
-    TiledMac tiledVel;
-    for (int a = 0; a < 3; ++a) tiledVel.component(a).reset(&f.sg.faces(a), 0.f);
-    advectTiledVelocity(GetParam(), f.tiled, dt, g.dx, &tiledVel);
+    const AdvectionPair r = advectBoth(GetParam(), g, &f, scalar, 0.1f);
+    EXPECT_TRUE(sameBits(r.dense, r.tiled));
     for (int a = 0; a < 3; ++a)
-        EXPECT_TRUE(sameBits(denseVel.component(a), tiledVel.component(a).toDense())) << "component " << a;
+        EXPECT_TRUE(sameBits(r.denseVel.component(a), r.tiledVel[size_t(a)])) << "component " << a;
+}
+
+// Many bricks: each is advected in its own index space, so a departure point is rounded at another
+// magnitude: the float spacing of coordinates up to 128 is 2^-17 cells, and these random fields
+// change by up to their whole range (3) from one cell to the next, so samples may differ by about
+// 3 x 2^-17 = 2.3e-5; the tolerance is four times that, everywhere, the bricks' seams included.
+TEST_P(TiledAdvection, ManyBricksAgreeWithTheDenseGridToRounding)
+{
+    std::mt19937 rng(6);
+    const GridSpec g = grid(75, 40, 36);
+    Fields f(g, 8, &rng);
+    Array3f scalar(g.nx, g.ny, g.nz);
+    randomFill(&scalar, &rng, 0.f, 3.f);
+    const AdvectionPair r = advectBoth(GetParam(), g, &f, scalar, 0.1f);
+    double worst = 0.0;
+    for (size_t n = 0; n < r.dense.size(); ++n) worst = std::max(worst, std::fabs(double(r.dense[n]) - r.tiled[n]));
+    const double tol = 4.0 * 3.0 * std::ldexp(1.0, -17);
+    EXPECT_LT(worst, tol) << "scalar (range 0..3)";
+    for (int a = 0; a < 3; ++a) {
+        double w = 0.0;
+        const Array3f& d = r.denseVel.component(a);
+        for (size_t n = 0; n < d.size(); ++n) w = std::max(w, std::fabs(double(d[n]) - r.tiledVel[size_t(a)][n]));
+        EXPECT_LT(w, tol) << "component " << a << " (range -1.5..1.5)";
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Schemes, TiledAdvection,
@@ -150,15 +188,18 @@ TEST(TiledAdvection, BacktracesLeavingTheActiveRegionReadAmbient)
 {
     const GridSpec g = grid(32, 8, 8);
     SparseGrid sg(g, 8);
-    TiledMac vel;
-    for (int a = 0; a < 3; ++a) vel.component(a).reset(&sg.faces(a), 0.f);
+    TiledMac vel, out;
+    for (int a = 0; a < 3; ++a) {
+        vel.component(a).reset(&sg.faces(a), 0.f);
+        out.component(a).reset(&sg.faces(a), 0.f);
+    }
     TiledField d(&sg.cells(), 0.f);
     TileMask m(g, 8);
     m.setActive(2, 0, 0);
     sg.activate(m, {&d}, &vel);
     for (float& u : vel.component(0).values()) u = 1.f;  // 1 m/s along +x: 1 cell per 0.1 s
     std::fill(d.values().begin(), d.values().end(), 2.f);
-    advectTiledScalar(AdvectionScheme::SemiLagrangian, vel, 0.2f, g.dx, &d);
+    advectTiled(AdvectionScheme::SemiLagrangian, g, sg.cells(), vel, 0.2f, {&d}, &out);
     // Two cells of the tile's upwind side now hold air from the inactive tile; the rest is kept.
     EXPECT_FLOAT_EQ(0.f, d.at(16, 3, 3));
     EXPECT_FLOAT_EQ(0.f, d.at(17, 3, 3));
@@ -166,10 +207,12 @@ TEST(TiledAdvection, BacktracesLeavingTheActiveRegionReadAmbient)
     EXPECT_FLOAT_EQ(2.f, d.at(23, 3, 3));
 }
 
-TEST(TiledForces, AllTilesActiveGiveTheDenseBits)
+// The forces read no coordinates: through bricks (several here, along x) every face gets the dense
+// stage's bits, solid cells included.
+TEST(TiledForces, ManyBricksGiveTheDenseBits)
 {
     std::mt19937 rng(9);
-    const GridSpec g = grid(19, 17, 12);
+    const GridSpec g = grid(75, 40, 36);
     Fields f(g, 8, &rng);
     Array3f density(g.nx, g.ny, g.nz), temperature(g.nx, g.ny, g.nz), flame(g.nx, g.ny, g.nz);
     randomFill(&density, &rng, 0.f, 2.f);
@@ -179,24 +222,30 @@ TEST(TiledForces, AllTilesActiveGiveTheDenseBits)
     td.fromDense(density);
     tt.fromDense(temperature);
     tf.fromDense(flame);
-    // A solid block across a tile border: no force in it, none on the faces touching it.
+    // A solid block across a tile border and the bricks' seam at x = 64.
     FlagGrid flags(g.nx, g.ny, g.nz, uint8_t(kCellFluid));
     for (int k = 3; k < 6; ++k)
         for (int j = 6; j < 10; ++j)
-            for (int i = 5; i < 11; ++i) flags(i, j, k) = kCellSolid;
+            for (int i = 60; i < 68; ++i) flags(i, j, k) = kCellSolid;
     TiledArray<uint8_t> tflags(&f.sg.cells(), kCellFluid);
     tflags.fromDense(flags);
     const Vec3 up(0.f, 1.f, 0.f);
     addBuoyancy(g, flags, density, temperature, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.vel);
-    addTiledBuoyancy(g, &tflags, td, tt, 293.15f, 0.05f, 0.03f, up, 0.04f, &f.tiled);
-    VorticityConfinement conf(g);
-    conf.apply(flags, 0.3f, 0.04f, &f.vel, &flame, 1.f);
-    addTiledConfinement(g, f.sg.cells(), &tflags, 0.3f, 0.04f, &tf, 1.f, &f.tiled);
-    // Equal values (a face beside a solid may hold -0 in one and +0 in the other: the dense stage
-    // adds a zero there, the tiled one skips it).
-    for (int a = 0; a < 3; ++a) {
-        const Array3f tiled = f.tiled.component(a).toDense();
-        for (size_t n = 0; n < tiled.size(); ++n)
-            ASSERT_EQ(f.vel.component(a)[n], tiled[n]) << "component " << a << " sample " << n;
-    }
+    VorticityConfinement(g).apply(flags, 0.3f, 0.04f, &f.vel, &flame, 1.f);
+    TiledForceInputs in;
+    in.flags = &tflags;
+    in.density = &td;
+    in.temperatureK = &tt;
+    in.boostField = &tf;
+    in.ambientK = 293.15f;
+    in.alpha = 0.05f;
+    in.beta = 0.03f;
+    in.up = up;
+    in.epsilon = 0.3f;
+    in.boost = 1.f;
+    TiledMac out;
+    for (int a = 0; a < 3; ++a) out.component(a).reset(&f.sg.faces(a), 0.f);
+    addTiledForces(g, f.sg.cells(), in, 0.04f, f.tiled, &out);
+    for (int a = 0; a < 3; ++a)
+        EXPECT_TRUE(sameBits(f.vel.component(a), out.component(a).toDense())) << "component " << a;
 }

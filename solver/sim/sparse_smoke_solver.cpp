@@ -183,13 +183,9 @@ void SparseSmokeSolver::sources(const StepContext& c)
 void SparseSmokeSolver::advect(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
-    const float dx = mScene.grid.dx;
-    // Every scalar shares one backtrace; each is advected in place.
-    if (burns())
-        advectTiledScalars(gas.advection, mVel, c.dt, dx, {&mDensity, &mTemperature, &mFuel, &mFlame});
-    else
-        advectTiledScalars(gas.advection, mVel, c.dt, dx, {&mDensity, &mTemperature});
-    advectTiledVelocity(gas.advection, mVel, c.dt, dx, &mVelScratch);
+    std::vector<TiledField*> scalars = {&mDensity, &mTemperature};
+    if (burns()) scalars.insert(scalars.end(), {&mFuel, &mFlame});
+    advectTiled(gas.advection, mScene.grid, mGrid.cells(), mVel, c.dt, scalars, &mVelScratch);
     for (int a = 0; a < 3; ++a) mVel.component(a).values().swap(mVelScratch.component(a).values());
     const float keepD = std::exp(-gas.dissipationDensity * c.dt), keepT = std::exp(-gas.dissipationTemperature * c.dt);
     forEachPoolTile(&mDensity, [&](size_t s, size_t per) {
@@ -225,11 +221,20 @@ void SparseSmokeSolver::forces(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
     const Vec3 up = -normalize(mScene.gravity);
-    addTiledBuoyancy(mScene.grid, flags(), mDensity, mTemperature, gas.ambientTemperature, gas.buoyancyDensity,
-                     gas.buoyancyTemperature, up, c.dt, &mVel);
+    TiledForceInputs in;
+    in.flags = flags();
+    in.density = &mDensity;
+    in.temperatureK = &mTemperature;
+    in.ambientK = gas.ambientTemperature;
+    in.alpha = gas.buoyancyDensity;
+    in.beta = gas.buoyancyTemperature;
+    in.up = up;
+    in.epsilon = gas.vorticity;
     const float flameBoost = burns() ? mScene.fire.flameVorticity : 0.f;
-    addTiledConfinement(mScene.grid, mGrid.cells(), flags(), gas.vorticity, c.dt, flameBoost > 0.f ? &mFlame : nullptr,
-                        flameBoost, &mVel);
+    in.boostField = flameBoost > 0.f ? &mFlame : nullptr;
+    in.boost = flameBoost;
+    addTiledForces(mScene.grid, mGrid.cells(), in, c.dt, mVel, &mVelScratch);
+    for (int a = 0; a < 3; ++a) mVel.component(a).values().swap(mVelScratch.component(a).values());
 }
 
 void SparseSmokeSolver::diffuse(const StepContext&)

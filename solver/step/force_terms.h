@@ -1,6 +1,6 @@
-// The per-cell formulas of the gas's body forces (forces.h), written once for the dense rows
-// (forces.cpp, whose vectorised interiors repeat them operation for operation) and the sparse
-// domain's tiles (sparse_forces.cpp).
+// The per-cell formulas of the gas's body forces (forces.h), named once: forces.cpp's row ends call
+// them, and its vectorised interiors repeat them operation for operation. (The sparse domain runs
+// forces.cpp itself over its bricks: sparse_forces.h.)
 #pragma once
 
 #include <cmath>

@@ -11,8 +11,6 @@
 #include "kernels/layout.h"
 #include "solver/core/array3.h"
 #include "solver/core/mac_grid.h"
-#include "solver/core/tiled_array.h"
-#include "solver/core/tiled_mac.h"
 
 // The samplers sit in the innermost loops of every advection sweep; GCC will not inline them on
 // its own heuristics, and the calls cost more than the arithmetic.
@@ -152,8 +150,8 @@ struct VelocityLattice {
 // Velocity (in the field's own units) at a point q in cell-index space (cell centres at integers),
 // each component from its own faces: u-face i sits at cell-index x = i - 1/2. The cell-space and
 // face-space brackets along each axis are shared between the components that use them.
-template <bool kUnitX = false, typename Vel = VelocityLattice>
-STOKE_INTERP_INLINE void velocityAtCellIndex(const Vel& vel, float qx, float qy, float qz, float* ux,
+template <bool kUnitX = false>
+STOKE_INTERP_INLINE void velocityAtCellIndex(const VelocityLattice& vel, float qx, float qy, float qz, float* ux,
                                              float* uy, float* uz)
 {
     const Bracket cx = bracket(vel.v.x, qx), fx = bracket(vel.u.x, qx + 0.5f);
@@ -208,8 +206,8 @@ STOKE_INTERP_INLINE float faceSample(const VelocityLattice& vel, int i, int j, i
     return c.data[stoke_face_index(kAxis, i, j, k, vel.v.nx, vel.u.ny)];
 }
 
-template <int kAxis, typename Vel = VelocityLattice>
-STOKE_INTERP_INLINE void velocityAtSample(const Vel& vel, int i, int j, int k, float* ux, float* uy,
+template <int kAxis>
+STOKE_INTERP_INLINE void velocityAtSample(const VelocityLattice& vel, int i, int j, int k, float* ux, float* uy,
                                           float* uz)
 {
     const int nx = vel.v.nx, ny = vel.u.ny, nz = vel.u.nz;
@@ -243,8 +241,8 @@ STOKE_INTERP_INLINE void velocityAtSample(const Vel& vel, int i, int j, int k, f
 // field's own sample-index space, after travelling s = dt / dx cells per (m/s) of velocity: the
 // velocity at the sample carries it half way back, the velocity there the whole way. halfS must be
 // 0.5f * s (passed in so that the sweeps compute it once).
-template <int kAxis, bool kUnitX = false, typename Vel = VelocityLattice>
-STOKE_INTERP_INLINE void departureAt(const Vel& vel, float s, float halfS, int i, int j, int k, float* gx,
+template <int kAxis, bool kUnitX = false>
+STOKE_INTERP_INLINE void departureAt(const VelocityLattice& vel, float s, float halfS, int i, int j, int k, float* gx,
                                      float* gy, float* gz)
 {
     // A face sample sits half a cell below its index along its axis, in cell-index space.
@@ -252,112 +250,13 @@ STOKE_INTERP_INLINE void departureAt(const Vel& vel, float s, float halfS, int i
     const float qy = float(j) + (kAxis == 1 ? -0.5f : 0.f);
     const float qz = float(k) + (kAxis == 2 ? -0.5f : 0.f);
     float ux, uy, uz;
-    velocityAtSample<kAxis, Vel>(vel, i, j, k, &ux, &uy, &uz);
+    velocityAtSample<kAxis>(vel, i, j, k, &ux, &uy, &uz);
     float mx, my, mz;
     velocityAtCellIndex<kUnitX>(vel, qx - halfS * ux, qy - halfS * uy, qz - halfS * uz, &mx, &my, &mz);
     // The departure point shifted back by the face offset: the field's index space.
     *gx = float(i) - s * mx;
     *gy = float(j) - s * my;
     *gz = float(k) - s * mz;
-}
-
-// A field stored in tiles (the sparse domain, tiled_array.h), read as a lattice through the window
-// of the tile being worked on: the same brackets and blends as a dense Lattice, so a sample where
-// every corner is stored has the dense bits; corners in inactive tiles read the background
-// (ambient air at rest).
-struct TiledLattice {
-    const float* data = nullptr;
-    float background = 0.f;
-    TileWindow window;
-    int nx = 0, ny = 0, nz = 0;
-    Axis x, y, z;
-
-    TiledLattice() = default;
-    // Reads of tile (ti, tj, tk) and its neighbours.
-    TiledLattice(const TiledField& f, int ti, int tj, int tk)
-        : data(f.values().data()), background(f.background()), window(f.index(), ti, tj, tk),
-          nx(f.index().samples(0)), ny(f.index().samples(1)), nz(f.index().samples(2)), x(nx, 1), y(ny, 1),
-          z(nz, 1)
-    {
-    }
-    // The same window over another field on the same index.
-    TiledLattice(const TiledField& f, const TiledLattice& like) : TiledLattice(like)
-    {
-        data = f.values().data();
-        background = f.background();
-    }
-    STOKE_INTERP_INLINE float at(int i, int j, int k) const
-    {
-        const ptrdiff_t n = window.at(i, j, k);
-        return n < 0 ? background : data[n];
-    }
-    // The 8 corners of the bracket at (i, j, k): one lookup when they share a tile, as most do.
-    STOKE_INTERP_INLINE void corners(int i, int j, int k, float s[8]) const
-    {
-        const int di = x.step ? 1 : 0, dj = y.step ? 1 : 0, dk = z.step ? 1 : 0;
-        const int m = window.mask, sh = window.shift;
-        if ((i & m) + di <= m && (j & m) + dj <= m && (k & m) + dk <= m) {
-            const ptrdiff_t n = window.at(i, j, k);
-            if (n < 0) {
-                for (int c = 0; c < 8; ++c) s[c] = background;
-                return;
-            }
-            const float* p = data + n;
-            const size_t sy = size_t(dj) << sh, sz = size_t(dk) << (2 * sh), sx = size_t(di);
-            s[0] = p[0], s[1] = p[sx], s[2] = p[sy], s[3] = p[sy + sx];
-            s[4] = p[sz], s[5] = p[sz + sx], s[6] = p[sz + sy], s[7] = p[sz + sy + sx];
-            return;
-        }
-        s[0] = at(i, j, k), s[1] = at(i + di, j, k);
-        s[2] = at(i, j + dj, k), s[3] = at(i + di, j + dj, k);
-        s[4] = at(i, j, k + dk), s[5] = at(i + di, j, k + dk);
-        s[6] = at(i, j + dj, k + dk), s[7] = at(i + di, j + dj, k + dk);
-    }
-};
-
-template <bool kUnitX = false>
-STOKE_INTERP_INLINE float trilinear(const TiledLattice& f, const Bracket& x, const Bracket& y, const Bracket& z)
-{
-    float s[8];
-    f.corners(x.i, y.i, z.i, s);
-    const float c00 = lerp(s[0], s[1], x.t);
-    const float c10 = lerp(s[2], s[3], x.t);
-    const float c01 = lerp(s[4], s[5], x.t);
-    const float c11 = lerp(s[6], s[7], x.t);
-    return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
-}
-
-template <bool kUnitX = false>
-STOKE_INTERP_INLINE float trilinearMinMax(const TiledLattice& f, const Bracket& x, const Bracket& y,
-                                          const Bracket& z, float* lo, float* hi)
-{
-    float s[8];
-    f.corners(x.i, y.i, z.i, s);
-    *lo = std::min(std::min(std::min(s[0], s[1]), std::min(s[2], s[3])),
-                   std::min(std::min(s[4], s[5]), std::min(s[6], s[7])));
-    *hi = std::max(std::max(std::max(s[0], s[1]), std::max(s[2], s[3])),
-                   std::max(std::max(s[4], s[5]), std::max(s[6], s[7])));
-    const float c00 = lerp(s[0], s[1], x.t);
-    const float c10 = lerp(s[2], s[3], x.t);
-    const float c01 = lerp(s[4], s[5], x.t);
-    const float c11 = lerp(s[6], s[7], x.t);
-    return lerp(lerp(c00, c10, y.t), lerp(c01, c11, y.t), z.t);
-}
-
-// The three face lattices of a tiled MAC velocity, windowed on tile (ti, tj, tk).
-struct TiledVelocityLattice {
-    TiledLattice u, v, w;
-    TiledVelocityLattice(const TiledMac& vel, int ti, int tj, int tk)
-        : u(vel.component(0), ti, tj, tk), v(vel.component(1), ti, tj, tk), w(vel.component(2), ti, tj, tk)
-    {
-    }
-};
-
-template <int kAxis>
-STOKE_INTERP_INLINE float faceSample(const TiledVelocityLattice& vel, int i, int j, int k)
-{
-    const TiledLattice& c = kAxis == 0 ? vel.u : (kAxis == 1 ? vel.v : vel.w);
-    return c.at(i, j, k);
 }
 
 }  // namespace interp

@@ -1,26 +1,31 @@
-// Buoyancy and vorticity confinement on the sparse domain's tiles (issue 15), with the dense
-// stage's per-cell formulas (force_terms.h) and its boundary rules: a face takes the mean of the
-// forces of its two cells (the edge cell twice at a domain face), differences are one-sided at the
-// domain's faces. Cells outside the active tiles are air at rest: no force, no vorticity. Faces
-// touching a solid cell (flags, null without colliders) get none.
+// Buoyancy and vorticity confinement on the sparse domain (issue 15), by the dense stage itself
+// (forces.h): the active tiles are grouped into bricks (tile_bricks.h), each gathered with an
+// apron of three cells (a face's force needs its cells' forces, a force its neighbours' |omega|,
+// an omega its neighbours' velocities), pushed as a dense box and its own faces scattered back.
+// The stage reads no coordinates, so every stored face gets the dense grid's bits for the same
+// inputs; cells outside the active tiles are air at rest.
 #pragma once
 
 #include <cstdint>
 
-#include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/tiled_mac.h"
 #include "solver/core/vec3.h"
 
 namespace stoke {
 
-void addTiledBuoyancy(const GridSpec& grid, const TiledArray<uint8_t>* flags, const TiledField& density,
-                      const TiledField& temperatureK, float ambientK, float alpha, float beta, const Vec3& up, float dt,
-                      TiledMac* vel);
+struct TiledForceInputs {
+    const TiledArray<uint8_t>* flags = nullptr;  // solid cells; null without colliders
+    const TiledField* density = nullptr;
+    const TiledField* temperatureK = nullptr;
+    const TiledField* boostField = nullptr;      // fire's flame, or null
+    float ambientK = 293.15f, alpha = 0.f, beta = 0.f;  // buoyancy (forces.h, addBuoyancy)
+    Vec3 up;
+    float epsilon = 0.f, boost = 0.f;            // confinement (forces.h, VorticityConfinement)
+};
 
-// f = epsilon dx (N x omega), with the strength epsilon + boost * boostField where boostField is
-// given (fire's flame). `cells` is the domain's cell tile index.
-void addTiledConfinement(const GridSpec& grid, const TileIndex& cells, const TiledArray<uint8_t>* flags,
-                         float epsilon, float dt, const TiledField* boostField, float boost, TiledMac* vel);
+// out = vel plus dt seconds of buoyancy and confinement; out holds fields on vel's face indexes.
+void addTiledForces(const GridSpec& grid, const TileIndex& cells, const TiledForceInputs& in, float dt,
+                    const TiledMac& vel, TiledMac* out);
 
 }  // namespace stoke
