@@ -26,6 +26,12 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
                                     TiledMac* vel, TiledField* pressure, const TiledField* target)
 {
     if (cells.slotCount() == 0) return {};
+    if (TiledPoisson::solvable(grid, boundary, cells)) {
+        mBoxGrid = GridSpec();
+        return mTiles.project(settings, grid, boundary, cells, flags, solidVelocity, dt, vel, pressure, target);
+    }
+    // A closed, wholly active domain: the dense solver over the whole box, which removes the
+    // singular components' means.
     // The box of whole active tiles, clipped to the grid.
     std::array<int, 3> lo{grid.nx, grid.ny, grid.nz}, hi{0, 0, 0};
     const int T = cells.tile();

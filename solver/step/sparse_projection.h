@@ -18,6 +18,7 @@
 #include "solver/core/tiled_mac.h"
 #include "solver/step/conjugate_gradient.h"
 #include "solver/step/pressure_settings.h"
+#include "solver/step/tiled_poisson.h"
 
 namespace stoke {
 
@@ -39,6 +40,7 @@ public:
     size_t boxCells() const { return mBoxGrid.cellCount(); }
 
 private:
+    TiledPoisson mTiles;
     std::array<int, 3> mLo{}, mHi{};  // the box, cells [lo, hi)
     GridSpec mBoxGrid;
     std::unique_ptr<PressureSolver> mSolver;
