@@ -1,13 +1,12 @@
 // The pressure projection of the sparse domain (issue 15). The boundary between active and
 // inactive space is open (p = 0 in inactive cells, docs/scenes.md): gas leaves the active region
-// freely. This first form solves on the smallest box of whole tiles holding every active tile,
-// with the dense solver (pressure.h, MGPCG or MIC(0)-PCG), its inactive cells empty (Dirichlet):
-// the projection's memory and time grow with that box, not with the domain. The tiles are
-// gathered into the box and the projected faces scattered back; a stored face beside no active
+// freely. This first form solves on the smallest box of whole tiles holding every active tile
+// (tile_box.h), with the dense solver (pressure.h, MGPCG or MIC(0)-PCG), its inactive cells empty
+// (Dirichlet): the projection's memory and time grow with that box, not with the domain. The tiles
+// are gathered into the box and the projected faces scattered back; a stored face beside no active
 // cell is air at rest (0).
 #pragma once
 
-#include <array>
 #include <memory>
 
 #include "solver/core/array3.h"
@@ -18,6 +17,7 @@
 #include "solver/core/tiled_mac.h"
 #include "solver/step/conjugate_gradient.h"
 #include "solver/step/pressure_settings.h"
+#include "solver/step/tile_box.h"
 
 namespace stoke {
 
@@ -36,11 +36,10 @@ public:
                        float dt, TiledMac* vel, TiledField* pressure, const TiledField* targetDivergence);
 
     // Cells of the box the last solve ran on.
-    size_t boxCells() const { return mBoxGrid.cellCount(); }
+    size_t boxCells() const { return mBox.grid().cellCount(); }
 
 private:
-    std::array<int, 3> mLo{}, mHi{};  // the box, cells [lo, hi)
-    GridSpec mBoxGrid;
+    TileBox mBox;
     std::unique_ptr<PressureSolver> mSolver;
     FlagGrid mFlags;
     MacVelocity mVel, mSolid;
