@@ -13,6 +13,7 @@
 #include "solver/core/parallel.h"
 #include "solver/core/volume_integral.h"
 #include "solver/sim/collider.h"
+#include "solver/step/viscosity.h"
 
 namespace stoke {
 namespace {
@@ -252,7 +253,8 @@ void ClSmokeSolver::diffuse(const StepContext& c)
 {
     // Prescribed faces are set first, since the solve holds them fixed.
     mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
-    c.report->viscosity = mViscosity->diffuse(mFlagsDev, mScene.gas.viscosity, c.dt, 1e-6, 200, &mVel);
+    c.report->viscosity = mViscosity->diffuse(mFlagsDev, mScene.gas.viscosity, c.dt, kViscosityTolerance,
+                                              kViscosityMaxIterations, &mVel);
 }
 
 void ClSmokeSolver::project(const StepContext& c)

@@ -190,7 +190,8 @@ void SmokeSolver::diffuse(const StepContext& c)
 {
     // Prescribed faces are set first, since the solve holds them fixed.
     enforceBoundaryVelocity(mFlags, mScene.boundary, mSolidVelocity, &mVel);
-    c.report->viscosity = mViscosity->diffuse(mFlags, mScene.boundary, mScene.gas.viscosity, c.dt, 1e-6, 200, &mVel);
+    c.report->viscosity = mViscosity->diffuse(mFlags, mScene.boundary, mScene.gas.viscosity, c.dt, kViscosityTolerance,
+                                              kViscosityMaxIterations, &mVel);
 }
 
 void SmokeSolver::project(const StepContext& c)

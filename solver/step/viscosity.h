@@ -10,6 +10,11 @@
 
 namespace stoke {
 
+// What the gas solvers ask of the viscous solve, on every backend and domain: the relative residual
+// and the iteration cap.
+constexpr double kViscosityTolerance = 1e-6;
+constexpr int kViscosityMaxIterations = 200;
+
 class ViscositySolver {
 public:
     explicit ViscositySolver(const GridSpec& grid);
