@@ -75,6 +75,7 @@ add_library(stoke_transport STATIC
   solver/step/tile_bricks.cpp
   solver/step/sparse_forces.cpp
   solver/step/sparse_projection.cpp
+  solver/step/sparse_viscosity.cpp
   solver/step/tile_box.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp)

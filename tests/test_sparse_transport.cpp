@@ -2,6 +2,8 @@
 // what both sets share when the active set changes; advection, buoyancy and confinement run the
 // dense stages over bricks of tiles and give their bits (to rounding of the departure points for
 // advection across several bricks); where a backtrace leaves the active region it reads ambient air.
+// The viscous solve is the dense one on the tiles' box: with every tile active it gives its bits,
+// and the box's cut through the air is open.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,9 +14,12 @@
 
 #include "solver/step/advection.h"
 #include "solver/step/forces.h"
+#include "solver/step/pressure.h"
 #include "solver/step/sparse_advection.h"
 #include "solver/step/sparse_forces.h"
 #include "solver/step/sparse_grid.h"
+#include "solver/step/sparse_viscosity.h"
+#include "solver/step/viscosity.h"
 
 using namespace stoke;
 
@@ -248,4 +253,98 @@ TEST(TiledForces, ManyBricksGiveTheDenseBits)
     addTiledForces(g, f.sg.cells(), in, 0.04f, f.tiled, &out);
     for (int a = 0; a < 3; ++a)
         EXPECT_TRUE(sameBits(f.vel.component(a), out.component(a).toDense())) << "component " << a;
+}
+
+// Every tile active: the box is the domain, so the tiled solve is the dense one on the same numbers,
+// solids, moving walls and inflows included, and gives its bits; a second solve on the same box
+// (the cached solver) too.
+TEST(TiledViscosity, AllTilesActiveGivesTheDenseBits)
+{
+    std::mt19937 rng(21);
+    const GridSpec g = grid(19, 17, 12);
+    Fields f(g, 8, &rng);
+    FlagGrid flags(g.nx, g.ny, g.nz, uint8_t(kCellFluid));
+    for (int k = 3; k < 6; ++k)
+        for (int j = 6; j < 10; ++j)
+            for (int i = 5; i < 11; ++i) flags(i, j, k) = kCellSolid;
+    MacVelocity solid(g);
+    for (int a = 0; a < 3; ++a) randomFill(&solid.component(a), &rng, -0.5f, 0.5f);
+    TiledArray<uint8_t> tflags(&f.sg.cells(), kCellFluid);
+    tflags.fromDense(flags);
+    TiledMac tsolid;
+    for (int a = 0; a < 3; ++a) {
+        tsolid.component(a).reset(&f.sg.faces(a), 0.f);
+        tsolid.component(a).fromDense(solid.component(a));
+    }
+    DomainBoundary b;
+    b.faces[kXMinus] = FaceBoundary{BoundaryType::Inflow, false, Vec3(0.4f, 0.1f, 0.f)};
+    b.faces[kXPlus] = FaceBoundary{BoundaryType::Open, false, Vec3()};
+    b.faces[kYMinus] = FaceBoundary{BoundaryType::Wall, true, Vec3(0.2f, 0.f, -0.1f)};
+    b.faces[kZPlus] = FaceBoundary{BoundaryType::Wall, true, Vec3()};
+    // nu dt / dx^2 = 0.5: the solve takes tens of iterations.
+    const float nu = 0.01f, dt = 0.5f;
+    ViscositySolver dense(g);
+    TiledViscosity tiled;
+    for (int pass = 0; pass < 2; ++pass) {
+        enforceBoundaryVelocity(flags, b, solid, &f.vel);
+        const SolveStats a = dense.diffuse(flags, b, nu, dt, kViscosityTolerance, kViscosityMaxIterations, &f.vel);
+        const SolveStats t = tiled.diffuse(g, b, f.sg.cells(), &tflags, &tsolid, nu, dt, kViscosityTolerance,
+                                           kViscosityMaxIterations, &f.tiled);
+        EXPECT_GT(a.iterations, 5) << "pass " << pass;
+        EXPECT_EQ(a.iterations, t.iterations) << "pass " << pass;
+        EXPECT_EQ(a.relativeResidual, t.relativeResidual) << "pass " << pass;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_TRUE(sameBits(f.vel.component(c), f.tiled.component(c).toDense()))
+                << "component " << c << ", pass " << pass;
+    }
+    EXPECT_EQ(g.cellCount(), tiled.boxCells());
+}
+
+// Part of the domain active: a slab of whole tiles, so that its box holds no inactive cell, between
+// free-slip walls in y and cut by the active region's border in x and z. The cut is open (zero
+// normal gradient, as an open domain face): a uniform flow feels no viscous stress there and is
+// kept. A wall at rest there instead would slow the faces beside it. The stored faces beside no
+// active cell (the face tiles just beyond the slab) are air at rest afterwards.
+TEST(TiledViscosity, ActiveRegionsBorderIsOpenAndAirBeyondItAtRest)
+{
+    const GridSpec g = grid(32, 16, 32);
+    SparseGrid sg(g, 8);
+    TileMask m(g, 8);
+    for (int k = 1; k < 3; ++k)
+        for (int j = 0; j < 2; ++j)
+            for (int i = 1; i < 3; ++i) m.setActive(i, j, k);
+    TiledMac vel;
+    for (int a = 0; a < 3; ++a) vel.component(a).reset(&sg.faces(a), 0.f);
+    sg.activate(m, {}, &vel);
+    // A uniform flow along x and z on every stored face, those beyond the slab included.
+    for (int a : {0, 2}) std::fill(vel.component(a).values().begin(), vel.component(a).values().end(), 0.5f);
+    TiledViscosity visc;
+    const SolveStats st = visc.diffuse(g, DomainBoundary(), sg.cells(), nullptr, nullptr, 0.01f, 0.5f,
+                                       kViscosityTolerance, kViscosityMaxIterations, &vel);
+    EXPECT_TRUE(st.converged);
+    EXPECT_EQ(size_t(16 * 16 * 16), visc.boxCells());
+    auto activeCell = [&](int i, int j, int k) {
+        return sg.cells().inside(i, j, k) && sg.cells().slotOfSample(i, j, k) >= 0;
+    };
+    size_t beside = 0, beyond = 0;
+    for (int a = 0; a < 3; ++a) {
+        const Array3f c = vel.component(a).toDense();
+        const float want = a == 1 ? 0.f : 0.5f;
+        for (int k = 0; k < c.nz(); ++k)
+            for (int j = 0; j < c.ny(); ++j)
+                for (int i = 0; i < c.nx(); ++i) {
+                    int n[3] = {i, j, k};
+                    n[a] -= 1;
+                    if (activeCell(i, j, k) || activeCell(n[0], n[1], n[2])) {
+                        ASSERT_NEAR(want, c(i, j, k), 1e-6f)
+                            << "component " << a << " face " << i << " " << j << " " << k;
+                        ++beside;
+                    } else {
+                        ASSERT_EQ(0.f, c(i, j, k)) << "component " << a << " face " << i << " " << j << " " << k;
+                        beyond += vel.component(a).index().slotOfSample(i, j, k) >= 0;
+                    }
+                }
+    }
+    EXPECT_GT(beside, 0u);
+    EXPECT_GT(beyond, 0u) << "stored faces beside no active cell";
 }
