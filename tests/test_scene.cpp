@@ -462,6 +462,8 @@ TEST(SceneSparse, ReadsTheActivityRulesAndTheSwitch)
                                                        "radius": 0.2}, "fuel": 2, "temperature": 1000}])")),
               "no error")
         << "embers run on the sparse domain";
+    EXPECT_EQ(errorOf(withSparse("true", R"("gas": {"viscosity": 0.001})")), "no error")
+        << "viscosity runs on the sparse domain";
     const std::string off = ": set domain.sparse.enabled to false (or remove domain.sparse) to run it dense";
     expectErrors({
         {"tile", withSparse(R"({"tile": 12})"),
@@ -481,8 +483,6 @@ TEST(SceneSparse, ReadsTheActivityRulesAndTheSwitch)
         {"liquid",
          withSparse("true", R"("liquid": {"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.5, 1]}]})"),
          expect("/liquid: a liquid cannot run on the sparse domain yet (liquids stay dense)" + off)},
-        {"viscosity", withSparse("true", R"("gas": {"viscosity": 0.001})"),
-         expect("/gas/viscosity: viscosity cannot run on the sparse domain yet" + off)},
     });
 }
 

@@ -1,8 +1,9 @@
 // Whole runs on the sparse domain (issue 15) against the dense solver, which stays the reference:
 // the plume's mass frame by frame, its bounding box and its L1 difference; a puff carried across
-// tile borders by a wind keeps its mass; the campfire's smoke, fuel and embers; the same bytes for
-// any thread count and across a stop and --resume, embers included; the caches hold the active
-// tiles only.
+// tile borders by a wind keeps its mass; the campfire's smoke, fuel and embers; the viscous candle,
+// and a viscous step with every tile active against the dense step's bits; the same bytes for any
+// thread count and across a stop and --resume, embers included; the caches hold the active tiles
+// only.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -10,10 +11,13 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <string>
 
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
 #include "solver/sim/simulation.h"
+#include "solver/sim/smoke_solver.h"
 #include "solver/sim/sparse_smoke_solver.h"
 #include "tests/run_test_support.h"
 #include "tests/sim_test_scenes.h"
@@ -255,6 +259,90 @@ TEST_F(SparseDomainTest, EmbersGiveTheSameBytesForAnyThreadCountAndAcrossResume)
         EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
         EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
     }
+}
+
+// scenes/candle.json (a viscous fire, nu = 1.5e-5 m^2/s) on a 2x coarser grid (5 mm cells,
+// 20 x 50 x 20).
+Scene coarseCandle()
+{
+    Scene sc = loadScene(std::string(STOKE_SOURCE_DIR) + "/scenes/candle.json");
+    sc.grid.dx = 0.005f;
+    sc.grid.nx = 20;
+    sc.grid.ny = 50;
+    sc.grid.nz = 20;
+    sc.output.fields = {"density"};
+    return sc;
+}
+
+// The candle dense and sparse for 12 frames, at the scene's viscosity and at 100 times it (the
+// flame then rises slowly and its active tiles stay at 3 of the box's 7 layers: the solve's cut
+// through the air is in play at every frame). The mass within 1% at every frame, the L1 difference
+// under 5%, the box within a tile, and the sparse projection's divergence small after every step
+// (the dense run's is 1e-5 to 2e-4 1/s, against |u| / dx of up to 200 1/s).
+TEST_F(SparseDomainTest, ViscousCandleMatchesTheDenseRun)
+{
+    for (const float scale : {1.f, 100.f}) {
+        SCOPED_TRACE("viscosity x" + std::to_string(int(scale)));
+        Scene sc = coarseCandle();
+        sc.gas.viscosity *= scale;
+        const std::string tag = std::to_string(int(scale));
+        RunOptions o;
+        o.lastFrame = 12;
+        o.outDir = dir("dense" + tag);
+        runSimulation(sc, o);
+        sc.sparse.enabled = true;
+        o.outDir = dir("sparse" + tag);
+        runSimulation(sc, o);
+        expectMatchesDense(dir("dense" + tag), dir("sparse" + tag), sc, 12, 0.01, 0.05);
+        const auto dense = readStats(dir("dense" + tag)), sparse = readStats(dir("sparse" + tag));
+        for (size_t f = 0; f < 12; ++f) {
+            EXPECT_LT(sparse[f]["divergence_max"].get<double>(), 1e-3) << "frame " << f + 1;
+            EXPECT_GT(sparse[f]["stage_ms"]["viscosity"].get<double>(), 0.0) << "frame " << f + 1;
+            std::printf(
+                "[ x%-3s %2zu ] total density dense %.6e sparse %.6e (%+.2e), divergence dense %.2e "
+                "sparse %.2e, active %.3f\n",
+                tag.c_str(), f + 1, dense[f]["total_density"].get<double>(), sparse[f]["total_density"].get<double>(),
+                sparse[f]["total_density"].get<double>() / dense[f]["total_density"].get<double>() - 1.0,
+                dense[f]["divergence_max"].get<double>(), sparse[f]["divergence_max"].get<double>(),
+                sparse[f]["active_fraction"].get<double>());
+        }
+        EXPECT_LT(sparse[0]["active_fraction"].get<double>(), 0.5) << "the sparse run starts on part of the box";
+        if (scale > 1.f) {
+            EXPECT_LT(sparse[11]["active_fraction"].get<double>(), 1.0) << "part of the box to the end";
+        }
+    }
+}
+
+// With every tile active (a padding over the whole box) the viscous candle's sparse step is the
+// dense step: the same stages on the same numbers, the viscous solve on a box that is the domain.
+TEST_F(SparseDomainTest, ViscousStepWithEveryTileActiveGivesTheDenseBits)
+{
+    Scene sc = coarseCandle();
+    sc.gas.viscosity *= 100.f;  // nu dt / dx^2 = 0.42: the solve moves the faces by more than rounding
+    sc.sparse.padding = 7;      // 7 tiles: one active tile switches on the whole 3 x 7 x 3 box
+    SmokeSolver dense(sc);
+    sc.sparse.enabled = true;
+    SparseSmokeSolver sparse(sc);
+    const float dt = 1.f / 144.f;
+    for (int n = 0; n < 6; ++n) {
+        const SubstepReport a = dense.step(dt, dt * (n + 1), 1);
+        const SubstepReport b = sparse.step(dt, dt * (n + 1), 1);
+        ASSERT_EQ(sparse.sparseGrid().cells().latticeSize(), sparse.sparseGrid().cells().slotCount());
+        EXPECT_GT(a.viscosity.iterations, 0) << "substep " << n;
+        EXPECT_EQ(a.viscosity.iterations, b.viscosity.iterations) << "substep " << n;
+        EXPECT_EQ(a.pressure.iterations, b.pressure.iterations) << "substep " << n;
+    }
+    const SolverState st = sparse.denseState();
+    auto same = [](const Array3f& x, const Array3f& y) {
+        return x.sameShape(y) && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+    };
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(same(dense.velocity().component(a), st.velocity.component(a))) << a;
+    EXPECT_TRUE(same(dense.density(), st.density));
+    EXPECT_TRUE(same(dense.temperature(), st.temperature));
+    EXPECT_TRUE(same(dense.pressure(), st.pressure));
+    EXPECT_TRUE(same(dense.fuel(), st.fuel));
+    EXPECT_TRUE(same(dense.flame(), st.flame));
+    EXPECT_GT(sparse.totalDensity(), 0.0);
 }
 
 // The cache holds the active tiles' voxels only and reads back as the solver's fields.

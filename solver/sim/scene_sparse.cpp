@@ -54,8 +54,6 @@ void checkSparse(const JsonReader& r, const JsonObject& root, const Scene& scene
     const std::string off = ": set domain.sparse.enabled to false (or remove domain.sparse) to run it dense";
     if (scene.liquid.enabled)
         r.fail(root.child("liquid"), "a liquid cannot run on the sparse domain yet (liquids stay dense)" + off);
-    if (scene.gas.viscosity > 0.f)
-        r.fail(root.child("gas") + "/viscosity", "viscosity cannot run on the sparse domain yet" + off);
 }
 
 }  // namespace scene_blocks

@@ -15,6 +15,7 @@
 #include "solver/step/dissipation.h"
 #include "solver/step/sparse_advection.h"
 #include "solver/step/sparse_forces.h"
+#include "solver/step/viscosity.h"
 
 namespace stoke {
 namespace {
@@ -27,7 +28,6 @@ void requireSupported(const Scene& s)
                                     " is not available on the sparse domain yet; set domain.sparse.enabled to false");
     };
     if (s.liquid.enabled) refuse("liquid", "a liquid");
-    if (s.gas.viscosity > 0.f) refuse("gas.viscosity", "viscosity");
 }
 
 // The largest |value| of a tiled field.
@@ -237,9 +237,11 @@ void SparseSmokeSolver::forces(const StepContext& c)
     for (int a = 0; a < 3; ++a) mVel.component(a).values().swap(mVelScratch.component(a).values());
 }
 
-void SparseSmokeSolver::diffuse(const StepContext&)
+void SparseSmokeSolver::diffuse(const StepContext& c)
 {
-    throw std::logic_error("sparse domain: viscosity is refused when the solver is made");
+    c.report->viscosity = mViscosity.diffuse(mScene.grid, mScene.boundary, mGrid.cells(), flags(),
+                                             mColliders.empty() ? nullptr : &mSolidVel, mScene.gas.viscosity, c.dt,
+                                             kViscosityTolerance, kViscosityMaxIterations, &mVel);
 }
 
 void SparseSmokeSolver::project(const StepContext& c)
@@ -382,9 +384,11 @@ size_t estimateSparseSolverBytes(const Scene& scene, size_t activeCells, size_t 
     // advection's two scratch fields (2), the confinement's vorticity and magnitude (4); fire adds
     // fuel, flame and burned (3). Per projection box cell: the gathered faces and the zero solid
     // velocity (6), the warm start and the target (2), the dense solver with its levels (about 8),
-    // one byte of flags.
+    // one byte of flags. Viscosity keeps a box of its own (its box is the projection's): the faces
+    // and the solid velocity (6), the solve's four scratch vectors (4), one byte of flags.
     const size_t perActive = 6 + 3 + 2 + 4 + (scene.fire.enabled ? 3 : 0);
-    return activeCells * perActive * sizeof(float) + boxCells * (16 * sizeof(float) + 1);
+    const size_t perBox = 16 * sizeof(float) + 1 + (scene.gas.viscosity > 0.f ? 10 * sizeof(float) + 1 : 0);
+    return activeCells * perActive * sizeof(float) + boxCells * perBox;
 }
 
 }  // namespace stoke

@@ -17,13 +17,14 @@
 #include "solver/sim/scene.h"
 #include "solver/step/sparse_grid.h"
 #include "solver/step/sparse_projection.h"
+#include "solver/step/sparse_viscosity.h"
 
 namespace stoke {
 
 class SparseSmokeSolver final : public GasSolver, private GasStageOps {
 public:
     // Throws std::invalid_argument naming the scene key of what the sparse domain does not take
-    // yet (colliders, viscosity, liquids).
+    // yet (a liquid).
     explicit SparseSmokeSolver(const Scene& scene);
 
     const char* backend() const override { return "cpu"; }
@@ -85,6 +86,7 @@ private:
     TiledMac mSolidVel;          // with colliders only
     bool mCollidersMove = false;
     TiledProjection mProjection;
+    TiledViscosity mViscosity;  // used with gas.viscosity > 0 only: its box is made on the first solve
     std::unique_ptr<EmberSystem> mEmbers;  // fire with an embers block only
     uint64_t mStepIndex = 0;
     SparseFields mView;
