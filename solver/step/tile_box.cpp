@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "solver/core/parallel.h"
+#include "solver/step/tile_bricks.h"
 
 namespace stoke {
 namespace {
@@ -71,24 +72,17 @@ void TileBox::gatherCells(const TiledField& field, Array3f* out) const
 {
     const GridSpec& b = mGrid;
     if (out->nx() != b.nx || out->ny() != b.ny || out->nz() != b.nz) out->resize(b.nx, b.ny, b.nz, 0.f);
-    parallelFor(b.nz, [&](int k) {
-        for (int j = 0; j < b.ny; ++j)
-            for (int i = 0; i < b.nx; ++i) (*out)(i, j, k) = field.at(mLo[0] + i, mLo[1] + j, mLo[2] + k);
-    });
+    gatherBrick(field, mLo, out);
 }
 
 void TileBox::gatherFaces(const TiledMac* vel, MacVelocity* out) const
 {
     const GridSpec& b = mGrid;
     if (out->u.nx() != b.nx + 1 || out->u.ny() != b.ny || out->u.nz() != b.nz) out->resize(b);
-    for (int a = 0; a < 3; ++a) {
-        Array3f& c = out->component(a);
-        const TiledField* src = vel ? &vel->component(a) : nullptr;
-        parallelFor(c.nz(), [&](int k) {
-            for (int j = 0; j < c.ny(); ++j)
-                for (int i = 0; i < c.nx(); ++i) c(i, j, k) = src ? src->at(mLo[0] + i, mLo[1] + j, mLo[2] + k) : 0.f;
-        });
-    }
+    if (vel)
+        gatherBrick(*vel, mLo, out);
+    else
+        out->fill(0.f);
 }
 
 void TileBox::scatterFaces(const TileIndex& cells, const MacVelocity& box, TiledMac* vel) const
