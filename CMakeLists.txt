@@ -76,6 +76,8 @@ add_library(stoke_transport STATIC
   solver/step/sparse_forces.cpp
   solver/step/sparse_projection.cpp
   solver/step/tiled_poisson.cpp
+  solver/step/sparse_viscosity.cpp
+  solver/step/tile_box.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)

@@ -1,13 +1,16 @@
 // The pressure projection of the sparse domain (issue 15). The boundary between active and
 // inactive space is open (p = 0 in inactive cells, docs/scenes.md): gas leaves the active region
-// freely. This first form solves on the smallest box of whole tiles holding every active tile,
-// with the dense solver (pressure.h, MGPCG or MIC(0)-PCG), its inactive cells empty (Dirichlet):
-// the projection's memory and time grow with that box, not with the domain. The tiles are
-// gathered into the box and the projected faces scattered back; a stored face beside no active
-// cell is air at rest (0).
+// freely. Two solvers of the same system, chosen by where the active tiles lie:
+// - over the active tiles themselves (tiled_poisson.h, MGPCG on levels of tiles): memory grows
+//   with the active tiles. This is the default.
+// - on the smallest box of whole tiles holding every active tile (tile_box.h), with the dense
+//   solver (pressure.h, MGPCG or MIC(0)-PCG) and the box's inactive cells empty (Dirichlet): its
+//   vector kernels are faster a cell, but its memory is the box's. It is taken when the active
+//   tiles fill more than kBoxFill of their box, and for a closed domain with every tile active
+//   (singular: the dense solver removes its components' means).
+// A stored face beside no active cell is air at rest (0).
 #pragma once
 
-#include <array>
 #include <memory>
 
 #include "solver/core/array3.h"
@@ -18,6 +21,7 @@
 #include "solver/core/tiled_mac.h"
 #include "solver/step/conjugate_gradient.h"
 #include "solver/step/pressure_settings.h"
+#include "solver/step/tile_box.h"
 #include "solver/step/tiled_poisson.h"
 
 namespace stoke {
@@ -36,13 +40,16 @@ public:
                        const TileIndex& cells, const TiledArray<uint8_t>* flags, const TiledMac* solidVelocity,
                        float dt, TiledMac* vel, TiledField* pressure, const TiledField* targetDivergence);
 
-    // Cells of the box the last solve ran on.
-    size_t boxCells() const { return mBoxGrid.cellCount(); }
+    // Cells of the box the last solve ran on (0 when it ran over the tiles).
+    size_t boxCells() const { return mOnTiles ? 0 : mBox.grid().cellCount(); }
+
+    // The box's solver is taken when the active cells are more than this fraction of its cells.
+    static constexpr double kBoxFill = 0.4;
 
 private:
     TiledPoisson mTiles;
-    std::array<int, 3> mLo{}, mHi{};  // the box, cells [lo, hi)
-    GridSpec mBoxGrid;
+    bool mOnTiles = false;
+    TileBox mBox;
     std::unique_ptr<PressureSolver> mSolver;
     FlagGrid mFlags;
     MacVelocity mVel, mSolid;

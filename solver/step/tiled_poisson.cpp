@@ -143,7 +143,8 @@ void vcycle(std::vector<Level>& levels, size_t l)
     forEachCell(L, [&](size_t n, int i, int j, int k, const TileWindow&) {
         if (L.kind[n] != TiledPoisson::kUnknown) return;
         const int32_t slot = C.index.slotOfSample(i >> 1, j >> 1, k >> 1);
-        if (slot >= 0) L.x[n] += C.x[size_t(slot) * C.index.valuesPerTile() + C.index.offsetInTile(i >> 1, j >> 1, k >> 1)];
+        if (slot >= 0)
+            L.x[n] += C.x[size_t(slot) * C.index.valuesPerTile() + C.index.offsetInTile(i >> 1, j >> 1, k >> 1)];
     });
     for (int s = 0; s < 2; ++s) smooth(L, 1), smooth(L, 0);
 }
@@ -195,8 +196,9 @@ void TiledPoisson::build(const GridSpec& g, const DomainBoundary& boundary, cons
                         if (fi >= F.cells[0] || fj >= F.cells[1] || fk >= F.cells[2]) continue;
                         const int32_t slot = F.index.slotOfSample(fi, fj, fk);
                         const uint8_t kind =
-                            slot < 0 ? uint8_t(kEmpty)
-                                     : F.kind[size_t(slot) * F.index.valuesPerTile() + F.index.offsetInTile(fi, fj, fk)];
+                            slot < 0
+                                ? uint8_t(kEmpty)
+                                : F.kind[size_t(slot) * F.index.valuesPerTile() + F.index.offsetInTile(fi, fj, fk)];
                         empty = empty || kind == kEmpty;
                         unknown = unknown || kind == kUnknown;
                     }
