@@ -12,7 +12,7 @@ SparseGrid::SparseGrid(const GridSpec& g, int tile)
 bool SparseGrid::activate(const TileMask& mask, const std::vector<TiledField*>& cellFields, TiledMac* vel)
 {
     const std::vector<uint8_t>& cellBytes = mask.bytes();
-    std::vector<int32_t> before = mCells.slots();
+    const std::vector<int32_t>& before = mCells.slots();
     bool same = before.size() == cellBytes.size();
     for (size_t n = 0; same && n < cellBytes.size(); ++n) same = (before[n] >= 0) == (cellBytes[n] != 0);
     if (same) return false;

@@ -97,13 +97,18 @@ void markTiledActivity(const SparseSettings& s, float ambientK, const TiledField
         const float* t = temperature.tile(slot);
         const float* f = fuel ? fuel->tile(slot) : nullptr;
         const float* fl = flame ? flame->tile(slot) : nullptr;
+        const auto& tc = cells.coords(slot);
+        // The faces through their own tiles' windows: one lookup a tile, not one a read.
+        const TileWindow wu(u.index(), tc[0], tc[1], tc[2]), wv(v.index(), tc[0], tc[1], tc[2]),
+            ww(w.index(), tc[0], tc[1], tc[2]);
+        const TileReader<float> ru(u, wu), rv(v, wv), rw(w, ww);
         bool any = false;
         for (int k = k0; k < k0 + nk && !any; ++k)
             for (int j = j0; j < j0 + nj && !any; ++j)
                 for (int i = i0; i < i0 + ni && !any; ++i) {
                     const size_t n = cells.offsetInTile(i, j, k);
-                    const float faces[6] = {u.at(i, j, k), u.at(i + 1, j, k), v.at(i, j, k),
-                                            v.at(i, j + 1, k), w.at(i, j, k), w.at(i, j, k + 1)};
+                    const float faces[6] = {ru.at(i, j, k), ru.at(i + 1, j, k), rv.at(i, j, k),
+                                            rv.at(i, j + 1, k), rw.at(i, j, k), rw.at(i, j, k + 1)};
                     any = cellIsActive(s, ambientK, d[n], t[n], f ? f[n] : 0.f, fl ? fl[n] : 0.f, faces);
                 }
         on[slot] = uint8_t(any);
