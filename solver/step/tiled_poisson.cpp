@@ -30,6 +30,16 @@ void forEachCell(const Level& L, const Body& body)
     });
 }
 
+// body(n) for n in [0, count), in parallel chunks (each n once).
+template <typename Body>
+void forEachSample(size_t count, const Body& body)
+{
+    constexpr size_t kChunk = 16384;
+    parallelFor(int((count + kChunk - 1) / kChunk), [&](int c) {
+        for (size_t n = size_t(c) * kChunk, e = std::min(count, n + kChunk); n < e; ++n) body(n);
+    });
+}
+
 // The pool offsets of a tile's six face neighbours (x-, x+, y-, y+, z-, z+), or -1 where the
 // neighbour is not stored or lies beyond the lattice. Every vector is 0 outside the unknowns (the
 // samples of a partial tile beyond the lattice included), so a stencil may sum all six neighbours
@@ -98,13 +108,39 @@ double applyA(const Level& L, const float* v, float* out)
 }
 
 // One Gauss-Seidel half-sweep over the unknowns of one colour (i + j + k parity): each reads only
-// the other colour, so the order within it does not matter.
+// the other colour, so the order within it does not matter. A tile starts at an even cell on every
+// axis, so a row's first cell of the colour is at the parity of (colour + j + k), and the sweep
+// visits every second cell only.
 void smooth(Level& L, int colour)
 {
-    float* x = L.x.data();
-    forEachStencil(L, [&](size_t n, int i, int j, int k, const auto& sum) {
-        if (L.kind[n] != TiledPoisson::kUnknown || ((i + j + k) & 1) != colour) return;
-        x[n] = (L.b[n] + sum(x)) / float(L.diagonal[n]);
+    const TileIndex& x = L.index;
+    const int T = x.tile(), sh = x.shift();
+    const ptrdiff_t sy = T, sz = ptrdiff_t(T) * T;
+    float* v = L.x.data();
+    const float* b = L.b.data();
+    const uint8_t* kind = L.kind.data();
+    const uint8_t* diag = L.diagonal.data();
+    static const float inverse[7] = {0.f, 1.f, 1.f / 2.f, 1.f / 3.f, 1.f / 4.f, 1.f / 5.f, 1.f / 6.f};
+    forEachTile(x, [&](size_t slot, int, int, int, int ni, int nj, int nk) {
+        const TileNeighbours nb(x, x.coords(slot));
+        const ptrdiff_t base = ptrdiff_t(slot) << (3 * sh);
+        for (int lk = 0; lk < nk; ++lk)
+            for (int lj = 0; lj < nj; ++lj) {
+                const int first = (colour + lj + lk) & 1;
+                const bool yLo = lj > 0, yHi = lj < T - 1, zLo = lk > 0, zHi = lk < T - 1;
+                for (int li = first; li < ni; li += 2) {
+                    const ptrdiff_t o = li + sy * lj + sz * lk, n = base + o;
+                    if (kind[n] != TiledPoisson::kUnknown) continue;
+                    float s = 0.f;
+                    s += li > 0 ? v[n - 1] : (nb.base[0] >= 0 ? v[nb.base[0] + o + (T - 1)] : 0.f);
+                    s += li < T - 1 ? v[n + 1] : (nb.base[1] >= 0 ? v[nb.base[1] + o - (T - 1)] : 0.f);
+                    s += yLo ? v[n - sy] : (nb.base[2] >= 0 ? v[nb.base[2] + o + sy * (T - 1)] : 0.f);
+                    s += yHi ? v[n + sy] : (nb.base[3] >= 0 ? v[nb.base[3] + o - sy * (T - 1)] : 0.f);
+                    s += zLo ? v[n - sz] : (nb.base[4] >= 0 ? v[nb.base[4] + o + sz * (T - 1)] : 0.f);
+                    s += zHi ? v[n + sz] : (nb.base[5] >= 0 ? v[nb.base[5] + o - sz * (T - 1)] : 0.f);
+                    v[n] = (b[n] + s) * inverse[diag[n]];
+                }
+            }
     });
 }
 
@@ -119,32 +155,44 @@ void vcycle(std::vector<Level>& levels, size_t l)
     for (int s = 0; s < 2; ++s) smooth(L, 0), smooth(L, 1);
     // r = b - A x, restricted: a coarse unknown's b is half the sum of its children's residuals.
     applyA(L, L.x.data(), L.r.data());
-    for (size_t n = 0; n < L.r.size(); ++n) L.r[n] = L.kind[n] == TiledPoisson::kUnknown ? L.b[n] - L.r[n] : 0.f;
+    forEachSample(L.r.size(), [&](size_t n) {
+        L.r[n] = L.kind[n] == TiledPoisson::kUnknown ? L.b[n] - L.r[n] : 0.f;
+    });
     Level& C = levels[l + 1];
-    forEachCell(C, [&](size_t n, int i, int j, int k, const TileWindow&) {
-        C.x[n] = 0.f;
-        if (C.kind[n] != TiledPoisson::kUnknown) {
-            C.b[n] = 0.f;
-            return;
-        }
-        float s = 0.f;
-        for (int c = 0; c < 2; ++c)
-            for (int b = 0; b < 2; ++b)
-                for (int a = 0; a < 2; ++a) {
-                    const int fi = 2 * i + a, fj = 2 * j + b, fk = 2 * k + c;
-                    if (fi >= L.cells[0] || fj >= L.cells[1] || fk >= L.cells[2]) continue;
-                    const int32_t slot = L.index.slotOfSample(fi, fj, fk);
-                    if (slot >= 0) s += L.r[size_t(slot) * L.index.valuesPerTile() + L.index.offsetInTile(fi, fj, fk)];
-                }
-        C.b[n] = 0.5f * s;
+    forEachSample(C.b.size(), [&](size_t n) { C.b[n] = C.x[n] = 0.f; });
+    // A fine tile's cells fall in one octant of one coarse tile (tiles start at even cells), so the
+    // fine tiles add into distinct coarse cells: in parallel, each coarse cell's children in order.
+    const TileIndex& fx = L.index;
+    const int T = fx.tile(), half = T / 2;
+    forEachTile(fx, [&](size_t slot, int, int, int, int ni, int nj, int nk) {
+        const auto& t = fx.coords(slot);
+        const int32_t cs = C.index.slot(t[0] / 2, t[1] / 2, t[2] / 2);
+        const int qx = (t[0] & 1) * half, qy = (t[1] & 1) * half, qz = (t[2] & 1) * half;
+        const float* r = L.r.data() + slot * fx.valuesPerTile();
+        float* cb = C.b.data() + size_t(cs) * C.index.valuesPerTile();
+        for (int lk = 0; lk < nk; ++lk)
+            for (int lj = 0; lj < nj; ++lj)
+                for (int li = 0; li < ni; ++li)
+                    cb[C.index.offsetInTile(qx + li / 2, qy + lj / 2, qz + lk / 2)] += r[fx.offsetInTile(li, lj, lk)];
+    });
+    forEachSample(C.b.size(), [&](size_t n) {
+        C.b[n] = C.kind[n] == TiledPoisson::kUnknown ? 0.5f * C.b[n] : 0.f;
     });
     vcycle(levels, l + 1);
     // Piecewise-constant prolongation of the coarse correction.
-    forEachCell(L, [&](size_t n, int i, int j, int k, const TileWindow&) {
-        if (L.kind[n] != TiledPoisson::kUnknown) return;
-        const int32_t slot = C.index.slotOfSample(i >> 1, j >> 1, k >> 1);
-        if (slot >= 0)
-            L.x[n] += C.x[size_t(slot) * C.index.valuesPerTile() + C.index.offsetInTile(i >> 1, j >> 1, k >> 1)];
+    forEachTile(fx, [&](size_t slot, int, int, int, int ni, int nj, int nk) {
+        const auto& t = fx.coords(slot);
+        const int32_t cs = C.index.slot(t[0] / 2, t[1] / 2, t[2] / 2);
+        const int qx = (t[0] & 1) * half, qy = (t[1] & 1) * half, qz = (t[2] & 1) * half;
+        const float* cx = C.x.data() + size_t(cs) * C.index.valuesPerTile();
+        const size_t base = slot * fx.valuesPerTile();
+        for (int lk = 0; lk < nk; ++lk)
+            for (int lj = 0; lj < nj; ++lj)
+                for (int li = 0; li < ni; ++li) {
+                    const size_t n = base + fx.offsetInTile(li, lj, lk);
+                    if (L.kind[n] == TiledPoisson::kUnknown)
+                        L.x[n] += cx[C.index.offsetInTile(qx + li / 2, qy + lj / 2, qz + lk / 2)];
+                }
     });
     for (int s = 0; s < 2; ++s) smooth(L, 1), smooth(L, 0);
 }
@@ -284,9 +332,9 @@ SolveStats TiledPoisson::project(const PressureSettings& settings, const GridSpe
     };
     std::vector<float> xf(count);
     auto residual = [&]() {
-        for (size_t n = 0; n < count; ++n) xf[n] = float(x[n]);
+        forEachSample(count, [&](size_t n) { xf[n] = float(x[n]); });
         applyA(F, xf.data(), q.data());
-        for (size_t n = 0; n < count; ++n) r[n] = F.kind[n] == kUnknown ? b[n] - q[n] : 0.f;
+        forEachSample(count, [&](size_t n) { r[n] = F.kind[n] == kUnknown ? b[n] - q[n] : 0.f; });
         return dot(r.data(), r.data());
     };
     struct System {
@@ -302,25 +350,24 @@ SolveStats TiledPoisson::project(const PressureSettings& settings, const GridSpe
         double precondition()
         {
             Level& L = levels->front();
-            std::copy(r.begin(), r.end(), L.b.begin());
-            std::fill(L.x.begin(), L.x.end(), 0.f);
+            forEachSample(r.size(), [&](size_t n) { L.b[n] = r[n], L.x[n] = 0.f; });
             vcycle(*levels, 0);
-            std::copy(L.x.begin(), L.x.end(), z.begin());
+            forEachSample(r.size(), [&](size_t n) { z[n] = L.x[n]; });
             return dot(r.data(), z.data());
         }
-        void restartDirection() { d = z; }
+        void restartDirection() { forEachSample(d.size(), [&](size_t n) { d[n] = z[n]; }); }
         double applyOperator() { return applyA(levels->front(), d.data(), q.data()); }
         double update(double alpha)
         {
-            for (size_t n = 0; n < x.size(); ++n) {
+            forEachSample(x.size(), [&](size_t n) {
                 x[n] += alpha * double(d[n]);
                 r[n] -= float(alpha) * q[n];
-            }
+            });
             return dot(r.data(), r.data());
         }
         void direction(float beta)
         {
-            for (size_t n = 0; n < d.size(); ++n) d[n] = z[n] + beta * d[n];
+            forEachSample(d.size(), [&](size_t n) { d[n] = z[n] + beta * d[n]; });
         }
     } system{this, &mLevels, b, r, z, d, q, x, dot, residual};
     const SolveStats stats =
