@@ -18,7 +18,7 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
 {
     if (cells.slotCount() == 0) return {};
     // The box of whole active tiles, and how much of it is active.
-    size_t box = 1;
+    size_t box = 1, boxCells = 1;
     for (int a = 0; a < 3; ++a) {
         int lo = cells.tiles(a), hi = 0;
         for (size_t s = 0; s < cells.slotCount(); ++s) {
@@ -26,9 +26,10 @@ SolveStats TiledProjection::project(const PressureSettings& settings, const Grid
             hi = std::max(hi, cells.coords(s)[size_t(a)] + 1);
         }
         box *= size_t(hi - lo);
+        boxCells *= size_t(std::min(grid.count(a), hi * cells.tile()) - lo * cells.tile());
     }
     const double fill = double(cells.slotCount()) / double(box);
-    mOnTiles = fill <= kBoxFill && TiledPoisson::solvable(grid, boundary, cells);
+    mOnTiles = (fill <= kBoxFill || boxCells > kBoxMaxCells) && TiledPoisson::solvable(grid, boundary, cells);
     if (mOnTiles)
         return mTiles.project(settings, grid, boundary, cells, flags, solidVelocity, dt, vel, pressure, target);
     // The dense solver is sized for its box: it is made again only when the box changes.

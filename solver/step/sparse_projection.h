@@ -6,8 +6,10 @@
 // - on the smallest box of whole tiles holding every active tile (tile_box.h), with the dense
 //   solver (pressure.h, MGPCG or MIC(0)-PCG) and the box's inactive cells empty (Dirichlet): its
 //   vector kernels are faster a cell, but its memory is the box's. It is taken when the active
-//   tiles fill more than kBoxFill of their box, and for a closed domain with every tile active
-//   (singular: the dense solver removes its components' means).
+//   tiles fill more than kBoxFill of their box and the box holds at most kBoxMaxCells (about
+//   4.4 GB of solver), and for a closed domain with every tile active (singular: the dense solver
+//   removes its components' means). Both limits are constants, not the machine's memory, so the
+//   choice, and the bytes a run writes, are the same on every machine.
 // A stored face beside no active cell is air at rest (0).
 #pragma once
 
@@ -45,6 +47,7 @@ public:
 
     // The box's solver is taken when the active cells are more than this fraction of its cells.
     static constexpr double kBoxFill = 0.4;
+    static constexpr size_t kBoxMaxCells = size_t(1) << 26;
 
 private:
     TiledPoisson mTiles;
