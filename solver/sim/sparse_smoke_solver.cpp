@@ -380,15 +380,28 @@ void SparseSmokeSolver::readExtra(std::istream& is, const std::string& path)
 
 size_t estimateSparseSolverBytes(const Scene& scene, size_t activeCells, size_t boxCells)
 {
-    // Per active cell: velocity and its advection copy (6), density, temperature, pressure (3), the
-    // advection's two scratch fields (2), the confinement's vorticity and magnitude (4); fire adds
-    // fuel, flame and burned (3). Per projection box cell: the gathered faces and the zero solid
-    // velocity (6), the warm start and the target (2), the dense solver with its levels (about 8),
-    // one byte of flags. Viscosity keeps a box of its own (its box is the projection's): the faces
-    // and the solid velocity (6), the solve's four scratch vectors (4), one byte of flags.
-    const size_t perActive = 6 + 3 + 2 + 4 + (scene.fire.enabled ? 3 : 0);
-    const size_t perBox = 16 * sizeof(float) + 1 + (scene.gas.viscosity > 0.f ? 10 * sizeof(float) + 1 : 0);
-    return activeCells * perActive * sizeof(float) + boxCells * perBox;
+    // Per active cell: velocity and its stage copy (6), density, temperature, pressure (3), the
+    // advection's new scalars beside the old (2); fire adds fuel, flame and burned (3) and their
+    // advected copies (2). The bricks' dense boxes (tile_bricks.h) are a fixed overhead: one brick
+    // of at most 80^3 cells at a time, about a dozen floats a cell, 32 MB.
+    const size_t perActive = 6 + 3 + 2 + (scene.fire.enabled ? 5 : 0);
+    size_t bytes = activeCells * perActive * sizeof(float) + (size_t(32) << 20);
+    // What scales with the whole box's tile lattice: the slot maps of the cells' and the three face
+    // lattices (4 x 4 bytes), the activity mask and its dilation's copy, the faces' activity bytes.
+    const GridSpec& g = scene.grid;
+    const size_t T = size_t(scene.sparse.tile);
+    const size_t lattice = ((size_t(g.nx) + T) / T) * ((size_t(g.ny) + T) / T) * ((size_t(g.nz) + T) / T);
+    bytes += lattice * 20;
+    // The projection (sparse_projection.h): over the tiles, five floats and two bytes an active
+    // cell plus a seventh of that for the coarser levels; on the box, the gathered faces and solid
+    // velocity (6), the warm start and the target (2), the dense solver with its levels (about 8)
+    // and a byte of flags a box cell. Viscosity keeps a box of its own: faces and solid velocity
+    // (6), the solve's four vectors (4), a byte of flags.
+    const bool onTiles = double(activeCells) <= TiledProjection::kBoxFill * double(boxCells) ||
+                         boxCells > TiledProjection::kBoxMaxCells;
+    bytes += onTiles ? activeCells * (5 * sizeof(float) + 2) * 8 / 7 : boxCells * (16 * sizeof(float) + 1);
+    if (scene.gas.viscosity > 0.f) bytes += boxCells * (10 * sizeof(float) + 1);
+    return bytes;
 }
 
 }  // namespace stoke
