@@ -103,6 +103,50 @@ TEST_F(SparseDomainTest, PlumeMatchesTheDenseRun)
     EXPECT_GT(stats[23]["active_fraction"].get<double>(), stats[0]["active_fraction"].get<double>());
 }
 
+// Two plumes at opposite corners of a wide box: their tiles fill a small part of the box between
+// them, so the projection runs over the tiles (tiled_poisson.h), not on the box. Mass within 1% of
+// the dense run at every frame.
+TEST_F(SparseDomainTest, TwoPlumesApartProjectOverTheTiles)
+{
+    Scene sc = test::closedBox(96, 24, 96, 1e-5);
+    sc.grid.dx = 1.f / 16.f;
+    sc.boundary.faces[kYPlus].type = BoundaryType::Open;
+    sc.gas.vorticity = 0.2f;
+    for (int n = 0; n < 2; ++n) {
+        Source src;
+        src.name = n ? "far" : "near";
+        src.shape.type = ShapeType::Sphere;
+        src.shape.center = n ? Vec3(5.5f, 0.3f, 5.5f) : Vec3(0.5f, 0.3f, 0.5f);
+        src.shape.radius = 0.12f;
+        src.density = 3.f;
+        src.temperature = 600.f;
+        src.velocity = Vec3(0.f, 0.5f, 0.f);
+        sc.sources.push_back(src);
+    }
+    sc.time.endFrame = 10;
+    sc.sparse.enabled = true;
+    {
+        SparseSmokeSolver solver(sc);
+        solver.step(0.02f, 0.02, 1);
+        EXPECT_EQ(0u, solver.projectionBoxCells()) << "the projection ran on the box";
+    }
+    RunOptions o;
+    o.outDir = dir("sparse");
+    runSimulation(sc, o);
+    sc.sparse.enabled = false;
+    o.outDir = dir("dense");
+    runSimulation(sc, o);
+    const auto dense = readStats(dir("dense")), sparse = readStats(dir("sparse"));
+    ASSERT_EQ(10u, sparse.size());
+    for (size_t f = 0; f < 10; ++f) {
+        EXPECT_NEAR(dense[f]["total_density"].get<double>(), sparse[f]["total_density"].get<double>(),
+                    0.01 * dense[f]["total_density"].get<double>())
+            << "frame " << f + 1;
+        EXPECT_LE(sparse[f]["pressure_iterations"].get<int>(), 30) << "frame " << f + 1;
+        EXPECT_LT(sparse[f]["divergence_max"].get<double>(), 1e-2) << "frame " << f + 1;
+    }
+}
+
 // A puff of smoke in a wind: it crosses tile borders and leaves the tiles it started in, which go
 // inactive behind it. Its mass must stay the dense run's.
 TEST_F(SparseDomainTest, PuffCarriedAcrossTilesKeepsItsMass)

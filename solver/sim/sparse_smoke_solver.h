@@ -60,6 +60,8 @@ public:
     TiledField& tiledDensity() { return mDensity; }
     TiledField& tiledTemperature() { return mTemperature; }
     const SparseGrid& sparseGrid() const { return mGrid; }
+    // Cells of the box the last projection ran on, or 0 when it ran over the tiles.
+    size_t projectionBoxCells() const { return mProjection.boxCells(); }
 
 private:
     void sources(const StepContext& ctx) override;
