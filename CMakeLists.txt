@@ -22,6 +22,13 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(StokeDependencies)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# ./stoke.sh test --sanitize (README, "Tests"): AddressSanitizer and UndefinedBehaviorSanitizer in a
+# build folder of their own. Any UB report stops the test that made it.
+option(STOKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(STOKE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # sqrt without errno: the same IEEE results, but inline, so loops with a sqrt vectorise. (Not
 # -ffast-math: NaN checks and bitwise determinism depend on IEEE behaviour.)
 add_compile_options(-fno-math-errno)

@@ -2,6 +2,7 @@
 # stoke.sh: set up, build and run stoke on a Debian 12 machine.
 #   ./stoke.sh demo    install what is missing, build, simulate and render scenes/campfire.json into out/campfire/
 #   ./stoke.sh test    install what is missing, build, run the whole test suite (ctest)
+#   ./stoke.sh test --sanitize   the same under AddressSanitizer and UBSan, in build-sanitize/
 #   ./stoke.sh build   install what is missing and build only
 set -euo pipefail
 
@@ -23,7 +24,7 @@ PACKAGES=(
 TEST_PACKAGES=(slurm-wlm munge)
 
 usage() {
-  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'
 }
 
 missing_packages() {
@@ -54,12 +55,13 @@ install_packages() {
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q $missing
 }
 
+# build [CMAKE OPTIONS...]
 build() {
   local launcher=()
   if command -v ccache >/dev/null 2>&1; then
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
@@ -78,10 +80,24 @@ case "$cmd" in
     ;;
   test)
     install_packages "${TEST_PACKAGES[@]}"
-    build
+    if [ "${2:-}" = "--sanitize" ]; then
+      # Its own folder, so the Release build stays as it is. Leaks in the OpenCL runtime's own
+      # allocations (PoCL keeps its device and compiler state until exit) are suppressed by
+      # tests/sanitize/lsan.supp; stoke's own are reported.
+      BUILD_DIR=${STOKE_SANITIZE_BUILD_DIR:-$ROOT/build-sanitize}
+      build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_SANITIZE=ON
+      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
+      export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitize/lsan.supp:print_suppressions=0}
+      export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    elif [ -n "${2:-}" ]; then
+      echo "stoke.sh: unknown option '$2' for test (expected --sanitize)" >&2
+      exit 2
+    else
+      build
+    fi
     export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$BUILD_DIR/pocl-cache}
     mkdir -p "$POCL_CACHE_DIR"
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1800
     ;;
   build)
     install_packages
