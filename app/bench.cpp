@@ -37,14 +37,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
-double median(std::vector<double> v)
-{
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // Ember advance: `count` particles spread over a 128^3 swirl, one RK3 substep each, median of 5
 // (the particles stay alive: the figure is the integrator's cost, not the compaction of the dead).
 Json particleRun(size_t count)
@@ -149,6 +141,14 @@ Scene resampledScene(const std::string& path, int res)
     s.grid.ny = std::max(4, int(size.y / dx + 0.5f));
     s.grid.nz = std::max(4, int(size.z / dx + 0.5f));
     return s;
+}
+
+double median(std::vector<double> v)
+{
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 int runBench(const BenchOptions& o)

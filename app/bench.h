@@ -32,6 +32,9 @@ struct BenchOptions {
 // A scene file's step resampled so that its longest axis has `res` cells (its sparse block kept).
 Scene resampledScene(const std::string& path, int res);
 
+// The median of a run's timings (0 for none): what every bench table reports.
+double median(std::vector<double> v);
+
 // Runs the benchmark, prints a table to stdout and writes the JSON if asked. Returns 0.
 int runBench(const BenchOptions& options);
 

@@ -1,5 +1,7 @@
 #include "app/bench_collider.h"
 
+#include "app/bench.h"
+
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -40,10 +42,6 @@ nlohmann::ordered_json colliderRun(const std::string& meshPath, const std::strin
         updateMs.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         voxelMs.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
     }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-    };
     std::vector<double> total(updateMs.size());
     for (size_t n = 0; n < total.size(); ++n) total[n] = updateMs[n] + voxelMs[n];
     return {{"mesh", meshPath},

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/backend.h"
+#include "app/bench.h"
 #include "solver/core/errors.h"
 #include "solver/core/process_memory.h"
 #include "solver/sim/bench_scenes.h"
@@ -34,14 +35,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
-
-double median(std::vector<double> v)
-{
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
