@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cassert>
 #include <cstring>
 #include <vector>
@@ -102,6 +103,21 @@ private:
 };
 
 using TiledField = TiledArray<float>;
+
+// The largest |value| over the stored samples of a tiled field. A non-finite value makes it
+// non-finite, unless skipNonFinite, where a chunk of samples holding one counts as 0 (the NaN scan
+// after the stage names it; a reach computed from it must stay finite).
+inline double maxAbs(const TiledField& f, bool skipNonFinite = false)
+{
+    const std::vector<float>& v = f.values();
+    constexpr size_t kChunk = 65536;
+    return parallelMax(int((v.size() + kChunk - 1) / kChunk), [&](int b) {
+        float m = 0.f;
+        for (size_t n = size_t(b) * kChunk, e = std::min(v.size(), n + kChunk); n < e; ++n)
+            m = std::max(m, std::fabs(v[n]));
+        return !skipNonFinite || std::isfinite(m) ? double(m) : 0.0;
+    });
+}
 
 // Reads of a tiled field through a tile's window (TileWindow): what a stage working on one tile
 // reads of it and its neighbours, without the index's lookup per read.

@@ -30,19 +30,6 @@ void requireSupported(const Scene& s)
     if (s.liquid.enabled) refuse("liquid", "a liquid");
 }
 
-// The largest |value| of a tiled field.
-double maxAbs(const TiledField& f)
-{
-    const std::vector<float>& v = f.values();
-    constexpr size_t kChunk = 65536;
-    return parallelMax(int((v.size() + kChunk - 1) / kChunk), [&](int b) {
-        float m = 0.f;
-        for (size_t n = size_t(b) * kChunk, e = std::min(v.size(), n + kChunk); n < e; ++n)
-            m = std::max(m, std::fabs(v[n]));
-        return double(m);
-    });
-}
-
 // Sum over the stored samples, tile by tile in slot order (the same bytes for any thread count).
 double tiledSum(const TiledField& f)
 {
@@ -156,10 +143,7 @@ float SparseSmokeSolver::speedBound(int frame) const
 
 SubstepReport SparseSmokeSolver::step(float dt, double timeEnd, int frame)
 {
-    SubstepReport report;
-    report.dt = dt;
-    const StepContext ctx{dt, timeEnd, frame, &report};
-    runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
+    SubstepReport report = runGasStep(mScene, static_cast<GasStageOps&>(*this), dt, timeEnd, frame);
     ++mStepIndex;
     return report;
 }

@@ -9,26 +9,6 @@
 #include "solver/step/tile_bricks.h"
 
 namespace stoke {
-namespace {
-
-// Cells along a brick's side before its apron: big enough that the apron is a small part of the
-// box, small enough to follow the smoke's shape.
-constexpr int kBrickCells = 64;
-
-double maxAbs(const TiledField& f)
-{
-    const std::vector<float>& v = f.values();
-    constexpr size_t kChunk = 65536;
-    return parallelMax(int((v.size() + kChunk - 1) / kChunk), [&](int b) {
-        float m = 0.f;
-        for (size_t n = size_t(b) * kChunk, e = std::min(v.size(), n + kChunk); n < e; ++n)
-            m = std::max(m, std::fabs(v[n]));
-        return std::isfinite(m) ? double(m) : 0.0;
-    });
-}
-
-}  // namespace
-
 void advectTiled(AdvectionScheme scheme, const GridSpec& g, const TileIndex& cells, const TiledMac& vel, float dt,
                  const std::vector<TiledField*>& scalars, TiledMac* velOut)
 {
@@ -37,7 +17,7 @@ void advectTiled(AdvectionScheme scheme, const GridSpec& g, const TileIndex& cel
     // trilinear bracket and one for the midpoint's velocity.
     const double s = double(dt) / double(g.dx);
     int reach = 0;
-    for (int a = 0; a < 3; ++a) reach = std::max(reach, int(std::ceil(s * maxAbs(vel.component(a)))));
+    for (int a = 0; a < 3; ++a) reach = std::max(reach, int(std::ceil(s * maxAbs(vel.component(a), true))));
     const int apron = scheme == AdvectionScheme::MacCormack ? 2 * (reach + 1) + 1 : reach + 2;
     const std::vector<TileBrick> bricks = activeBricks(g, cells, std::max(1, kBrickCells / cells.tile()), apron);
 

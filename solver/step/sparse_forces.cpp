@@ -9,7 +9,6 @@
 namespace stoke {
 namespace {
 
-constexpr int kBrickCells = 64;  // as advection's (sparse_advection.cpp)
 constexpr int kApron = 3;
 
 }  // namespace

@@ -17,6 +17,10 @@
 
 namespace stoke {
 
+// Cells along a brick's side before its apron: big enough that the apron is a small part of the
+// box, small enough to follow the smoke's shape. The stages that run over bricks share it.
+constexpr int kBrickCells = 64;
+
 struct TileBrick {
     std::array<int, 3> t0{}, t1{};  // the tiles it owns, [t0, t1) on the face lattices' extent
     std::array<int, 3> lo{}, hi{};  // the cells of its box, [lo, hi), apron included, clipped to the grid
