@@ -193,10 +193,8 @@ void ClSmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 SubstepReport ClSmokeSolver::step(float dt, double timeEnd, int frame)
 {
     SubstepReport report;
-    report.dt = dt;
-    const StepContext ctx{dt, timeEnd, frame, &report};
     try {
-        runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
+        report = runGasStep(mScene, static_cast<GasStageOps&>(*this), dt, timeEnd, frame);
     } catch (const cl::Error& e) {
         rethrowClError(e, "frame " + std::to_string(frame) + " of \"" + mScene.path + "\"");
     }

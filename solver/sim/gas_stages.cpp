@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "solver/sim/collider.h"
+#include "solver/sim/gas_solver.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
@@ -53,6 +54,15 @@ const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages()
         {StageId::Particles, 0u, &GasStageOps::moveEmbers, hasEmbers, nullptr},
     }};
     return stages;
+}
+
+SubstepReport runGasStep(const Scene& scene, GasStageOps& ops, float dt, double timeEnd, int frame)
+{
+    SubstepReport report;
+    report.dt = dt;
+    const StepContext ctx{dt, timeEnd, frame, &report};
+    runStages(gasStages(), scene, ops, ctx, &report.ms);
+    return report;
 }
 
 const GasFieldInfo& gasField(int field)

@@ -41,6 +41,10 @@ public:
 constexpr size_t kGasStageCount = 7;
 const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages();
 
+// One substep of dt seconds ending at timeEnd (s), during `frame`: the list run over `ops`, its
+// report (dt, per-stage milliseconds and what the stages fill in). Every gas backend's step().
+SubstepReport runGasStep(const Scene& scene, GasStageOps& ops, float dt, double timeEnd, int frame);
+
 // The fields a gas NaN scan can name, in the order a scan reports them; both backends index their
 // arrays or buffers by this order.
 enum GasField { kFieldVelX = 0, kFieldVelY, kFieldVelZ, kFieldDensity, kFieldTemperature, kFieldPressure,

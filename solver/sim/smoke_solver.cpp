@@ -130,10 +130,7 @@ void SmokeSolver::checkWrites(int frame, StageId stage, unsigned writes) const
 
 SubstepReport SmokeSolver::step(float dt, double timeEnd, int frame)
 {
-    SubstepReport report;
-    report.dt = dt;
-    const StepContext ctx{dt, timeEnd, frame, &report};
-    runStages(gasStages(), mScene, static_cast<GasStageOps&>(*this), ctx, &report.ms);
+    SubstepReport report = runGasStep(mScene, static_cast<GasStageOps&>(*this), dt, timeEnd, frame);
     ++mStepIndex;
     return report;
 }
