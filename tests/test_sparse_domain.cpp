@@ -27,7 +27,45 @@ namespace {
 
 using test::readBytes;
 using test::readStats;
-using SparseDomainTest = test::RunDirTest;
+
+class SparseDomainTest : public test::RunDirTest {
+protected:
+    // Frames 1-4 of `sc` on 2 threads (in DIR/two), on 1 (DIR/one), and stopped inside frame 3 then
+    // resumed (DIR/resumed): the three give the same cache bytes.
+    void expectSameBytesForThreadsAndResume(const Scene& sc)
+    {
+        RunOptions o;
+        o.lastFrame = 4;
+        o.outDir = dir("two");
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+            runSimulation(sc, o);
+        }
+        o.outDir = dir("one");
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+            runSimulation(sc, o);
+        }
+        std::atomic<bool> cancel{false};
+        RunOptions cut = o;
+        cut.outDir = dir("resumed");
+        cut.cancel = &cancel;
+        cut.onProgress = [&](const ProgressEvent& ev) {
+            if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
+        };
+        EXPECT_TRUE(runSimulation(sc, cut).cancelled);
+        RunOptions again = o;
+        again.outDir = dir("resumed");
+        again.resume = true;
+        runSimulation(sc, again);
+        for (int f = 1; f <= 4; ++f) {
+            const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
+            ASSERT_FALSE(a.empty());
+            EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
+            EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
+        }
+    }
+};
 
 // scenes/plume.json on a 2x coarser grid (0.0625 m cells, 32 x 48 x 32).
 Scene coarsePlume()
@@ -193,36 +231,7 @@ TEST_F(SparseDomainTest, SameBytesForAnyThreadCountAndAcrossResume)
     Scene sc = coarsePlume();
     sc.sparse.enabled = true;
     sc.time.cfl = 0.5f;  // several substeps a frame, so that the cut falls inside frame 3
-    RunOptions o;
-    o.lastFrame = 4;
-    o.outDir = dir("two");
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
-        runSimulation(sc, o);
-    }
-    o.outDir = dir("one");
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-        runSimulation(sc, o);
-    }
-    std::atomic<bool> cancel{false};
-    RunOptions cut = o;
-    cut.outDir = dir("resumed");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
-    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-    RunOptions again = o;
-    again.outDir = dir("resumed");
-    again.resume = true;
-    runSimulation(sc, again);
-    for (int f = 1; f <= 4; ++f) {
-        const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
-        ASSERT_FALSE(a.empty());
-        EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
-        EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
-    }
+    expectSameBytesForThreadsAndResume(sc);
 }
 
 // The campfire with embers, dense and sparse: the same smoke and fuel, and about as many embers.
@@ -272,37 +281,8 @@ TEST_F(SparseDomainTest, EmbersGiveTheSameBytesForAnyThreadCountAndAcrossResume)
     Scene sc = test::coarseCampfire();
     sc.sparse.enabled = true;
     sc.time.cfl = 1.f;  // several substeps a frame, so that the cut falls inside frame 3
-    RunOptions o;
-    o.lastFrame = 4;
-    o.outDir = dir("two");
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
-        runSimulation(sc, o);
-    }
-    o.outDir = dir("one");
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-        runSimulation(sc, o);
-    }
-    std::atomic<bool> cancel{false};
-    RunOptions cut = o;
-    cut.outDir = dir("resumed");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
-    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-    RunOptions again = o;
-    again.outDir = dir("resumed");
-    again.resume = true;
-    runSimulation(sc, again);
+    expectSameBytesForThreadsAndResume(sc);
     EXPECT_GT(readStats(dir("two"))[3]["ember_count"].get<int>(), 50) << "embers in flight";
-    for (int f = 1; f <= 4; ++f) {
-        const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
-        ASSERT_FALSE(a.empty());
-        EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
-        EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
-    }
 }
 
 // scenes/candle.json (a viscous fire, nu = 1.5e-5 m^2/s) on a 2x coarser grid (5 mm cells,
