@@ -51,14 +51,10 @@ public:
     void readExtra(std::istream& is, const std::string& path) override;
     const SparseFields* sparse() const override { return &mView; }
 
-    // Makes the tiles `mask` holds the active ones (tests start a state this way).
-    void activate(const TileMask& mask);
     // The state as dense arrays (inactive space as ambient air at rest), for a dense solver's
     // restore(): the bench times both from one state. Needs the dense grid's memory.
     SolverState denseState() const;
-    TiledMac& tiledVelocity() { return mVel; }
     TiledField& tiledDensity() { return mDensity; }
-    TiledField& tiledTemperature() { return mTemperature; }
     const SparseGrid& sparseGrid() const { return mGrid; }
     // Cells of the box the last projection ran on, or 0 when it ran over the tiles.
     size_t projectionBoxCells() const { return mProjection.boxCells(); }
@@ -73,6 +69,8 @@ private:
     void moveEmbers(const StepContext& ctx) override;
     void checkWrites(int frame, StageId stage, unsigned writes) const override;
     std::vector<TiledField*> cellFields();
+    // Makes the tiles `mask` holds the active ones (new tiles start as ambient air at rest).
+    void activate(const TileMask& mask);
     // Solid cells and the solids' face velocities over the active tiles; for moving colliders
     // posed at t1 (s), nothing left inside the solid, the faces on it moving with it.
     void voxelize();
