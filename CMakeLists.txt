@@ -29,6 +29,17 @@ if(STOKE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# ./stoke.sh fuzz (tests/fuzz/README.md): clang's libFuzzer, with every library instrumented for
+# coverage and built with AddressSanitizer and UBSan, in build-fuzz/.
+option(STOKE_FUZZ "Build the fuzz targets with libFuzzer (clang only)" OFF)
+if(STOKE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STOKE_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # sqrt without errno: the same IEEE results, but inline, so loops with a sqrt vectorise. (Not
 # -ffast-math: NaN checks and bitwise determinism depend on IEEE behaviour.)
 add_compile_options(-fno-math-errno)
@@ -100,11 +111,14 @@ target_link_libraries(stoke_anim PUBLIC stoke_core PRIVATE TinyGLTF::TinyGLTF)
 
 add_library(stoke_io STATIC
   solver/io/atomic_file.cpp
+  solver/io/file_writer.cpp
+  solver/io/digest_trailer.cpp
+  solver/io/output_lock.cpp
   solver/io/obj_writer.cpp
   solver/io/level_set_mesh.cpp
   solver/io/vdb_cache.cpp
   solver/io/vdb_points.cpp)
-target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb)
+target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb PkgConfig::XXHASH)
 
 add_library(stoke_sim STATIC
   solver/sim/bench_scenes.cpp

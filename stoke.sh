@@ -4,6 +4,8 @@
 #   ./stoke.sh test    install what is missing, build, run the whole test suite (ctest)
 #   ./stoke.sh test --sanitize   the same under AddressSanitizer and UBSan, in build-sanitize/
 #   ./stoke.sh build   install what is missing and build only
+#   ./stoke.sh fuzz [SECONDS] [TARGET...]   build the fuzz targets with clang's libFuzzer in build-fuzz/
+#                      and run each for SECONDS (default 600); tests/fuzz/README.md
 set -euo pipefail
 
 cd "$(dirname "$0")"
@@ -15,16 +17,18 @@ JOBS=${STOKE_JOBS:-$(nproc 2>/dev/null || echo 2)}
 PACKAGES=(
   build-essential cmake ccache pkg-config
   libtbb-dev libopenvdb-dev libopenvdb-tools libblosc-dev libboost-iostreams-dev
-  nlohmann-json3-dev libtinygltf-dev libcli11-dev libgtest-dev libbenchmark-dev
+  nlohmann-json3-dev libtinygltf-dev libcli11-dev libgtest-dev libbenchmark-dev libxxhash-dev
   libopenimageio-dev openimageio-tools ffmpeg
   ocl-icd-opencl-dev pocl-opencl-icd opencl-headers opencl-clhpp-headers clinfo
 )
 # Only `test` needs these: stoke farm's tests start a private one-node Slurm
 # (tests/farm/start_slurm.sh, docs/farm.md).
 TEST_PACKAGES=(slurm-wlm munge)
+# Only `fuzz` needs these: clang and its libFuzzer runtime.
+FUZZ_PACKAGES=(clang libfuzzer-14-dev)
 
 usage() {
-  sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'
 }
 
 missing_packages() {
@@ -62,7 +66,8 @@ build() {
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
   cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "$@" >/dev/null
-  cmake --build "$BUILD_DIR" -j "$JOBS"
+  # shellcheck disable=SC2086 # BUILD_TARGETS is a word list
+  cmake --build "$BUILD_DIR" -j "$JOBS" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
 }
 
 cmd=${1:-}
@@ -102,6 +107,32 @@ case "$cmd" in
   build)
     install_packages
     build
+    ;;
+  fuzz)
+    install_packages "${FUZZ_PACKAGES[@]}"
+    seconds=${2:-600}
+    shift $(( $# >= 2 ? 2 : 1 ))
+    BUILD_DIR=${STOKE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}
+    BUILD_TARGETS="fuzz_scene fuzz_render_block fuzz_gltf fuzz_obj fuzz_checkpoint fuzz_cache" \
+      CXX=clang++ CC=clang build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_FUZZ=ON
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+    export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+    failed=0
+    while read -r target seeds; do
+      if [ $# -gt 0 ] && [[ " $* " != *" $target "* && " $* " != *" ${target#fuzz_} "* ]]; then continue; fi
+      # New inputs go to build-fuzz/corpus/TARGET (the first folder); crashes to findings/TARGET/.
+      mkdir -p "$BUILD_DIR/corpus/$target" "$BUILD_DIR/findings/$target"
+      echo "stoke.sh: fuzzing $target for $seconds s"
+      # shellcheck disable=SC2086 # the seed list is words
+      if ! "$BUILD_DIR/tests/fuzz/$target" "$BUILD_DIR/corpus/$target" $seeds -max_total_time="$seconds" \
+          -timeout=20 -rss_limit_mb=4096 -artifact_prefix="$BUILD_DIR/findings/$target/" \
+          >"$BUILD_DIR/findings/$target.log" 2>&1; then
+        echo "stoke.sh: $target found a problem: $BUILD_DIR/findings/$target.log" >&2
+        failed=1
+      fi
+      tail -n 2 "$BUILD_DIR/findings/$target.log"
+    done <"$BUILD_DIR/fuzz_seeds.txt"
+    exit $failed
     ;;
   ""|-h|--help|help)
     usage

@@ -131,6 +131,7 @@ Json sparseRun(const Scene& scene, const std::string& label, const BenchOptions&
         {
             std::error_code ec;
             std::filesystem::remove(path, ec);
+            std::filesystem::remove(previousCheckpointPath(path), ec);
         }
     } removeCheckpoint{ckpt};
     writeCheckpoint(ckpt, CheckpointHeader{frame - 1, t, 0}, *sparse);

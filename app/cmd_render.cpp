@@ -24,6 +24,7 @@
 #include "render/render_bench.h"
 #include "render/render_job.h"
 #include "solver/core/errors.h"
+#include "solver/io/output_lock.h"
 #include "solver/sim/scene_loader.h"
 
 namespace stoke {
@@ -33,7 +34,7 @@ struct RenderArgs {
     std::string scene, cache, out, frames, resolution;
     std::vector<std::string> vdb;
     int spp = 0, threads = 0;
-    bool quiet = false, skipExisting = false, noFlipbook = false;
+    bool quiet = false, skipExisting = false, noFlipbook = false, shareOut = false;
 };
 
 std::pair<int, int> parseResolution(const std::string& text)
@@ -130,6 +131,7 @@ int cmdRender(const RenderArgs& a)
         opt.lastFrame = f1;
     }
     opt.skipExisting = a.skipExisting;
+    opt.shareOutDir = a.shareOut;
     opt.movie = !a.noFlipbook;
     if (a.spp > 0) opt.samples = a.spp;
     if (!a.resolution.empty()) opt.resolution = parseResolution(a.resolution);
@@ -160,6 +162,9 @@ int cmdRender(const RenderArgs& a)
         std::fprintf(stderr, "stoke: error: %d frame%s could not be rendered:\n", r.failed, r.failed == 1 ? "" : "s");
         for (const FrameOutcome& f : r.frames)
             if (!f.ok) std::fprintf(stderr, "  frame %d: %s\n", f.frame, f.error.c_str());
+        if (ok > 0)
+            std::fprintf(stderr, "stoke: the other %d frame%s are complete in %s/render/ and kept\n", ok,
+                         ok == 1 ? "" : "s", r.outDir.c_str());
         return 1;
     }
     return 0;
@@ -257,6 +262,9 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
                 "Skip frames whose EXR and PNG preview already exist (what a farm task that is run again does)");
     r->add_flag("--no-flipbook", render->noFlipbook,
                 "Make no mp4 flipbook (a farm task renders only part of the sequence)");
+    r->add_flag("--share-out", render->shareOut,
+                "Share the output folder with other --share-out renders (farm tasks writing disjoint frames) "
+                "instead of holding it alone");
     r->add_flag("-q,--quiet", render->quiet, "No progress output");
     out.push_back({r, [render] { return cmdRender(*render); }});
 
@@ -310,7 +318,10 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
                        // A bad render flag or render block is reported before the simulation, not
                        // after it.
                        if (!runRender->resolution.empty()) parseResolution(runRender->resolution);
-                       sceneRenderSettings(loadScene(sim->scene));
+                       const Scene scene = loadScene(sim->scene);
+                       sceneRenderSettings(scene);
+                       // Held across both halves, so no other run slips in between them.
+                       const OutputLock lock(sim->out.empty() ? scene.output.dir : sim->out, "stoke run");
                        const int status = runSim(*sim);
                        if (status != 0) return status;
                        RenderArgs a = *runRender;

@@ -297,6 +297,10 @@ int cmdSim(const SimArgs& a)
                       s.pressureIterations, s.divergenceMax, ms / 1000.0);
         progress.frameDone(ev.frame, detail);
     };
+    opt.onWarning = [&](const std::string& text) {
+        progress.finish();
+        std::fprintf(stderr, "stoke: warning: %s\n", text.c_str());
+    };
     std::signal(SIGINT, onSigint);
     RunResult r;
     try {

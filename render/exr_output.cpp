@@ -6,11 +6,14 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/file_writer.h"
 
 #ifndef STOKE_VERSION
 #define STOKE_VERSION "0.0.0"
@@ -24,12 +27,22 @@ using namespace OIIO;
 void writeImage(const std::string& path, const char* format, const ImageSpec& spec, TypeDesc pixelType,
                 const void* pixels)
 {
-    writeFileAtomically(path, [&](const std::string& tmp) {
+    // OpenImageIO encodes into memory and FileWriter writes the bytes, so a failing write keeps the
+    // system's reason ("No space left on device"), which OpenImageIO's own file output drops.
+    std::vector<unsigned char> bytes;
+    {
+        Filesystem::IOVecOutput memory(bytes);
         std::unique_ptr<ImageOutput> out = ImageOutput::create(format);
         if (!out) throw IoError(path + ": OpenImageIO has no " + format + " writer (" + OIIO::geterror() + ")");
-        if (!out->open(tmp, spec)) throw IoError(path + ": cannot write (" + out->geterror() + ")");
+        if (!out->set_ioproxy(&memory)) throw IoError(path + ": OpenImageIO cannot encode " + format + " in memory");
+        if (!out->open(path, spec)) throw IoError(path + ": cannot write (" + out->geterror() + ")");
         if (!out->write_image(pixelType, pixels)) throw IoError(path + ": cannot write (" + out->geterror() + ")");
         if (!out->close()) throw IoError(path + ": cannot write (" + out->geterror() + ")");
+    }
+    writeFileAtomically(path, [&](const std::string& tmp) {
+        FileWriter file(tmp);
+        file.stream().write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        file.close();
     });
 }
 

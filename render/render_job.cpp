@@ -28,6 +28,7 @@
 #include "render/volume_grid.h"
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/output_lock.h"
 #include "solver/io/vdb_cache.h"
 
 extern char** environ;
@@ -280,6 +281,8 @@ RenderJobResult runRenderJob(const RenderRequest& request, const RenderJobOption
     }
 
     const std::string renderDir = result.outDir + "/render", previewDir = result.outDir + "/preview";
+    const OutputLock lock(result.outDir, "stoke render",
+                          o.shareOutDir ? OutputLock::Mode::Shared : OutputLock::Mode::Exclusive);
     makeDirectories(renderDir);
     makeDirectories(previewDir);
 

@@ -61,6 +61,9 @@ struct RenderJobOptions {
     // Skip a frame whose EXR and PNG preview both exist (each is written atomically, so an existing
     // file is a whole one): a farm task that is run again redoes only what is missing.
     bool skipExisting = false;
+    // Share the output folder with other sharing runs (farm tasks rendering disjoint frames) rather
+    // than hold it alone (solver/io/output_lock.h).
+    bool shareOutDir = false;
     std::function<void(const RenderProgress&)> onProgress;  // called from worker threads too
 };
 

@@ -23,6 +23,8 @@ stoke_add_test(test_io SOURCES test_vdb_cache.cpp LIBS stoke_io)
 stoke_add_test(test_sim SOURCES test_smoke_solver.cpp test_stages.cpp test_simulation.cpp test_cli.cpp test_combustion.cpp
   test_fire_run.cpp test_sparse_domain.cpp LIBS stoke_sim nlohmann_json::nlohmann_json)
 add_dependencies(test_sim stoke)
+# Full disks, damaged checkpoints and busy output folders (docs/reliability.md).
+stoke_add_test(test_reliability SOURCES test_reliability.cpp LIBS stoke_sim stoke_render)
 stoke_add_test(test_embers SOURCES test_embers.cpp LIBS stoke_sim stoke_io)
 find_package(OpenCL QUIET)
 if(OpenCL_FOUND)
@@ -79,3 +81,5 @@ add_test(NAME farm_slurm COMMAND test_farm_slurm)
 set_tests_properties(farm_slurm PROPERTIES LABELS farm TIMEOUT 300 RESOURCE_LOCK slurm)
 # The FLIP liquid: transfers, a still pool, volume, solids, determinism and resume.
 stoke_add_test(test_liquid SOURCES test_liquid.cpp LIBS stoke_sim stoke_io)
+# The fuzz targets: short replays of their seeds here, libFuzzer under ./stoke.sh fuzz.
+add_subdirectory(fuzz)

@@ -33,6 +33,29 @@ inline std::vector<nlohmann::json> readStats(const std::string& dir)
     return out;
 }
 
+// Flips the low bit of the byte at `offset`, as a bad disk or a torn copy would.
+inline void flipByte(const std::string& path, std::streamoff offset)
+{
+    std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
+    f.seekg(offset);
+    char c = 0;
+    f.get(c);
+    f.seekp(offset);
+    f.put(char(c ^ 1));
+}
+
+// The message of the std::exception `f` throws, or "" when it throws none.
+template <typename F>
+std::string errorMessage(F&& f)
+{
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return {};
+}
+
 // A folder of its own for each test (named by process and test), removed afterwards.
 class RunDirTest : public ::testing::Test {
 protected:

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -53,6 +54,10 @@ protected:
         std::ofstream(path) << text;
         return path;
     }
+    // Starts `stoke sim` on the tiny scene made 400 frames long into `out`, in the background with
+    // its stderr in `log`, and waits for its first frame. Returns its pid and, in *scenePath, the
+    // scene file.
+    pid_t startLongRun(const std::string& out, const std::string& log, std::string* scenePath);
     fs::path mDir;
 };
 
@@ -63,6 +68,26 @@ const char* kTinyScene = R"({
   "sources": [{"shape": {"type": "sphere", "center": [0.25, 0.15, 0.25], "radius": 0.1},
                "density": 2, "temperature": 600}]
 })";
+
+pid_t CliTest::startLongRun(const std::string& out, const std::string& log, std::string* scenePath)
+{
+    std::string scene = kTinyScene;
+    const std::string endFrame = "\"end_frame\": 3";
+    scene.replace(scene.find(endFrame), endFrame.size(), "\"end_frame\": 400");
+    *scenePath = write("tiny.json", scene);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        FILE* f = freopen(log.c_str(), "w", stderr);
+        (void)f;
+        execl(STOKE_BINARY, STOKE_BINARY, "sim", scenePath->c_str(), "--out", out.c_str(),
+              static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    const std::string first = out + "/cache/tiny.0001.vdb";
+    for (int n = 0; n < 600 && pid > 0 && !fs::exists(first); ++n) usleep(50000);
+    EXPECT_TRUE(fs::exists(first)) << "the first frame should appear within 30 s";
+    return fs::exists(first) ? pid : -1;
+}
 
 TEST_F(CliTest, VersionAndHelpListEveryFlag)
 {
@@ -272,23 +297,11 @@ TEST_F(CliTest, SimWritesCachesStatsAndPlainProgressLines)
 TEST_F(CliTest, CtrlCKeepsCompleteFramesAndResumeFinishesTheRun)
 {
     // A longer run of the tiny scene; SIGINT after its first frame is reported.
-    std::string scene = kTinyScene;
-    const std::string endFrame = "\"end_frame\": 3";
-    scene.replace(scene.find(endFrame), endFrame.size(), "\"end_frame\": 400");
-    const std::string path = write("tiny.json", scene);
     const std::string out = (mDir / "out").string();
     const std::string log = (mDir / "log.txt").string();
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-        FILE* f = freopen(log.c_str(), "w", stderr);
-        (void)f;
-        execl(STOKE_BINARY, STOKE_BINARY, "sim", path.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    const std::string first = out + "/cache/tiny.0001.vdb";
-    for (int n = 0; n < 600 && !fs::exists(first); ++n) usleep(50000);
-    ASSERT_TRUE(fs::exists(first)) << "the first frame should appear within 30 s";
+    std::string path;
+    const pid_t pid = startLongRun(out, log, &path);
+    ASSERT_GT(pid, 0);
     kill(pid, SIGINT);
     int st = 0;
     waitpid(pid, &st, 0);
@@ -304,6 +317,55 @@ TEST_F(CliTest, CtrlCKeepsCompleteFramesAndResumeFinishesTheRun)
     const Result resumed = run("sim " + path + " --out " + out + " --resume --quiet --frames 1-6");
     EXPECT_EQ(0, resumed.status) << resumed.output;
     EXPECT_TRUE(fs::exists(out + "/cache/tiny.0006.vdb"));
+}
+
+// One writer per output folder: a second sim or render on a folder a run is writing is refused at
+// once, naming the holder; the claim dies with a killed run; shared claims (farm render tasks,
+// --share-out) run beside each other but not beside a run that holds the folder alone.
+TEST_F(CliTest, SecondRunOnABusyFolderIsRefusedAndAKilledRunsClaimDiesWithIt)
+{
+    const std::string out = (mDir / "out").string();
+    std::string path;
+    const pid_t pid = startLongRun(out, "/dev/null", &path);
+    ASSERT_GT(pid, 0);
+
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    const std::string refused = "stoke: error: " + out + ": another stoke run is writing this folder (stoke sim, pid " +
+                                std::to_string(long(pid)) + " on host " + host +
+                                "); wait for it to end or choose another output folder\n";
+    const Result sim = run("sim " + path + " --out " + out + " --quiet");
+    EXPECT_EQ(1, sim.status);
+    EXPECT_EQ(refused, sim.output);
+    const Result render = run("render " + path + " --cache " + out + " --quiet");
+    EXPECT_EQ(1, render.status);
+    EXPECT_EQ(refused, render.output);
+    EXPECT_EQ(refused, run("render " + path + " --cache " + out + " --share-out --quiet").output);
+    EXPECT_FALSE(fs::exists(out + "/render")) << "a refused render writes nothing";
+
+    kill(pid, SIGKILL);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    const Result resumed = run("sim " + path + " --out " + out + " --resume --quiet --frames 1-2");
+    EXPECT_EQ(0, resumed.status) << resumed.output;
+
+    // A shared holder (as a farm task is) admits another shared one and refuses a sim.
+    const std::string lock = out + "/.stoke.lock";
+    FILE* holder = popen(("flock -s " + lock + " -c 'echo $$; exec sleep 30' 2>&1").c_str(), "r");
+    ASSERT_NE(nullptr, holder);
+    char line[32] = {};
+    ASSERT_NE(nullptr, fgets(line, sizeof line, holder));
+    const pid_t sleeper = pid_t(std::atol(line));
+    ASSERT_GT(sleeper, 0) << line;
+    const Result shared = run("render " + path + " --cache " + out + " --frames 1-2 --share-out --quiet --no-flipbook");
+    EXPECT_EQ(0, shared.status) << shared.output;
+    const Result alone = run("sim " + path + " --out " + out + " --quiet --frames 1-2");
+    EXPECT_EQ(1, alone.status);
+    EXPECT_NE(std::string::npos,
+              alone.output.find(out + ": another stoke run is writing this folder (stoke render, pid "))
+        << alone.output;
+    kill(sleeper, SIGKILL);
+    pclose(holder);
 }
 
 }  // namespace

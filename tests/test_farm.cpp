@@ -114,7 +114,8 @@ TEST_F(FarmTest, RenderTaskRendersItsChunkAndRecordsItsExit)
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(readText(path("stoke.args")),
               "render\n/scenes/my "
-              "plume.json\n--cache\n/c\n--spp\n4\n--frames\n5-6\n--skip-existing\n--no-flipbook\n--threads\n2\n");
+              "plume.json\n--cache\n/c\n--spp\n4\n--frames\n5-6\n--skip-existing\n--no-flipbook\n--share-out\n"
+              "--threads\n2\n");
     EXPECT_EQ(readText(path("state/77_3.exit")), "0\n");
     // The last chunk is cut at the range's end; a task outside the array is refused.
     r = runShell("SLURM_ARRAY_JOB_ID=77 SLURM_ARRAY_TASK_ID=4 bash " + quoted(path("job.sh")));

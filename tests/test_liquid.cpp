@@ -14,6 +14,7 @@
 #include "solver/liquid/free_surface_pressure.h"
 #include "solver/liquid/liquid_solver.h"
 #include "solver/sim/scene_loader.h"
+#include "solver/sim/checkpoint.h"
 #include "solver/sim/simulation.h"
 #include "tests/run_test_support.h"
 
@@ -211,6 +212,11 @@ TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f;
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("c"), sc.name, f))) << "frame " << f << " after resume";
     }
+    // The checksum covers the particles, the checkpoint's last part: one flipped bit there is refused.
+    const std::string ckpt = checkpointPath(dir("c"), sc.name);
+    test::flipByte(ckpt, std::streamoff(std::filesystem::file_size(ckpt)) - 20);
+    EXPECT_EQ(ckpt + ": the checkpoint is damaged (its checksum does not match its content)",
+              test::errorMessage([&] { readCheckpointHeader(ckpt); }));
 }
 
 // Max error of the pressure inside a ball of liquid of radius R = 0.3 m with p = 0 outside, for

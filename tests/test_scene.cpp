@@ -607,6 +607,14 @@ TEST(SceneErrors, InvalidJsonGivesLineAndColumn)
               "object - unexpected end of input; expected '}'");
 }
 
+// A number beyond a double (found by tests/fuzz/fuzz_scene) is a clean error, not nlohmann's
+// out_of_range escaping the loader.
+TEST(SceneErrors, NumberBeyondADoubleIsInvalidJson)
+{
+    EXPECT_EQ(errorOf(R"({"domain": {"voxel_size": 0.9e625}})"),
+              "scenes/test.json: invalid JSON: number overflow parsing '0.9e625'");
+}
+
 TEST(SceneErrors, MissingFile)
 {
     const std::string path = std::string(STOKE_SOURCE_DIR) + "/scenes/no_such_scene.json";

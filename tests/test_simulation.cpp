@@ -168,5 +168,105 @@ TEST_F(SimulationTest, ResumeWithoutCheckpointIsAClearError)
     }
 }
 
+constexpr const char* kChecksumMismatch = ": the checkpoint is damaged (its checksum does not match its content)";
+
+// The small plume's first `frames` frames into `out`; returns the newest and previous checkpoints.
+struct Generations {
+    std::string newest, previous;
+};
+Generations runWithGenerations(const Scene& sc, const std::string& out, int frames)
+{
+    RunOptions o;
+    o.outDir = out;
+    o.lastFrame = frames;
+    runSimulation(sc, o);
+    const std::string newest = checkpointPath(out, sc.name);
+    return {newest, previousCheckpointPath(newest)};
+}
+
+// One flipped bit in the newest checkpoint: it is refused, the resume falls back to the previous
+// generation and says so, and the frames it then redoes equal the straight run's.
+TEST_F(SimulationTest, DamagedCheckpointFallsBackToThePreviousGeneration)
+{
+    const Scene sc = test::smallPlume(12);
+    runWithGenerations(sc, dir("straight"), 5);
+    const Generations g = runWithGenerations(sc, dir("damaged"), 4);
+    const std::string &newest = g.newest, &previous = g.previous;
+    EXPECT_EQ(dir("damaged") + "/checkpoint/" + sc.name + ".prev.ckpt", previous);
+    EXPECT_EQ(4, readCheckpointHeader(newest).frame);
+    EXPECT_EQ(3, readCheckpointHeader(previous).frame);
+    test::flipByte(newest, std::streamoff(fs::file_size(newest) / 2));
+    EXPECT_EQ(newest + kChecksumMismatch, test::errorMessage([&] { readCheckpointHeader(newest); }));
+
+    std::vector<std::string> warnings;
+    RunOptions resume;
+    resume.outDir = dir("damaged");
+    resume.lastFrame = 5;
+    resume.resume = true;
+    resume.onWarning = [&](const std::string& w) { warnings.push_back(w); };
+    const RunResult r = runSimulation(sc, resume);
+    EXPECT_EQ(4, r.firstFrame);
+    ASSERT_EQ(1u, warnings.size());
+    EXPECT_EQ(newest + kChecksumMismatch + "; resuming from the previous checkpoint, " + previous + " (frame 3)",
+              warnings[0]);
+    for (int f = 1; f <= 5; ++f)
+        EXPECT_EQ(readBytes(cacheFramePath(dir("straight"), sc.name, f)),
+                  readBytes(cacheFramePath(dir("damaged"), sc.name, f)))
+            << "frame " << f;
+    EXPECT_EQ(5u, readStats(dir("damaged")).size());
+    EXPECT_EQ(readBytes(checkpointPath(dir("straight"), sc.name)), readBytes(newest));
+}
+
+TEST_F(SimulationTest, ResumeRefusesWhenBothGenerationsAreDamaged)
+{
+    const Scene sc = test::smallPlume(12);
+    const Generations g = runWithGenerations(sc, dir("both"), 2);
+    const std::string &newest = g.newest, &previous = g.previous;
+    test::flipByte(newest, 100);
+    test::flipByte(previous, std::streamoff(fs::file_size(previous)) - 3);
+    RunOptions o;
+    o.outDir = dir("both");
+    o.resume = true;
+    o.lastFrame = 3;
+    EXPECT_EQ(newest + kChecksumMismatch + "; the previous generation cannot be used either (" + previous +
+                  kChecksumMismatch + "); run without --resume to start over",
+              test::errorMessage([&] { runSimulation(sc, o); }));
+    EXPECT_FALSE(fs::exists(cacheFramePath(dir("both"), sc.name, 3)));
+}
+
+// A kill between the two renames leaves no newest file; a truncated or foreign one is refused.
+TEST_F(SimulationTest, MissingTruncatedOrForeignCheckpoints)
+{
+    const Scene sc = test::smallPlume(12);
+    const Generations g = runWithGenerations(sc, dir("gone"), 3);
+    const std::string &newest = g.newest, &previous = g.previous;
+    const std::string bytes = readBytes(newest);
+
+    fs::remove(newest);
+    std::vector<std::string> warnings;
+    RunOptions resume;
+    resume.outDir = dir("gone");
+    resume.lastFrame = 3;
+    resume.resume = true;
+    resume.onWarning = [&](const std::string& w) { warnings.push_back(w); };
+    EXPECT_EQ(3, runSimulation(sc, resume).firstFrame);
+    ASSERT_EQ(1u, warnings.size());
+    EXPECT_EQ(newest + ": the checkpoint is missing (the run was stopped while replacing it); resuming from the "
+                       "previous checkpoint, " + previous + " (frame 2)",
+              warnings[0]);
+    EXPECT_EQ(bytes, readBytes(newest)) << "frame 3 redone, to the same state";
+
+    std::ofstream(newest, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size() - 9));
+    EXPECT_EQ(newest + kChecksumMismatch, test::errorMessage([&] { readCheckpointHeader(newest); }));
+    std::ofstream(newest, std::ios::binary | std::ios::trunc).write(bytes.data(), 12);
+    EXPECT_EQ(newest + ": checkpoint is truncated", test::errorMessage([&] { readCheckpointHeader(newest); }));
+    std::string older = bytes;
+    older[7] = '3';
+    std::ofstream(newest, std::ios::binary | std::ios::trunc).write(older.data(), std::streamsize(older.size()));
+    EXPECT_EQ(newest + ": the checkpoint was written by another version of stoke (format 3, this one reads 4); "
+                       "run without --resume to start over",
+              test::errorMessage([&] { readCheckpointHeader(newest); }));
+}
+
 }  // namespace
 }  // namespace stoke

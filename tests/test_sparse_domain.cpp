@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 #include "solver/io/vdb_cache.h"
@@ -64,6 +65,11 @@ protected:
             EXPECT_EQ(a, readBytes(cacheFramePath(dir("one"), sc.name, f))) << "frame " << f;
             EXPECT_EQ(a, readBytes(cacheFramePath(dir("resumed"), sc.name, f))) << "frame " << f;
         }
+        // The tile list and pools end the checkpoint; the checksum covers them.
+        const std::string ckpt = checkpointPath(dir("resumed"), sc.name);
+        test::flipByte(ckpt, std::streamoff(std::filesystem::file_size(ckpt)) - 20);
+        EXPECT_EQ(ckpt + ": the checkpoint is damaged (its checksum does not match its content)",
+                  test::errorMessage([&] { readCheckpointHeader(ckpt); }));
     }
 };
 

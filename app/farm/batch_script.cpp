@@ -95,7 +95,8 @@ std::string renderTaskBody(const std::string& stoke, const std::string& scene,
     o << "last=$(( first + " << chunk - 1 << " ))\n";
     o << "(( last > " << lastFrame << " )) && last=" << lastFrame << "\n";
     o << "cmd=(" << shellQuote(stoke) << " render " << shellQuote(scene) << wordList(renderArgs)
-      << " --frames \"$first-$last\" --skip-existing --no-flipbook --threads \"${SLURM_CPUS_PER_TASK:-1}\")\n";
+      << " --frames \"$first-$last\" --skip-existing --no-flipbook --share-out"
+      << " --threads \"${SLURM_CPUS_PER_TASK:-1}\")\n";
     return o.str();
 }
 

@@ -54,8 +54,8 @@ void syncParentDirectory(const std::string& path)
 
 }  // namespace
 
-void writeFileAtomically(const std::string& path,
-                         const std::function<void(const std::string&)>& write)
+void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write,
+                         const std::string& keepPreviousAs)
 {
     // Same folder as the target, so the rename never crosses a file system; the pid keeps two runs
     // writing the same cache from clobbering each other's temporary.
@@ -70,6 +70,10 @@ void writeFileAtomically(const std::string& path,
 
     const std::string reason = syncFile(tmpPath);
     if (!reason.empty()) failWrite(path, tmpPath, reason);
+    if (!keepPreviousAs.empty() && ::access(path.c_str(), F_OK) == 0 &&
+        ::rename(path.c_str(), keepPreviousAs.c_str()) != 0) {
+        failWrite(path, tmpPath, "rename to " + keepPreviousAs + " failed: " + errnoText(errno));
+    }
     if (::rename(tmpPath.c_str(), path.c_str()) != 0) {
         failWrite(path, tmpPath, "rename from " + tmpPath + " failed: " + errnoText(errno));
     }

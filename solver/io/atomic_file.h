@@ -10,7 +10,10 @@ namespace stoke {
 // Calls write(tmpPath) to produce the file, then renames it into place. On any failure (the writer
 // throws, the disk is full, the rename fails) the temporary file is removed and IoError is thrown
 // naming `path`; an existing file at `path` is left untouched.
-void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
+// With `keepPreviousAs`, a file already at `path` is renamed there just before the new one takes its
+// place (two generations: a reader finds the new file, or the old one under either name).
+void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write,
+                         const std::string& keepPreviousAs = {});
 
 // Creates the directory and its parents. Throws IoError.
 void makeDirectories(const std::string& dir);

@@ -156,6 +156,13 @@ json JsonReader::parse(const std::string& text) const
         }
         throw SceneError(mFile + ": invalid JSON at line " + std::to_string(line) + ", column " +
                          std::to_string(column) + ": " + reason);
+    } catch (const json::exception& e) {
+        // Not a syntax error but a value nlohmann cannot hold (a number beyond a double, found by
+        // tests/fuzz/fuzz_scene), which carries no position. Drop its "[json.exception...] ".
+        std::string reason = e.what();
+        const size_t tag = reason.find("] ");
+        if (tag != std::string::npos) reason = reason.substr(tag + 2);
+        throw SceneError(mFile + ": invalid JSON: " + reason);
     }
 }
 

@@ -26,6 +26,7 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/file_writer.h"
 #include "solver/io/vdb_points.h"
 
 namespace stoke {
@@ -51,15 +52,9 @@ public:
         openvdb::io::Archive::write(buffer, grids, /*seekable=*/true, meta);
         std::string bytes = buffer.str();
         makeUuidDeterministic(&bytes);
-        errno = 0;
-        std::ofstream os(filename(),
-                         std::ios_base::out | std::ios_base::binary | std::ios_base::trunc);
-        if (!os) throw IoError(filename() + ": cannot create (" + lastSystemError() + ")");
-        os.write(bytes.data(), std::streamsize(bytes.size()));
-        os.flush();
-        if (!os) throw IoError(filename() + ": write failed (" + lastSystemError() + ")");
-        os.close();
-        if (os.fail()) throw IoError(filename() + ": close failed (" + lastSystemError() + ")");
+        FileWriter file(filename());
+        file.stream().write(bytes.data(), std::streamsize(bytes.size()));
+        file.close();
     }
 
 private:
@@ -88,11 +83,6 @@ private:
         }
     }
 
-    // iostreams keep no error code; errno still holds the failing write(2)'s reason in practice.
-    static std::string lastSystemError()
-    {
-        return errno != 0 ? std::string(std::strerror(errno)) : std::string("unknown I/O error");
-    }
 };
 
 bool isReservedGridMetaName(const std::string& key)

@@ -1,18 +1,23 @@
 // Binary checkpoints: a fixed header, then the raw float arrays in the solver's own layout
-// (kernels/layout.h), little-endian as on every machine stoke targets.
+// (kernels/layout.h), little-endian as on every machine stoke targets, then the checksum trailer.
 #include "solver/sim/checkpoint.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/digest_trailer.h"
+#include "solver/io/file_writer.h"
 #include "solver/sim/embers.h"
 
 namespace stoke {
 namespace {
 
-constexpr char kMagic[8] = {'S', 'T', 'O', 'K', 'E', 'C', 'K', '3'};
+// The last byte is the format: 4 added the checksum trailer and the previous generation.
+constexpr char kMagic[8] = {'S', 'T', 'O', 'K', 'E', 'C', 'K', '4'};
+constexpr size_t kTrailerBytes = sizeof(uint64_t);
 
 template <typename T>
 void put(std::ostream& os, const T& v)
@@ -49,8 +54,12 @@ CheckpointHeader readHeader(std::istream& is, const std::string& path)
 {
     char magic[8];
     is.read(magic, sizeof magic);
-    if (!is || std::memcmp(magic, kMagic, sizeof magic) != 0)
+    if (!is || std::memcmp(magic, kMagic, sizeof magic - 1) != 0)
         throw IoError(path + ": not a stoke checkpoint");
+    if (magic[7] != kMagic[7])
+        throw IoError(path + ": the checkpoint was written by another version of stoke (format " +
+                      std::string(1, magic[7]) + ", this one reads " + std::string(1, kMagic[7]) +
+                      "); run without --resume to start over");
     CheckpointHeader h;
     int32_t frame = 0;
     get(is, &frame);
@@ -61,6 +70,18 @@ CheckpointHeader readHeader(std::istream& is, const std::string& path)
     return h;
 }
 
+// Opens the file, reads its header, then checks its checksum: the header first, so that a file of
+// another format gets that message rather than a checksum's.
+CheckpointHeader openChecked(const std::string& path, std::ifstream* is)
+{
+    is->open(path, std::ios::binary);
+    if (!*is) throw IoError(path + ": no checkpoint to resume from");
+    const CheckpointHeader h = readHeader(*is, path);
+    const std::string problem = digestTrailerProblem(path);
+    if (!problem.empty()) throw IoError(path + ": the checkpoint is damaged (" + problem + ")");
+    return h;
+}
+
 }  // namespace
 
 std::string checkpointPath(const std::string& outDir, const std::string& sceneName)
@@ -68,10 +89,19 @@ std::string checkpointPath(const std::string& outDir, const std::string& sceneNa
     return outDir + "/checkpoint/" + sceneName + ".ckpt";
 }
 
+std::string previousCheckpointPath(const std::string& newestPath)
+{
+    const std::string ext = ".ckpt";
+    const bool hasExt = newestPath.size() >= ext.size() &&
+                        newestPath.compare(newestPath.size() - ext.size(), ext.size(), ext) == 0;
+    return (hasExt ? newestPath.substr(0, newestPath.size() - ext.size()) : newestPath) + ".prev.ckpt";
+}
+
 void writeCheckpoint(const std::string& path, const CheckpointHeader& header, const GasSolver& solver)
 {
-    writeFileAtomically(path, [&](const std::string& tmp) {
-        std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    auto write = [&](const std::string& tmp) {
+        FileWriter file(tmp);
+        std::ostream& os = file.stream();
         os.write(kMagic, sizeof kMagic);
         put(os, int32_t(header.frame));
         put(os, header.timeSeconds);
@@ -84,23 +114,47 @@ void writeCheckpoint(const std::string& path, const CheckpointHeader& header, co
         put(os, uint64_t(solver.stepIndex()));
         if (const EmberSystem* e = solver.embers()) e->write(os);
         solver.writeExtra(os);
-        os.flush();
-        if (!os) throw IoError(tmp + ": could not write checkpoint");
-    });
+        closeWithDigestTrailer(file);
+    };
+    writeFileAtomically(path, write, previousCheckpointPath(path));
 }
 
 CheckpointHeader readCheckpointHeader(const std::string& path)
 {
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw IoError(path + ": no checkpoint to resume from");
-    return readHeader(is, path);
+    std::ifstream is;
+    return openChecked(path, &is);
+}
+
+CheckpointChoice chooseCheckpoint(const std::string& newestPath)
+{
+    CheckpointChoice c;
+    std::string newestProblem;
+    try {
+        c.header = readCheckpointHeader(newestPath);
+        c.path = newestPath;
+        return c;
+    } catch (const IoError& e) {
+        newestProblem = e.what();
+    }
+    const std::string previous = previousCheckpointPath(newestPath);
+    if (!std::filesystem::exists(previous)) throw IoError(newestProblem);
+    if (!std::filesystem::exists(newestPath))
+        newestProblem = newestPath + ": the checkpoint is missing (the run was stopped while replacing it)";
+    try {
+        c.header = readCheckpointHeader(previous);
+    } catch (const IoError& e) {
+        throw IoError(newestProblem + "; the previous generation cannot be used either (" + e.what() +
+                      "); run without --resume to start over");
+    }
+    c.path = previous;
+    c.fallbackReason = newestProblem;
+    return c;
 }
 
 CheckpointHeader readCheckpoint(const std::string& path, GasSolver* solver)
 {
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw IoError(path + ": no checkpoint to resume from");
-    const CheckpointHeader h = readHeader(is, path);
+    std::ifstream is;
+    const CheckpointHeader h = openChecked(path, &is);
     // The arrays are read into a state shaped like the solver's, so a foreign grid is refused.
     SolverState st;
     st.velocity = solver->velocity();
@@ -123,6 +177,12 @@ CheckpointHeader readCheckpoint(const std::string& path, GasSolver* solver)
         solver->restore(st, nullptr);
     }
     solver->readExtra(is, path);
+    // Whole and checksummed, yet of another shape: written by a solver of another kind.
+    const std::streamoff end = is.tellg();
+    is.seekg(0, std::ios::end);
+    if (!is || end != is.tellg() - std::streamoff(kTrailerBytes))
+        throw IoError(path + ": the checkpoint holds other data than this scene's solver keeps; "
+                             "run without --resume to start over");
     return h;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -15,8 +16,10 @@
 #include "solver/core/parallel.h"
 #include "solver/core/process_memory.h"
 #include "solver/io/atomic_file.h"
+#include "solver/io/file_writer.h"
 #include "solver/io/level_set_mesh.h"
 #include "solver/io/obj_writer.h"
+#include "solver/io/output_lock.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/checkpoint.h"
 #include "solver/sim/collider.h"
@@ -178,19 +181,17 @@ void truncateStats(const std::string& path, int lastFrame)
         if (j["frame"].get<int>() <= lastFrame) kept += line + "\n";
     }
     writeFileAtomically(path, [&](const std::string& tmp) {
-        std::ofstream os(tmp, std::ios::trunc);
-        os << kept;
-        os.flush();
-        if (!os) throw IoError(tmp + ": could not write");
+        FileWriter file(tmp);
+        file.stream() << kept;
+        file.close();
     });
 }
 
 void appendLine(const std::string& path, const std::string& line)
 {
-    std::ofstream os(path, std::ios::app);
-    os << line << '\n';
-    os.flush();
-    if (!os) throw IoError(path + ": could not append the frame's stats (is the disk full?)");
+    FileWriter file(path, FileWriter::Mode::Append);
+    file.stream() << line << '\n';
+    file.close();
 }
 
 }  // namespace
@@ -259,9 +260,13 @@ std::unique_ptr<GasSolver> makeCpuSolver(const Scene& scene)
     return std::make_unique<SmokeSolver>(scene);
 }
 
-RunResult runSimulation(const Scene& scene, const RunOptions& options)
+namespace {
+
+// The body of runSimulation; `framesStarted` turns true when the frame loop begins, so that a write
+// error from then on can say which frames are complete.
+void runFrames(const Scene& scene, const RunOptions& options, RunResult* resultOut, bool* framesStarted)
 {
-    RunResult result;
+    RunResult& result = *resultOut;
     result.outDir = options.outDir.empty() ? scene.output.dir : options.outDir;
     result.firstFrame = options.firstFrame.value_or(scene.time.startFrame);
     result.lastFrame = options.lastFrame.value_or(scene.time.endFrame);
@@ -272,6 +277,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     const std::string statsPath = out + "/stats.jsonl";
     const std::string ckptPath = checkpointPath(out, scene.name);
 
+    const OutputLock lock(out, "stoke sim");
     makeDirectories(out + "/cache");
     makeDirectories(out + "/checkpoint");
 
@@ -281,15 +287,23 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     double t = double(result.firstFrame - 1) / fps;
     int first = result.firstFrame;
     if (options.resume) {
-        const CheckpointHeader h = readCheckpointHeader(ckptPath);
+        const CheckpointChoice c = chooseCheckpoint(ckptPath);
+        const CheckpointHeader& h = c.header;
         if (h.settingsHash != settingsHash)
-            throw IoError(ckptPath + ": the checkpoint was written with different physical settings than " +
+            throw IoError(c.path + ": the checkpoint was written with different physical settings than " +
                           scene.path + " has now; run without --resume to start over");
-        readCheckpoint(ckptPath, &solver);
+        if (!c.fallbackReason.empty() && options.onWarning)
+            options.onWarning(c.fallbackReason + "; resuming from the previous checkpoint, " + c.path +
+                              " (frame " + std::to_string(h.frame) + ")");
+        readCheckpoint(c.path, &solver);
         first = h.frame + 1;
         t = h.timeSeconds;
         truncateStats(statsPath, h.frame);
     } else {
+        // A new run: an older run's generations must not become this one's fallback.
+        std::error_code ec;
+        std::filesystem::remove(ckptPath, ec);
+        std::filesystem::remove(previousCheckpointPath(ckptPath), ec);
         truncateStats(statsPath, result.firstFrame - 1);
     }
     result.firstFrame = std::min(first, result.lastFrame + 1);
@@ -301,6 +315,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
     TiledArray<Vec3> tiledVelocity;
     Array3f colliderSdf;
 
+    *framesStarted = true;
     for (int frame = first; frame <= result.lastFrame; ++frame) {
         FrameStats st;
         st.frame = frame;
@@ -311,7 +326,7 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
         while (t < tEnd) {
             if (options.cancel && options.cancel->load()) {
                 result.cancelled = true;
-                return result;
+                return;
             }
             const float speed = solver.speedBound(frame);
             const double tNext = nextSubstepEnd(scene, t, tEnd, speed, scene.time.maxSubsteps - st.substeps);
@@ -456,6 +471,27 @@ RunResult runSimulation(const Scene& scene, const RunOptions& options)
             ev.stats = &st;
             options.onProgress(ev);
         }
+    }
+}
+
+}  // namespace
+
+RunResult runSimulation(const Scene& scene, const RunOptions& options)
+{
+    RunResult result;
+    bool framesStarted = false;
+    try {
+        runFrames(scene, options, &result, &framesStarted);
+    } catch (const IoError& e) {
+        if (!framesStarted) throw;
+        // The frames written before the failure are whole (each file replaced atomically) and stay.
+        const int first = options.firstFrame.value_or(scene.time.startFrame);
+        const std::string kept = result.lastCompleteFrame >= first
+                                     ? "frames " + std::to_string(first) + "-" +
+                                           std::to_string(result.lastCompleteFrame) + " are complete in " +
+                                           result.outDir + " and kept; continue with --resume"
+                                     : "no frame was complete yet";
+        throw IoError(std::string(e.what()) + "; " + kept);
     }
     return result;
 }

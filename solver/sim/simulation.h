@@ -59,6 +59,8 @@ struct RunOptions {
     bool resume = false;
     const std::atomic<bool>* cancel = nullptr;  // set (e.g. by SIGINT) to stop between substeps
     std::function<void(const ProgressEvent&)> onProgress;
+    // What the run works around and the user should know (a damaged checkpoint passed over).
+    std::function<void(const std::string&)> onWarning;
     // The backend: builds the gas solver for the scene. Empty: the CPU backend (SmokeSolver).
     std::function<std::unique_ptr<GasSolver>(const Scene&)> makeSolver;
 };
