@@ -122,9 +122,13 @@ case "$cmd" in
       if [ $# -gt 0 ] && [[ " $* " != *" $target "* && " $* " != *" ${target#fuzz_} "* ]]; then continue; fi
       # New inputs go to build-fuzz/corpus/TARGET (the first folder); crashes to findings/TARGET/.
       mkdir -p "$BUILD_DIR/corpus/$target" "$BUILD_DIR/findings/$target"
+      # libFuzzer takes folders: seed files are copied into the working corpus.
+      dirs=()
+      for seed in $seeds; do
+        if [ -d "$seed" ]; then dirs+=("$seed"); else cp "$seed" "$BUILD_DIR/corpus/$target/"; fi
+      done
       echo "stoke.sh: fuzzing $target for $seconds s"
-      # shellcheck disable=SC2086 # the seed list is words
-      if ! "$BUILD_DIR/tests/fuzz/$target" "$BUILD_DIR/corpus/$target" $seeds -max_total_time="$seconds" \
+      if ! "$BUILD_DIR/tests/fuzz/$target" "$BUILD_DIR/corpus/$target" "${dirs[@]}" -max_total_time="$seconds" \
           -timeout=20 -rss_limit_mb=4096 -artifact_prefix="$BUILD_DIR/findings/$target/" \
           >"$BUILD_DIR/findings/$target.log" 2>&1; then
         echo "stoke.sh: $target found a problem: $BUILD_DIR/findings/$target.log" >&2

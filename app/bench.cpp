@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "solver/core/errors.h"
+#include "solver/io/atomic_file.h"
 #include "solver/core/parallel.h"
 #include "solver/core/process_memory.h"
 #include "solver/sim/scene_loader.h"
@@ -346,9 +347,7 @@ int runBench(const BenchOptions& o)
         const Json doc = {{"stoke_version", STOKE_VERSION}, {"triad_gb_s", triad}, {"triads_gb_s", triads},
                           {"runs", runs},   {"skipped", skipped}, {"ratios", ratios},   {"particles", particles},
                           {"colliders", colliders}};
-        std::ofstream os(o.jsonPath, std::ios::trunc);
-        os << doc.dump(2) << '\n';
-        if (!os) throw IoError(o.jsonPath + ": could not write the benchmark results");
+        writeTextFileAtomically(o.jsonPath, doc.dump(2) + "\n");
     }
     return 0;
 }

@@ -21,6 +21,7 @@
 #include "app/backend.h"
 #include "app/bench.h"
 #include "solver/core/errors.h"
+#include "solver/io/atomic_file.h"
 #include "solver/core/process_memory.h"
 #include "solver/sim/bench_scenes.h"
 #include "solver/sim/checkpoint.h"
@@ -312,9 +313,7 @@ int runSparseBench(const BenchOptions& o)
                           {"triads_gb_s", triads},
                           {"sparse", runs},
                           {"skipped", skipped}};
-        std::ofstream os(o.jsonPath, std::ios::trunc);
-        os << doc.dump(2) << '\n';
-        if (!os) throw IoError(o.jsonPath + ": could not write the benchmark results");
+        writeTextFileAtomically(o.jsonPath, doc.dump(2) + "\n");
     }
     return 0;
 }

@@ -97,12 +97,8 @@ std::string newScriptPath(const std::string& farmDir, const std::string& kind, c
 void writeScript(const std::string& path, const std::string& text)
 {
     makeDirectories(fs::path(path).parent_path().string());
-    writeFileAtomically(path, [&](const std::string& tmp) {
-        std::ofstream os(tmp);
-        os << text;
-        if (!os.flush()) throw IoError("cannot write " + tmp);
-        ::chmod(tmp.c_str(), 0755);
-    });
+    writeTextFileAtomically(path, text);
+    ::chmod(path.c_str(), 0755);
 }
 
 void checkSlurmOptions(const SubmitArgs& a)

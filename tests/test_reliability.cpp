@@ -116,7 +116,8 @@ TEST_F(FullDisk, RunSaysWhichFramesAreKeptAndResumes)
     straight.lastFrame = 4;
     runSimulation(sc, straight);
     for (int f = 1; f <= 4; ++f)
-        EXPECT_EQ(readBytes(cacheFramePath(dir("straight"), sc.name, f)), readBytes(cacheFramePath(dir("run"), sc.name, f)))
+        EXPECT_EQ(readBytes(cacheFramePath(dir("straight"), sc.name, f)),
+                  readBytes(cacheFramePath(dir("run"), sc.name, f)))
             << "frame " << f;
 }
 

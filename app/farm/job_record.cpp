@@ -58,11 +58,7 @@ JobRecord fromJson(const Json& j, const std::string& path)
 void writeJson(const std::string& path, const Json& j)
 {
     makeDirectories(fs::path(path).parent_path().string());
-    writeFileAtomically(path, [&](const std::string& tmp) {
-        std::ofstream os(tmp);
-        os << j.dump(2) << "\n";
-        if (!os.flush()) throw IoError("cannot write " + tmp);
-    });
+    writeTextFileAtomically(path, j.dump(2) + "\n");
 }
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to)

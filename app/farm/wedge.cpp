@@ -208,11 +208,7 @@ void writeWedgeScenes(const std::vector<WedgeVariant>& variants)
 {
     for (const WedgeVariant& v : variants) {
         makeDirectories(fs::path(v.scenePath).parent_path().string());
-        writeFileAtomically(v.scenePath, [&](const std::string& tmp) {
-            std::ofstream os(tmp);
-            os << v.scene.dump(2) << "\n";
-            if (!os.flush()) throw IoError("cannot write " + tmp);
-        });
+        writeTextFileAtomically(v.scenePath, v.scene.dump(2) + "\n");
     }
 }
 

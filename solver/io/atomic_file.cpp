@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "solver/core/errors.h"
+#include "solver/io/file_writer.h"
 
 namespace stoke {
 
@@ -78,6 +79,15 @@ void writeFileAtomically(const std::string& path, const std::function<void(const
         failWrite(path, tmpPath, "rename from " + tmpPath + " failed: " + errnoText(errno));
     }
     syncParentDirectory(path);
+}
+
+void writeTextFileAtomically(const std::string& path, const std::string& text)
+{
+    writeFileAtomically(path, [&](const std::string& tmp) {
+        FileWriter file(tmp);
+        file.stream() << text;
+        file.close();
+    });
 }
 
 void makeDirectories(const std::string& dir)

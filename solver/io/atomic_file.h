@@ -15,6 +15,9 @@ namespace stoke {
 void writeFileAtomically(const std::string& path, const std::function<void(const std::string&)>& write,
                          const std::string& keepPreviousAs = {});
 
+// Writes `text` as the whole of `path`, atomically, with the system's reason on failure.
+void writeTextFileAtomically(const std::string& path, const std::string& text);
+
 // Creates the directory and its parents. Throws IoError.
 void makeDirectories(const std::string& dir);
 

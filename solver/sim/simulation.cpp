@@ -180,11 +180,7 @@ void truncateStats(const std::string& path, int lastFrame)
         if (j.is_discarded() || !j.contains("frame") || !j["frame"].is_number_integer()) continue;
         if (j["frame"].get<int>() <= lastFrame) kept += line + "\n";
     }
-    writeFileAtomically(path, [&](const std::string& tmp) {
-        FileWriter file(tmp);
-        file.stream() << kept;
-        file.close();
-    });
+    writeTextFileAtomically(path, kept);
 }
 
 void appendLine(const std::string& path, const std::string& line)

@@ -154,7 +154,7 @@ void MultigridPreconditioner::build(const StencilGrid& fine)
     for (size_t l = 0; l < sizes.size(); ++l) {
         Level& level = mLevels[l];
         StencilGrid& g = level.grid;
-        const auto [cx, cy, cz] = sizes[l];
+        const int cx = sizes[l][0], cy = sizes[l][1], cz = sizes[l][2];
         if (g.nx != cx || g.ny != cy || g.nz != cz) {
             g.resize(cx, cy, cz);
             level.b.assign(g.count(), 0.f);
