@@ -136,7 +136,6 @@ add_library(stoke_sim STATIC
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp
   solver/liquid/flip_transfer.cpp
-  solver/liquid/free_surface_pressure.cpp
   solver/liquid/liquid_solver.cpp
   solver/liquid/liquid_stages.cpp
   solver/liquid/liquid_seeding.cpp

@@ -1,5 +1,5 @@
 /* The liquid's level set and free-surface terms on the device (solver/liquid/liquid_surface.cpp and
- * free_surface_pressure.cpp): each cell gathers the particles of the cells within `reach` (sorted
+ * solver/step/ghost_fluid.h): each cell gathers the particles of the cells within `reach` (sorted
  * by cell, particle_bins.cl) for the Zhu-Bridson distance, deep cells are set inside, a few 7-point
  * smoothing passes; then the volume's Heaviside per cell, the ghost-fluid terms of the pressure
  * solve, and the volume control's prescribed divergence.
@@ -99,7 +99,7 @@ __kernel void surface_finish(__global float* phi, float band, float h, __global 
     heaviside[at] = (float)(s < 0 ? 0 : (s > 1 ? 1 : s));
 }
 
-#define STOKE_MIN_THETA 1e-3 /* free_surface_pressure.cpp's kMinTheta */
+#define STOKE_MIN_THETA 1e-3 /* solver/step/ghost_fluid.h: kGhostFluidMinTheta */
 
 /* theta, the fraction of the way from a liquid cell's centre to an air neighbour's where phi = 0. */
 STOKE_INLINE stoke_sum_t stoke_theta(float a, float b)

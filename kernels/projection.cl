@@ -30,7 +30,7 @@
         vel[f] = (float)((stoke_xreal)vel[f] - (xp - xm));                                            \
     }
 
-/* The liquid's ghost-fluid form (free_surface_pressure.cpp): a face between a liquid and an air cell
+/* The liquid's ghost-fluid form (solver/step/ghost_fluid.h): a face between a liquid and an air cell
  * sees the air side's ghost pressure, which scales the difference by 1 / theta (scale, per face). */
 #define STOKE_SUBTRACT_GRADIENT_GHOST(name, AXIS)                                                     \
     __kernel void name(__global float* vel, __global const stoke_xreal* x, __global const uchar* type,\

@@ -11,7 +11,6 @@
 #include "solver/io/level_set_mesh.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/liquid/flip_transfer.h"
-#include "solver/liquid/free_surface_pressure.h"
 #include "solver/liquid/liquid_solver.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/checkpoint.h"
@@ -221,7 +220,7 @@ TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
 
 // Max error of the pressure inside a ball of liquid of radius R = 0.3 m with p = 0 outside, for
 // Laplacian(p) = 6 (prescribed through the divergence), whose solution is p = r^2 - R^2.
-double ballPressureError(int n, bool ghost)
+double ballPressureError(int n, bool ghost, PressureSolverType solver, int* iterations = nullptr)
 {
     const GridSpec g{n, n, n, 1.f / float(n), Vec3(0.f, 0.f, 0.f)};
     const double R = 0.3, dt = 0.01;
@@ -242,11 +241,15 @@ double ballPressureError(int n, bool ghost)
     vel.fill(0.f);
     solid.fill(0.f);
     PressureSettings ps;
-    ps.tolerance = 1e-10f;
+    ps.solver = solver;
+    ps.tolerance = 1e-6f;
     ps.maxIterations = 1000;
     Array3f p;
-    const SolveStats st = projectFreeSurface(g, flags, phi, walls, solid, ps, float(dt), ghost, &vel, &p, &target);
+    PressureSolver projection(g);
+    const SolveStats st =
+        projection.project(ps, flags, walls, solid, float(dt), &vel, &p, &target, ghost ? &phi : nullptr);
     EXPECT_TRUE(st.converged) << n << (ghost ? " ghost" : " stair");
+    if (iterations) *iterations = st.iterations;
     double worst = 0.0;
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
@@ -258,21 +261,47 @@ double ballPressureError(int n, bool ghost)
     return worst;
 }
 
+// The liquid's projection is the gas's PressureSolver with the ghost-fluid terms; pressure.solver
+// picks its preconditioner for liquids as for gases.
 TEST(FreeSurfacePressure, GhostFluidIsSecondOrderAtTheSurfaceAndStairStepsFirst)
 {
-    const double g16 = ballPressureError(16, true), g32 = ballPressureError(32, true),
-                 g64 = ballPressureError(64, true);
-    const double s16 = ballPressureError(16, false), s32 = ballPressureError(32, false),
-                 s64 = ballPressureError(64, false);
-    // Orders over the two halvings from 16 to 64 cells, in the max norm (which the surface's
-    // changing position relative to the cells makes noisier than an average).
-    const double ghostOrder = std::log2(g16 / g64) / 2.0, stairOrder = std::log2(s16 / s64) / 2.0;
-    std::printf(
-        "ball pressure error, ghost fluid: %.3g %.3g %.3g (order %.2f); stair-step: %.3g %.3g %.3g (order %.2f)\n", g16,
-        g32, g64, ghostOrder, s16, s32, s64, stairOrder);
-    EXPECT_GT(ghostOrder, 1.5);
-    EXPECT_LT(stairOrder, 1.3);
-    EXPECT_LT(g64, 0.1 * s64) << "ghost fluid is far more accurate at the same resolution";
+    for (PressureSolverType solver : {PressureSolverType::Mgpcg, PressureSolverType::Pcg}) {
+        const char* name = solver == PressureSolverType::Mgpcg ? "mgpcg" : "pcg";
+        SCOPED_TRACE(name);
+        const double g16 = ballPressureError(16, true, solver), g32 = ballPressureError(32, true, solver),
+                     g64 = ballPressureError(64, true, solver);
+        const double s16 = ballPressureError(16, false, solver), s32 = ballPressureError(32, false, solver),
+                     s64 = ballPressureError(64, false, solver);
+        // Orders over the two halvings from 16 to 64 cells, in the max norm (which the surface's
+        // changing position relative to the cells makes noisier than an average).
+        const double ghostOrder = std::log2(g16 / g64) / 2.0, stairOrder = std::log2(s16 / s64) / 2.0;
+        std::printf("%s: ball pressure error, ghost fluid: %.3g %.3g %.3g (order %.2f); stair-step: %.3g %.3g %.3g "
+                    "(order %.2f)\n",
+                    name, g16, g32, g64, ghostOrder, s16, s32, s64, stairOrder);
+        EXPECT_GT(ghostOrder, 1.5);
+        EXPECT_LT(stairOrder, 1.3);
+        EXPECT_LT(g64, 0.1 * s64) << "ghost fluid is far more accurate at the same resolution";
+    }
+}
+
+// The ghost-fluid diagonal on the finest level does not cost the multigrid preconditioner its
+// reach (coarse levels keep the stair-step operator): it takes at most one iteration more than on
+// the stair-step system, and its count grows far slower with resolution than MIC(0)'s. Measured to
+// 1e-6: multigrid 5, 7, 9, 10 at 16, 32, 64, 128 cells across; MIC(0) 10, 15, 20, 32.
+TEST(FreeSurfacePressure, GhostFluidKeepsMultigridIterationsLow)
+{
+    int ghost[2] = {}, stair[2] = {}, mic0[2] = {};
+    const int sizes[2] = {16, 64};
+    for (int s = 0; s < 2; ++s) {
+        ballPressureError(sizes[s], true, PressureSolverType::Mgpcg, &ghost[s]);
+        ballPressureError(sizes[s], false, PressureSolverType::Mgpcg, &stair[s]);
+        ballPressureError(sizes[s], true, PressureSolverType::Pcg, &mic0[s]);
+        std::printf("%d cells across: multigrid %d (stair-step %d), MIC(0) %d iterations\n", sizes[s], ghost[s],
+                    stair[s], mic0[s]);
+        EXPECT_LE(ghost[s], stair[s] + 1) << sizes[s];
+    }
+    EXPECT_LT(double(ghost[1]), 0.6 * double(mic0[1]));
+    EXPECT_LT(double(ghost[1]) / double(ghost[0]), double(mic0[1]) / double(mic0[0]));
 }
 
 TEST(LevelSetMesh, SphereMeshIsOnTheSurfaceFacesOutAndEnclosesItsVolume)

@@ -24,7 +24,7 @@
 
 namespace stoke {
 
-// The liquid's ghost-fluid free surface (solver/liquid/free_surface_pressure.h) on top of the
+// The liquid's ghost-fluid free surface (solver/step/ghost_fluid.h) on top of the
 // stair-step system the cell kinds give (air cells are Dirichlet): each liquid cell's diagonal
 // grows by extraDiagonal (the sum of 1 / theta - 1 over its air faces) and each liquid-air face's
 // pressure difference is scaled by faceScale (1 / theta; 1 elsewhere). The multigrid

@@ -9,7 +9,6 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/liquid/flip_transfer.h"
-#include "solver/liquid/free_surface_pressure.h"
 #include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_surface.h"
@@ -23,7 +22,7 @@ namespace {
 
 LiquidSolver::LiquidSolver(const Scene& scene)
     : mScene(scene), mColliders(makeColliders(scene)), mVel(scene.grid), mVelBefore(scene.grid),
-      mSolidVelocity(scene.grid), mWeights(scene.grid)
+      mSolidVelocity(scene.grid), mWeights(scene.grid), mPressureSolver(scene.grid)
 {
     const GridSpec& g = scene.grid;
     mPressure.resize(g.nx, g.ny, g.nz, 0.f);
@@ -261,9 +260,8 @@ void LiquidSolver::surface(const StepContext&)
 
 void LiquidSolver::project(const StepContext& c)
 {
-    c.report->pressure = projectFreeSurface(mScene.grid, mFlags, mPhi, mScene.boundary, mSolidVelocity,
-                                            mScene.pressure, c.dt, /*ghostFluid=*/true, &mVel, &mPressure,
-                                            &mTargetDivergence);
+    c.report->pressure = mPressureSolver.project(mScene.pressure, mFlags, mScene.boundary, mSolidVelocity, c.dt,
+                                                 &mVel, &mPressure, &mTargetDivergence, &mPhi);
 }
 
 void LiquidSolver::extrapolateProjected(const StepContext&)

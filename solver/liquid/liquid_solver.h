@@ -2,8 +2,8 @@
 // particles carry the liquid and its velocity; each substep they are splatted to the MAC grid,
 // cells holding particles are liquid and the rest air (p = 0) or solid (colliders), gravity is
 // added, the grid is projected divergence-free with the ghost-fluid free-surface condition
-// (free_surface_pressure.h), the velocity is
-// extrapolated into the air, the particles take the grid's change (FLIP blended with PIC) and
+// (solver/step/ghost_fluid.h) by the gas's PressureSolver (pressure.solver: MGPCG or MIC(0) PCG),
+// the velocity is extrapolated into the air, the particles take the grid's change (FLIP blended with PIC) and
 // move through the new velocity with RK2, pushed back out of solids and walls. It runs behind
 // the same GasSolver interface as smoke, so the frame loop, caches, checkpoints and stats are
 // shared; the gas fields are empty.
@@ -97,6 +97,7 @@ private:
     uint32_t mNextId = 0;
     MacVelocity mVel, mVelBefore, mSolidVelocity, mWeights;
     Array3f mPressure, mEmpty;
+    PressureSolver mPressureSolver;
     FlagGrid mFlags;
     uint64_t mStep = 0;
     mutable Array3f mSurface;

@@ -1,9 +1,9 @@
 // The one preconditioned conjugate-gradient loop (Hestenes and Stiefel 1952; Shewchuk, "An
 // Introduction to the Conjugate Gradient Method Without the Agonizing Pain", section B3) behind every
 // symmetric positive (semi-)definite solve in stoke: the gas projection (MGPCG or MIC(0) PCG,
-// solver/step/pressure.cpp), the liquid's ghost-fluid projection (solver/liquid/
-// free_surface_pressure.cpp), the viscosity solve (solver/step/viscosity.cpp), and their OpenCL
-// twins (solver/cl/cl_pressure.cpp, cl_viscosity.cpp), which run this same loop over device buffers.
+// solver/step/pressure.cpp, which is also the liquid's ghost-fluid projection), the viscosity
+// solve (solver/step/viscosity.cpp), and their OpenCL twins (solver/cl/cl_pressure.cpp,
+// cl_viscosity.cpp), which run this same loop over device buffers.
 // As OpenVDB's tools/PoissonSolver.h takes its preconditioner as a template parameter, the loop
 // takes a System that owns the vectors, the operator and the preconditioner:
 //

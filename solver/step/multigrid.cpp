@@ -40,7 +40,10 @@ void BandCholesky::factor(const StencilGrid& g)
     const int nx = g.nx, ny = g.ny, nxy = g.nx * g.ny;
     auto entry = [&](int i, int j) -> double {  // A(i, j) for j <= i
         const uint8_t ti = g.type[size_t(i)];
-        if (i == j) return (ti & kUnknownBit) ? double(diagonalOf(ti)) : 1.0;
+        if (i == j) {
+            const double extra = g.extraDiagonal ? double(g.extraDiagonal[size_t(i)]) : 0.0;
+            return (ti & kUnknownBit) ? double(diagonalOf(ti)) + extra : 1.0;
+        }
         const uint8_t tj = g.type[size_t(j)];
         if (!(ti & kUnknownBit) || !(tj & kUnknownBit)) return 0.0;
         const int d = i - j;

@@ -26,7 +26,8 @@ void Mic0Preconditioner::build(const StencilGrid& g)
                 const size_t c = g.rowOffset(j, k) + size_t(i);
                 const uint8_t t = g.type[c];
                 if (!(t & kUnknownBit) || (t & kDiagonalBits) == 0) continue;
-                const double diag = double(t & kDiagonalBits);
+                const double extra = g.extraDiagonal ? double(g.extraDiagonal[c]) : 0.0;
+                const double diag = double(t & kDiagonalBits) + extra;
                 double e = diag;
                 // A lower neighbour n couples with -1 (one without an unknown has precon 0). Its
                 // own couplings to the cells further along the two other axes are the fill MIC(0)

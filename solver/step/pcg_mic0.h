@@ -12,7 +12,7 @@ namespace stoke {
 
 class Mic0Preconditioner {
 public:
-    // Factors the stencil of g (kinds and diagonals set).
+    // Factors the stencil of g (kinds and diagonals set, and its extra diagonal where it has one).
     void build(const poisson::StencilGrid& g);
     // z = (L L^T)^-1 r; z is also the forward solve's intermediate.
     void apply(const poisson::StencilGrid& g, const float* r, float* z) const;

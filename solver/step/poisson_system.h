@@ -39,6 +39,15 @@ struct StencilGrid {
     std::vector<double> zeroD;
     std::vector<uint8_t> zeroT;
     std::vector<uint8_t> dirichletRow;  // what computeDiagonals reads beyond an open face
+    // Optional, one float a cell: added to the diagonal of the cells with an unknown (the liquid's
+    // ghost-fluid terms, solver/step/ghost_fluid.h). Null for the gas and for coarse levels.
+    const float* extraDiagonal = nullptr;
+
+    // The row (j, k) of extraDiagonal, or of zeros without one.
+    const float* extraRow(int j, int k) const
+    {
+        return extraDiagonal ? extraDiagonal + rowOffset(j, k) : zeroF.data();
+    }
 
     void resize(int x, int y, int z)
     {
@@ -193,6 +202,10 @@ inline double applyStencil(const StencilGrid& g, const float* x, float* out, Sli
                 const int i = nx - 1;
                 o[i] = unknownMask(t[i]) * (diagonalOf(t[i]) * v.c[i] - v.neighbourSum(i, nx));
             }
+            if (g.extraDiagonal) {
+                const float* e = g.extraRow(j, k);
+                for (int i = 0; i < nx; ++i) o[i] += unknownMask(t[i]) * e[i] * v.c[i];
+            }
             if (dot) s += rowDot(v.c, o, nx);
         }
         return s;
@@ -223,6 +236,10 @@ inline void residual(const StencilGrid& g, const float* b, const float* x, float
                 o[i] = unknownMask(t[i]) *
                        (bb[i] - diagonalOf(t[i]) * v.c[i] + v.neighbourSum(i, nx));
             }
+            if (g.extraDiagonal) {
+                const float* e = g.extraRow(j, k);
+                for (int i = 0; i < nx; ++i) o[i] -= unknownMask(t[i]) * e[i] * v.c[i];
+            }
         }
     });
 }
@@ -234,6 +251,12 @@ inline float inverseDiagonal(uint8_t t)
     const float d = diagonalOf(t);
     const float some = float((t & kDiagonalBits) != 0);
     return some / (d + (1.f - some));
+}
+
+// 1 / (diagonal + extra) for a cell with an unknown, 0 for one without.
+inline float inverseDiagonal(uint8_t t, float extra)
+{
+    return (t & kDiagonalBits) ? 1.f / (diagonalOf(t) + extra) : 0.f;
 }
 
 // 1 / diagonal by table, for scalar loops.
@@ -257,6 +280,13 @@ inline double smoothSlice(const StencilGrid& g, const float* b, float* x, int co
         const float* bb = b + off;
         float* o = x + off;
         int i = (colour + j + k) & 1;
+        if (g.extraDiagonal) {  // the ghost-fluid diagonal: no table, and no pairs to vectorise
+            const float* e = g.extraRow(j, k);
+            for (; i < nx; i += 2)
+                o[i] = inverseDiagonal(t[i], e[i]) * (bb[i] + v.neighbourSum(i, nx));
+            if (dot) s += rowDot(bb, o, nx);
+            continue;
+        }
         if (i == 0) {
             o[0] = kInverseDiagonal[t[0] & kDiagonalBits] * (bb[0] + v.neighbourSum(0, nx));
             i = 2;
@@ -279,6 +309,11 @@ inline void scaleSlice(const StencilGrid& g, const float* b, float* x, int k)
     const uint8_t* t = g.type.data() + size_t(k) * nxy;
     const float* bb = b + size_t(k) * nxy;
     float* o = x + size_t(k) * nxy;
+    if (g.extraDiagonal) {
+        const float* e = g.extraDiagonal + size_t(k) * nxy;
+        for (size_t n = 0; n < nxy; ++n) o[n] = bb[n] * inverseDiagonal(t[n], e[n]);
+        return;
+    }
     for (size_t n = 0; n < nxy; ++n) o[n] = bb[n] * inverseDiagonal(t[n]);
 }
 

@@ -34,6 +34,7 @@
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
 #include "solver/step/conjugate_gradient.h"
+#include "solver/step/ghost_fluid.h"
 #include "solver/step/multigrid.h"
 #include "solver/step/pcg_mic0.h"
 #include "solver/step/poisson_system.h"
@@ -384,6 +385,10 @@ struct PressureSolver::Impl {
     std::vector<double> means;       // scratch: means of a vector over each singular component
     std::vector<double> rowScratch;  // two rows per slice
     SliceReducer reducer;
+    // The liquid's ghost-fluid terms (ghost_fluid.h) for the solve under way: its level set, and
+    // the extra diagonal fine.extraDiagonal points at while it runs.
+    const Array3f* phi = nullptr;
+    std::vector<float> extraDiagonal;
 
     explicit Impl(const GridSpec& g) : grid(g)
     {
@@ -413,6 +418,8 @@ struct PressureSolver::Impl {
     double targetToFlux = 0.0;
     double targetFlux(size_t n) const { return target ? double((*target)[n]) * targetToFlux : 0.0; }
     void subtractGradient(const DomainBoundary& boundary, MacVelocity* vel) const;
+    void computeGhostDiagonal();
+    void addGhostFluidGradient(MacVelocity* vel) const;
 };
 
 void PressureSolver::Impl::updateTopology(const FlagGrid& flags, const DomainBoundary& boundary)
@@ -521,6 +528,7 @@ std::array<double, 2> PressureSolver::Impl::residualFromVelocity(const MacVeloci
             const size_t off = fine.rowOffset(j, k);
             const uint8_t* t = fine.type.data() + off;
             const RowView<double> xv = rowView(fine, x.data(), fine.zeroD.data(), j, k);
+            const float* e = fine.extraRow(j, k);
             const float* u = vel.u.data() + vel.u.index(0, j, k);
             const float* v = vel.v.data() + vel.v.index(0, j, k);
             const float* w = vel.w.data() + vel.w.index(0, j, k);
@@ -538,7 +546,7 @@ std::array<double, 2> PressureSolver::Impl::residualFromVelocity(const MacVeloci
                             bRow[i] -= meanB[size_t(run->component)];
             auto res = [&](int i, double n) {
                 return bRow[i] -
-                       double(unknownMask(t[i])) * (double(diagonalOf(t[i])) * xv.c[i] - n);
+                       double(unknownMask(t[i])) * ((double(diagonalOf(t[i])) + double(e[i])) * xv.c[i] - n);
             };
             rRow[0] = res(0, xv.neighbourSum(0, nx));
             for (int i = 1; i < nx - 1; ++i)
@@ -687,6 +695,73 @@ void PressureSolver::Impl::subtractGradient(const DomainBoundary& boundary, MacV
     });
 }
 
+// extraDiagonal: over the air neighbours inside the domain of each cell with an unknown,
+// 1 / theta - 1 (the stair-step diagonal counts each as 1). Beyond an open domain face the
+// condition stays p = 0 at the ghost cell's centre, as for the gas.
+void PressureSolver::Impl::computeGhostDiagonal()
+{
+    const int nx = fine.nx, ny = fine.ny, nz = fine.nz;
+    extraDiagonal.resize(fine.count());
+    const float* ph = phi->data();
+    const uint8_t* t = fine.type.data();
+    const size_t sy = size_t(nx), sz = fine.sliceSize();
+    parallelFor(nz, [&](int k) {
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const size_t c = fine.rowOffset(j, k) + size_t(i);
+                double e = 0.0;
+                if (t[c] & kUnknownBit) {
+                    auto add = [&](bool inside, size_t m) {
+                        if (inside && (t[m] & kDirichletBit)) e += 1.0 / ghostFluidTheta(ph[c], ph[m]) - 1.0;
+                    };
+                    add(i > 0, c - 1);
+                    add(i + 1 < nx, c + 1);
+                    add(j > 0, c - sy);
+                    add(j + 1 < ny, c + sy);
+                    add(k > 0, c - sz);
+                    add(k + 1 < nz, c + sz);
+                }
+                extraDiagonal[c] = float(e);
+            }
+    });
+}
+
+// The ghost-fluid part of the update: across a face between a cell with an unknown and an air
+// cell the difference is (0 - x_liquid) / theta, not the (0 - x_liquid) subtractGradient applied;
+// this adds the rest. Each face is visited from the cell on its high side.
+void PressureSolver::Impl::addGhostFluidGradient(MacVelocity* vel) const
+{
+    const int nx = fine.nx, ny = fine.ny, nz = fine.nz;
+    const float* ph = phi->data();
+    const uint8_t* t = fine.type.data();
+    const size_t stride[3] = {1, size_t(nx), fine.sliceSize()};
+    parallelFor(nz, [&](int k) {
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const size_t c = fine.rowOffset(j, k) + size_t(i);
+                if (!(t[c] & (kUnknownBit | kDirichletBit))) continue;
+                const int at[3] = {i, j, k};
+                for (int axis = 0; axis < 3; ++axis) {
+                    if (at[axis] == 0) continue;
+                    const size_t m = c - stride[axis];
+                    double diff;  // x_high - x_low, the air side's x being 0
+                    double theta;
+                    if ((t[m] & kUnknownBit) && (t[c] & kDirichletBit)) {
+                        diff = -x[m];
+                        theta = ghostFluidTheta(ph[m], ph[c]);
+                    } else if ((t[m] & kDirichletBit) && (t[c] & kUnknownBit)) {
+                        diff = x[c];
+                        theta = ghostFluidTheta(ph[c], ph[m]);
+                    } else {
+                        continue;
+                    }
+                    float& face = vel->component(axis)(i, j, k);
+                    face = float(double(face) - (1.0 / theta - 1.0) * diff);
+                }
+            }
+    });
+}
+
 // --- PressureSolver ------------------------------------------------------------------------------
 
 PressureSolver::PressureSolver(const GridSpec& grid)
@@ -702,7 +777,8 @@ PressureSolver::~PressureSolver() = default;
 SolveStats PressureSolver::project(const PressureSettings& settings, const FlagGrid& flags,
                                    const DomainBoundary& boundary,
                                    const MacVelocity& solidVelocity, float dt, MacVelocity* vel,
-                                   Array3f* pressure, const Array3f* targetDivergence)
+                                   Array3f* pressure, const Array3f* targetDivergence,
+                                   const Array3f* liquidPhi)
 {
     Impl& m = *mImpl;
     const int nx = m.grid.nx, ny = m.grid.ny, nz = m.grid.nz;
@@ -718,6 +794,17 @@ SolveStats PressureSolver::project(const PressureSettings& settings, const FlagG
 
     enforceBoundaryVelocity(flags, boundary, solidVelocity, vel);
     m.updateTopology(flags, boundary);
+    if (liquidPhi) {
+        requireShape("liquid level set", liquidPhi->nx(), liquidPhi->ny(), liquidPhi->nz(), nx, ny, nz);
+        m.phi = liquidPhi;
+        m.computeGhostDiagonal();
+        m.fine.extraDiagonal = m.extraDiagonal.data();
+        // The preconditioners' factors read the diagonal (MIC(0); the exact solve of a grid too
+        // small to coarsen): rebuilt every solve, so that a resumed run computes what a straight one
+        // does.
+        m.multigridReady = false;
+        m.mic0Ready = false;
+    }
     if (settings.solver == PressureSolverType::Mgpcg && !m.multigridReady) {
         m.multigrid.build(m.fine);
         m.multigridReady = true;
@@ -743,6 +830,11 @@ SolveStats PressureSolver::project(const PressureSettings& settings, const FlagG
     const SolveStats stats = m.solve(settings, *vel);
     m.target = nullptr;
     m.subtractGradient(boundary, vel);
+    if (liquidPhi) {
+        m.addGhostFluidGradient(vel);
+        m.fine.extraDiagonal = nullptr;
+        m.phi = nullptr;
+    }
     const double toP = 1.0 / toX;
     float* out = pressure->data();
     parallelFor(nz, [&](int k) {

@@ -30,10 +30,15 @@ public:
     // as the next call's initial guess.
     // With `targetDivergence` (cell centred, 1/s; fire's expansion of burning gas) the projected
     // field has that divergence instead of none.
+    // Cells that are neither fluid nor solid are air, p = 0 at their centres; with `liquidPhi`
+    // (the liquid's level set at cell centres, m, negative inside) p = 0 lies on the surface
+    // instead, placed between a fluid cell and an air neighbour by the ghost-fluid rule of
+    // ghost_fluid.h (second order at the surface where the plain rule is first order). Faces
+    // between two air cells are left as they are.
     SolveStats project(const PressureSettings& settings, const FlagGrid& flags,
                        const DomainBoundary& boundary, const MacVelocity& solidVelocity, float dt,
                        MacVelocity* vel, Array3f* pressure,
-                       const Array3f* targetDivergence = nullptr);
+                       const Array3f* targetDivergence = nullptr, const Array3f* liquidPhi = nullptr);
 
 private:
     struct Impl;
