@@ -2,6 +2,7 @@
 // break keeps its volume, no particle ends inside a solid or outside the domain, runs are
 // deterministic and resume to the same bytes, and the loader's liquid messages.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <atomic>
 #include <cmath>
@@ -184,15 +185,23 @@ TEST_F(LiquidRun, DamBreakKeepsItsVolumeWithinTwoPercent)
     EXPECT_TRUE(std::filesystem::exists(meshFramePath(dir("dam"), "dam_break", 36))) << "the meshed surface";
 }
 
-TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
+// Every liquid stage runs in parallel (the particles binned by cell, scatters in fixed passes):
+// one thread and two give the same bytes, and so does a run stopped and resumed.
+TEST_F(LiquidRun, SameBytesForOneThreadOrTwoAndAfterAResume)
 {
     const Scene sc = coarseDamBreak(8);
     RunOptions a;
     a.outDir = dir("a");
-    runSimulation(sc, a);
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        runSimulation(sc, a);
+    }
     RunOptions b = a;
     b.outDir = dir("b");
-    runSimulation(sc, b);
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        runSimulation(sc, b);
+    }
     std::atomic<bool> cancel{false};
     RunOptions cut = a;
     cut.outDir = dir("c");
@@ -208,7 +217,7 @@ TEST_F(LiquidRun, SameBytesTwiceAndAfterAResume)
     for (int f = 1; f <= 8; ++f) {
         const std::string bytes = test::readBytes(cacheFramePath(dir("a"), sc.name, f));
         ASSERT_FALSE(bytes.empty());
-        EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f;
+        EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("b"), sc.name, f))) << "frame " << f << ", one thread";
         EXPECT_EQ(bytes, test::readBytes(cacheFramePath(dir("c"), sc.name, f))) << "frame " << f << " after resume";
     }
     // The checksum covers the particles, the checkpoint's last part: one flipped bit there is refused.

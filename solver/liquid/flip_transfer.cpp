@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "solver/core/parallel.h"
+#include "solver/liquid/particle_bins.h"
 
 namespace stoke {
 namespace {
@@ -42,8 +43,8 @@ float sampleComponent(const GridSpec& g, const Array3f& comp, int axis, const Ve
 
 }  // namespace
 
-void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity* vel, MacVelocity* weights,
-                     bool affine)
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, const ParticleBins& bins, MacVelocity* vel,
+                     MacVelocity* weights, bool affine)
 {
     MacVelocity local;
     MacVelocity& w = weights ? *weights : local;
@@ -51,33 +52,62 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity
     w.fill(0.f);
     vel->fill(0.f);
     const std::vector<float>* comps[3] = {&p.vx, &p.vy, &p.vz};
-    // One task per component: each writes only its own arrays, in particle order.
-    parallelFor(3, [&](int axis) {
+    // A scatter without races, as the device's p2g phases (kernels/flip.cl): a task takes one row
+    // of cells (cj, ck) and adds its particles to the faces they reach, which lie in the face rows
+    // cj - 1 to cj + 1 and ck - 1 to ck + 1; one pass takes the rows with cj % 3 == py and
+    // ck % 3 == pz, so no two tasks of a pass share a face row, and the nine passes go in a fixed
+    // order. Each face's sum is then in a fixed order (pass, then particle): the same bytes for any
+    // thread count.
+    const int rowsY = (grid.ny + 2) / 3, rowsZ = (grid.nz + 2) / 3;
+    for (int axis = 0; axis < 3; ++axis) {
         Array3f& sum = vel->component(axis);
         Array3f& wsum = w.component(axis);
         const std::vector<float>& value = *comps[axis];
-        for (size_t n = 0; n < p.size(); ++n) {
-            int b[3];
-            float f[3];
-            stencil(grid, sum, axis, Vec3(p.px[n], p.py[n], p.pz[n]), b, f);
-            for (int c = 0; c < 8; ++c) {
-                const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
-                if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
-                const float wt =
-                    (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) * (c & 4 ? f[2] : 1.f - f[2]);
-                float v = value[n];
-                if (affine) {
-                    // The face's offset from the particle, m.
-                    const Vec3 face = grid.faceCentreWorld(axis, i, j, k);
-                    v += p.c[3 * axis][n] * (face.x - p.px[n]) + p.c[3 * axis + 1][n] * (face.y - p.py[n]) +
-                         p.c[3 * axis + 2][n] * (face.z - p.pz[n]);
+        for (int pz = 0; pz < 3; ++pz)
+            for (int py = 0; py < 3; ++py)
+                parallelFor(rowsY * rowsZ, [&](int row) {
+                    const int cj = py + 3 * (row % rowsY), ck = pz + 3 * (row / rowsY);
+                    if (cj >= grid.ny || ck >= grid.nz) return;
+                    for (uint32_t q = bins.rowBegin(0, cj, ck), e = bins.rowEnd(grid.nx - 1, cj, ck); q < e; ++q) {
+                        const size_t n = bins.order[q];
+                        const Vec3 x(bins.x[q], bins.y[q], bins.z[q]);
+                        int b[3];
+                        float f[3];
+                        stencil(grid, sum, axis, x, b, f);
+                        for (int c = 0; c < 8; ++c) {
+                            const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
+                            if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
+                            const float wt = (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) *
+                                             (c & 4 ? f[2] : 1.f - f[2]);
+                            float v = value[n];
+                            if (affine) {
+                                // The face's offset from the particle, m.
+                                const Vec3 face = grid.faceCentreWorld(axis, i, j, k);
+                                v += p.c[3 * axis][n] * (face.x - x.x) + p.c[3 * axis + 1][n] * (face.y - x.y) +
+                                     p.c[3 * axis + 2][n] * (face.z - x.z);
+                            }
+                            sum(i, j, k) += wt * v;
+                            wsum(i, j, k) += wt;
+                        }
+                    }
+                });
+        parallelFor(sum.nz(), [&](int k) {
+            for (int j = 0; j < sum.ny(); ++j)
+                for (int i = 0; i < sum.nx(); ++i) {
+                    float& s0 = sum(i, j, k);
+                    const float ws = wsum(i, j, k);
+                    s0 = ws > 0.f ? s0 / ws : 0.f;
                 }
-                sum(i, j, k) += wt * v;
-                wsum(i, j, k) += wt;
-            }
-        }
-        for (size_t n = 0; n < sum.size(); ++n) sum[n] = wsum[n] > 0.f ? sum[n] / wsum[n] : 0.f;
-    });
+        });
+    }
+}
+
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity* vel, MacVelocity* weights,
+                     bool affine)
+{
+    ParticleBins bins;
+    bins.build(grid, p);
+    particlesToGrid(grid, p, bins, vel, weights, affine);
 }
 
 Vec3 sampleMac(const GridSpec& grid, const MacVelocity& vel, const Vec3& world)
@@ -141,17 +171,16 @@ void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidPar
     });
 }
 
-void classifyLiquidCells(const GridSpec& g, const LiquidParticles& particles, FlagGrid* flags)
+void classifyLiquidCells(const GridSpec& g, const ParticleBins& bins, FlagGrid* flags)
 {
-    std::vector<uint8_t> occupied(g.cellCount(), 0);
-    for (size_t p = 0; p < particles.size(); ++p) {
-        int c[3];
-        particles.cellOf(g, p, c);
-        occupied[flags->index(c[0], c[1], c[2])] = 1;
-    }
     FlagGrid& f = *flags;
-    for (size_t c = 0; c < g.cellCount(); ++c)
-        if (!isSolid(f[c])) f[c] = occupied[c] ? uint8_t(kCellFluid) : uint8_t(0);
+    parallelFor(g.nz, [&](int k) {
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const size_t c = f.index(i, j, k);
+                if (!isSolid(f[c])) f[c] = bins.count[bins.cell(i, j, k)] ? uint8_t(kCellFluid) : uint8_t(0);
+            }
+    });
 }
 
 }  // namespace stoke

@@ -8,18 +8,23 @@
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
 #include "solver/liquid/liquid_particles.h"
+#include "solver/liquid/particle_bins.h"
 
 namespace stoke {
 
 // vel <- the weighted average of the particles' velocities at each face; faces no particle
-// reaches get 0 and weight 0. weights (optional) receives the summed weights per face. Serial over
-// the particles in their order, so the sums are the same bytes on every run. affine: APIC, each
-// particle's velocity at the face is v_p + C_p (x_face - x_p).
+// reaches get 0 and weight 0. weights (optional) receives the summed weights per face. bins: the
+// particles sorted by cell (particle_bins.h); each face's sum runs in a fixed order, so the result
+// is the same bytes for any thread count. affine: APIC, each particle's velocity at the face is
+// v_p + C_p (x_face - x_p).
+void particlesToGrid(const GridSpec& grid, const LiquidParticles& particles, const ParticleBins& bins,
+                     MacVelocity* vel, MacVelocity* weights = nullptr, bool affine = false);
+// The same, binning the particles itself.
 void particlesToGrid(const GridSpec& grid, const LiquidParticles& particles, MacVelocity* vel,
                      MacVelocity* weights = nullptr, bool affine = false);
 
 // Cells holding a particle become liquid (kCellFluid), the others air (0); solid cells are kept.
-void classifyLiquidCells(const GridSpec& grid, const LiquidParticles& particles, FlagGrid* flags);
+void classifyLiquidCells(const GridSpec& grid, const ParticleBins& bins, FlagGrid* flags);
 
 // APIC's grid-to-particle transfer: v_p = sum w u, C_p = sum grad(w) u per component (exact for
 // a linear field, so a rigid rotation is kept).

@@ -12,6 +12,10 @@
 
 namespace stoke {
 
+// Particles per task of the loops over the particles: large enough to amortise a task, small
+// enough to balance two to sixteen cores.
+constexpr size_t kParticleChunk = 4096;
+
 struct LiquidParticles {
     std::vector<float> px, py, pz;
     std::vector<float> vx, vy, vz;
@@ -32,6 +36,24 @@ struct LiquidParticles {
         id.push_back(ident);
         for (auto& a : c) a.push_back(0.f);
     }
+    // n particles, the new ones at the origin at rest with id 0 (set() fills them in).
+    void resize(size_t n)
+    {
+        for (std::vector<float>* a : floatArrays()) a->resize(n, 0.f);
+        id.resize(n, 0);
+    }
+    // Particle n: position (m), velocity (m/s), id; no affine part.
+    void set(size_t n, const Vec3& x, const Vec3& v, uint32_t ident)
+    {
+        px[n] = x.x;
+        py[n] = x.y;
+        pz[n] = x.z;
+        vx[n] = v.x;
+        vy[n] = v.y;
+        vz[n] = v.z;
+        id[n] = ident;
+        for (auto& a : c) a[n] = 0.f;
+    }
     // The cell (i, j, k) holding particle n, clamped to the grid.
     void cellOf(const GridSpec& g, size_t n, int c[3]) const
     {
@@ -42,19 +64,7 @@ struct LiquidParticles {
     }
     // Removes the particles with drop[n] set, keeping the others in order (so ids and order stay
     // deterministic).
-    void removeFlagged(const std::vector<uint8_t>& drop)
-    {
-        size_t out = 0;
-        const std::vector<std::vector<float>*> arrays = floatArrays();
-        for (size_t n = 0; n < size(); ++n) {
-            if (drop[n]) continue;
-            for (std::vector<float>* a : arrays) (*a)[out] = (*a)[n];
-            id[out] = id[n];
-            ++out;
-        }
-        for (std::vector<float>* a : arrays) a->resize(out);
-        id.resize(out);
-    }
+    void removeFlagged(const std::vector<uint8_t>& drop);
     // Every per-particle array, for moving particles as a whole (compaction, checkpoints).
     std::vector<std::vector<float>*> floatArrays()
     {

@@ -159,50 +159,68 @@ void LiquidSolver::advectParticles(const StepContext& ctx)
 
 void LiquidSolver::reseed(const StepContext&)
 {
-    // Bins of particles per cell, in particle order.
     const GridSpec& g = mScene.grid;
-    const int ppc = mScene.liquid.particlesPerCell;
-    std::vector<uint32_t> count(g.cellCount(), 0);
-    std::vector<uint32_t> cellOf(mParticles.size());
-    for (size_t p = 0; p < mParticles.size(); ++p) {
-        int c[3];
-        mParticles.cellOf(g, p, c);
-        cellOf[p] = uint32_t(mFlags.index(c[0], c[1], c[2]));
-    }
+    const uint32_t ppc = uint32_t(mScene.liquid.particlesPerCell);
+    mBins.build(g, mParticles);  // the particles have moved since p2g
+    std::vector<uint32_t>& count = mBins.count;
     // Crowded cells (over twice the seeding density, where the flow converges) keep their first
-    // 2 ppc particles.
+    // 2 ppc particles (a cell's bin is in particle order).
     std::vector<uint8_t> drop(mParticles.size(), 0);
-    size_t dropped = 0;
-    for (size_t p = 0; p < mParticles.size(); ++p)
-        if (++count[cellOf[p]] > uint32_t(2 * ppc)) drop[p] = 1, ++dropped;
-    if (dropped) {
-        mParticles.removeFlagged(drop);
-        for (uint32_t& c : count) c = std::min(c, uint32_t(2 * ppc));
-    }
+    const size_t dropped = size_t(deterministicSum(g.nz, [&](int k) {
+        double n = 0.0;
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const size_t c = mBins.cell(i, j, k);
+                for (uint32_t m = 2 * ppc; m < count[c]; ++m, n += 1.0) drop[mBins.order[mBins.start[c] + m]] = 1;
+                count[c] = std::min(count[c], 2 * ppc);
+            }
+        return n;
+    }));
+    if (dropped) mParticles.removeFlagged(drop);
     // Sparse cells deep in the liquid (all six neighbours liquid, under half the density) are
     // topped up to ppc with the grid's velocity (and, for APIC, no affine part), so the surface
-    // does not open holes inside.
-    for (int k = 1; k + 1 < g.nz; ++k)
+    // does not open holes inside. How many each cell gets first, then the new particles in cell
+    // order, each from its cell, its number and the step alone: the same for any thread count.
+    std::vector<uint32_t> need(g.cellCount(), 0);
+    parallelFor(g.nz - 2, [&](int k0) {
+        const int k = k0 + 1;
         for (int j = 1; j + 1 < g.ny; ++j)
             for (int i = 1; i + 1 < g.nx; ++i) {
                 const size_t c = mFlags.index(i, j, k);
-                if (count[c] * 2 >= uint32_t(ppc) || !isFluid(mFlags[c]) || isSolid(mFlags[c])) continue;
+                if (count[c] * 2 >= ppc || !isFluid(mFlags[c]) || isSolid(mFlags[c])) continue;
                 bool deep = true;
                 for (size_t nb : {c - 1, c + 1, c - size_t(g.nx), c + size_t(g.nx), c - size_t(g.nx) * size_t(g.ny),
                                   c + size_t(g.nx) * size_t(g.ny)})
                     deep = deep && isFluid(mFlags[nb]) && !isSolid(mFlags[nb]) && count[nb] > 0;
-                if (!deep) continue;
-                for (uint32_t m = count[c]; m < uint32_t(ppc); ++m) {
+                if (deep) need[c] = ppc - count[c];
+            }
+    });
+    std::vector<size_t> first(g.cellCount());
+    size_t total = mParticles.size();
+    for (size_t c = 0; c < g.cellCount(); ++c) {
+        first[c] = total;
+        total += need[c];
+    }
+    if (total == mParticles.size()) return;
+    mParticles.resize(total);
+    const uint32_t id0 = mNextId;
+    mNextId += uint32_t(total - first[0]);
+    parallelFor(g.nz, [&](int k) {
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const size_t c = mFlags.index(i, j, k);
+                for (uint32_t m = count[c]; m < count[c] + need[c]; ++m) {
                     const uint32_t salt = liquidReseedSalt(mStep) + m * 3;
                     const Vec3 x =
                         g.origin + Vec3(float(i) + liquidUniform(uint32_t(c), salt, mScene.liquid.seed + 1),
                                         float(j) + liquidUniform(uint32_t(c), salt + 1, mScene.liquid.seed + 1),
                                         float(k) + liquidUniform(uint32_t(c), salt + 2, mScene.liquid.seed + 1)) *
                                        g.dx;
-                    const Vec3 u = sampleMac(g, mVel, x);
-                    mParticles.push(x.x, x.y, x.z, u.x, u.y, u.z, mNextId++);
+                    const size_t n = first[c] + (m - count[c]);
+                    mParticles.set(n, x, sampleMac(g, mVel, x), id0 + uint32_t(n - first[0]));
                 }
             }
+    });
 }
 
 SubstepReport LiquidSolver::step(float dt, double timeEnd, int frame)
@@ -228,10 +246,12 @@ void LiquidSolver::sources(const StepContext& c)
 
 void LiquidSolver::p2g(const StepContext&)
 {
-    particlesToGrid(mScene.grid, mParticles, &mVel, &mWeights, mScene.liquid.method == LiquidMethod::Apic);
+    // The particles stay where they are until the advance: classify and surface read these bins too.
+    mBins.build(mScene.grid, mParticles);
+    particlesToGrid(mScene.grid, mParticles, mBins, &mVel, &mWeights, mScene.liquid.method == LiquidMethod::Apic);
 }
 
-void LiquidSolver::classify(const StepContext&) { classifyLiquidCells(mScene.grid, mParticles, &mFlags); }
+void LiquidSolver::classify(const StepContext&) { classifyLiquidCells(mScene.grid, mBins, &mFlags); }
 
 void LiquidSolver::extrapolate(const StepContext&) { extrapolateVelocity(mFlags, kLiquidExtrapolationLayers, &mVel); }
 
@@ -249,13 +269,16 @@ void LiquidSolver::surface(const StepContext&)
     // The ghost-fluid free surface reads the level set within about a cell of the surface, and so
     // does the volume (a smoothed Heaviside a cell wide): each substep measures the drift from the
     // seeded volume per particle and prescribes the divergence that takes it back.
-    buildLiquidSurface(g, mParticles, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing, g.dx, &mPhi);
+    buildLiquidSurface(g, mBins, mScene.liquid.surfaceRadius, mScene.liquid.surfaceSmoothing, g.dx, &mPhi);
     if (!mParticles.empty()) {
         mVolumeDivergence =
             volumeControlDivergence(stoke::liquidVolume(g, mPhi), mVolumeParticles, &mVolumePerParticle);
     }
-    for (size_t c = 0; c < g.cellCount(); ++c)
-        mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
+    parallelFor(g.nz, [&](int k) {
+        const size_t b = size_t(k) * g.nx * g.ny, e = b + size_t(g.nx) * g.ny;
+        for (size_t c = b; c < e; ++c)
+            mTargetDivergence[c] = isFluid(mFlags[c]) && !isSolid(mFlags[c]) ? mVolumeDivergence : 0.f;
+    });
 }
 
 void LiquidSolver::project(const StepContext& c)

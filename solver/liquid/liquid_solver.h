@@ -16,6 +16,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/mac_grid.h"
 #include "solver/liquid/liquid_particles.h"
+#include "solver/liquid/particle_bins.h"
 #include "solver/liquid/liquid_stages.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/gas_solver.h"
@@ -98,6 +99,7 @@ private:
     MacVelocity mVel, mVelBefore, mSolidVelocity, mWeights;
     Array3f mPressure, mEmpty;
     PressureSolver mPressureSolver;
+    ParticleBins mBins;  // built by p2g, read by classify and surface (the particles do not move between)
     FlagGrid mFlags;
     uint64_t mStep = 0;
     mutable Array3f mSurface;

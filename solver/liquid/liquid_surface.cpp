@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "solver/core/parallel.h"
+#include "solver/liquid/particle_bins.h"
 
 namespace stoke {
 
@@ -21,73 +22,65 @@ SurfaceKernel surfaceKernel(const GridSpec& g, float radiusCells, float band)
 void buildLiquidSurface(const GridSpec& g, const LiquidParticles& p, float radiusCells, int smoothing, float band,
                         Array3f* phi)
 {
+    ParticleBins bins;
+    bins.build(g, p);
+    buildLiquidSurface(g, bins, radiusCells, smoothing, band, phi);
+}
+
+void buildLiquidSurface(const GridSpec& g, const ParticleBins& bins, float radiusCells, int smoothing, float band,
+                        Array3f* phi)
+{
     phi->resize(g.nx, g.ny, g.nz, band);
     const SurfaceKernel sk = surfaceKernel(g, radiusCells, band);
     const float r = sk.radius, kernelR = sk.kernelRadius;
-    const int reachK = sk.reachCells;
-    // Particles binned by z slab, so that each slab's cells are written by one task (the minimum
-    // over particles does not depend on their order).
-    std::vector<std::vector<uint32_t>> bins(static_cast<size_t>(g.nz));
-    std::vector<uint32_t> perCell(g.cellCount(), 0);
-    for (size_t n = 0; n < p.size(); ++n) {
-        int c[3];
-        p.cellOf(g, n, c);
-        bins[size_t(c[2])].push_back(uint32_t(n));
-        ++perCell[phi->index(c[0], c[1], c[2])];
-    }
+    const int reach = sk.reachCells;
+    // A cell that holds particles and whose in-domain 26 neighbours all do is deep in the liquid:
+    // well inside the band, and it skips the gather.
+    auto deep = [&](int i, int j, int k) {
+        for (int c = std::max(0, k - 1); c <= std::min(g.nz - 1, k + 1); ++c)
+            for (int b = std::max(0, j - 1); b <= std::min(g.ny - 1, j + 1); ++b)
+                for (int a = std::max(0, i - 1); a <= std::min(g.nx - 1, i + 1); ++a)
+                    if (bins.count[bins.cell(a, b, c)] == 0) return false;
+        return true;
+    };
     // Zhu and Bridson 2005: phi = |x - xbar| - r, xbar the particles' positions averaged with the
     // kernel (1 - s^2)^3, s = distance / R, R = max(2 dx, 2 r); smoother than the union of the
-    // spheres, which stays the value where no particle is within R.
+    // spheres, which stays the value where no particle is within R. Each cell gathers the
+    // particles of the cells within reach, a row of cells at a time, in the order the device's
+    // surface_gather (kernels/liquid_surface.cl) reads them.
     parallelFor(g.nz, [&](int k) {
-        const size_t slab = size_t(g.nx) * size_t(g.ny);
-        std::vector<double> sw(slab, 0.0), sx(slab, 0.0), sy(slab, 0.0), sz(slab, 0.0);
-        for (int kk = std::max(0, k - reachK); kk <= std::min(g.nz - 1, k + reachK); ++kk)
-            for (uint32_t n : bins[size_t(kk)]) {
-                const Vec3 x(p.px[n], p.py[n], p.pz[n]);
-                const Vec3 q = g.worldToCellIndex(x);
-                const int ci = int(std::lround(q.x)), cj = int(std::lround(q.y));
-                for (int j = std::max(0, cj - reachK); j <= std::min(g.ny - 1, cj + reachK); ++j)
-                    for (int i = std::max(0, ci - reachK); i <= std::min(g.nx - 1, ci + reachK); ++i) {
-                        const Vec3 c = g.cellCentreWorld(i, j, k);
-                        const float dist = length(c - x);
-                        float& v = (*phi)(i, j, k);
-                        v = std::min(v, dist - r);
-                        const float s2 = dist * dist / (kernelR * kernelR);
-                        if (s2 >= 1.f) continue;
-                        const double w = double(1.f - s2) * double(1.f - s2) * double(1.f - s2);
-                        const size_t at = size_t(i) + size_t(g.nx) * size_t(j);
-                        sw[at] += w;
-                        sx[at] += w * x.x;
-                        sy[at] += w * x.y;
-                        sz[at] += w * x.z;
-                    }
-            }
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
-                const size_t at = size_t(i) + size_t(g.nx) * size_t(j);
-                if (!(sw[at] > 0.0)) continue;
+                float& out = (*phi)(i, j, k);
+                if (deep(i, j, k)) {
+                    out = -band;
+                    continue;
+                }
                 const Vec3 c = g.cellCentreWorld(i, j, k);
-                const Vec3 mean(float(sx[at] / sw[at]), float(sy[at] / sw[at]), float(sz[at] / sw[at]));
-                (*phi)(i, j, k) = std::min(band, length(c - mean) - r);
-            }
-    });
-    // A cell whose 26 neighbours all hold particles is deep in the liquid: well inside the band.
-    Array3f deep = *phi;
-    parallelFor(g.nz, [&](int k) {
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                bool all = true;
-                for (int dk = -1; dk <= 1 && all; ++dk)
-                    for (int dj = -1; dj <= 1 && all; ++dj)
-                        for (int di = -1; di <= 1 && all; ++di) {
-                            const int a = i + di, b = j + dj, c = k + dk;
-                            if (a < 0 || b < 0 || c < 0 || a >= g.nx || b >= g.ny || c >= g.nz) continue;  // a wall
-                            all = perCell[phi->index(a, b, c)] > 0;
+                float v = band;
+                double sw = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
+                const int i0 = std::max(0, i - reach), i1 = std::min(g.nx - 1, i + reach);
+                for (int ck = std::max(0, k - reach); ck <= std::min(g.nz - 1, k + reach); ++ck)
+                    for (int cj = std::max(0, j - reach); cj <= std::min(g.ny - 1, j + reach); ++cj)
+                        for (uint32_t q = bins.rowBegin(i0, cj, ck), e = bins.rowEnd(i1, cj, ck); q < e; ++q) {
+                            const float dx = c.x - bins.x[q], dy = c.y - bins.y[q], dz = c.z - bins.z[q];
+                            const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+                            v = std::min(v, dist - r);
+                            const float s2 = dist * dist / (kernelR * kernelR);
+                            if (s2 >= 1.f) continue;
+                            const double w = double(1.f - s2) * double(1.f - s2) * double(1.f - s2);
+                            sw += w;
+                            sx += w * bins.x[q];
+                            sy += w * bins.y[q];
+                            sz += w * bins.z[q];
                         }
-                if (all && perCell[phi->index(i, j, k)] > 0) deep(i, j, k) = -band;
+                if (sw > 0.0) {
+                    const Vec3 mean(float(sx / sw), float(sy / sw), float(sz / sw));
+                    v = std::min(band, length(c - mean) - r);
+                }
+                out = v;
             }
     });
-    *phi = deep;
     for (int pass = 0; pass < smoothing; ++pass) {
         const Array3f src = *phi;
         parallelFor(g.nz, [&](int k) {

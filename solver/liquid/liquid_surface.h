@@ -9,6 +9,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/core/grid_spec.h"
 #include "solver/liquid/liquid_particles.h"
+#include "solver/liquid/particle_bins.h"
 
 namespace stoke {
 
@@ -23,6 +24,11 @@ SurfaceKernel surfaceKernel(const GridSpec& grid, float radiusCells, float band)
 
 // phi (m, negative inside, clamped to +-band) at every cell centre. radiusCells: particle radius in
 // cells; smoothing: passes of a 7-point average that keeps phi's sign in cells away from the surface.
+// bins: the particles sorted by cell (particle_bins.h); each cell gathers the particles within
+// reach in a fixed order, so the result is the same bytes for any thread count.
+void buildLiquidSurface(const GridSpec& grid, const ParticleBins& bins, float radiusCells, int smoothing, float band,
+                        Array3f* phi);
+// The same, binning the particles itself.
 void buildLiquidSurface(const GridSpec& grid, const LiquidParticles& particles, float radiusCells, int smoothing,
                         float band, Array3f* phi);
 
