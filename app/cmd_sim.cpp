@@ -229,9 +229,12 @@ int cmdInfo(const std::string& path)
                         e.maxParticles, double(e.maxParticles) * 2 * 40 / 1e6);
         }
     }
-    std::printf("pressure  %s to relative residual %g, at most %d iterations\n",
-                sc.pressure.solver == PressureSolverType::Mgpcg ? "mgpcg" : "pcg (MIC(0))", sc.pressure.tolerance,
-                sc.pressure.maxIterations);
+    // What runs: the CPU honours pressure.solver; the OpenCL backend always runs MGPCG.
+    const bool mgpcg = sc.pressure.solver == PressureSolverType::Mgpcg;
+    std::printf("pressure  %s%s to relative residual %g, at most %d iterations%s\n",
+                mgpcg ? "mgpcg (CG preconditioned by multigrid)" : "pcg (CG preconditioned by MIC(0))",
+                sc.liquid.enabled ? " with the ghost-fluid free surface" : "", sc.pressure.tolerance,
+                sc.pressure.maxIterations, mgpcg ? "" : "; --backend opencl runs mgpcg");
     for (const Source& s : sc.sources)
         std::printf("source    %s: %s%s, frames %d-%d\n", s.name.c_str(), shapeText(s.shape).c_str(),
                     s.emit == EmitRegion::Surface ? " (surface)" : "", s.startFrame,

@@ -113,6 +113,25 @@ TEST_F(CliTest, InfoPrintsThePlans)
         EXPECT_NE(std::string::npos, info.output.find(word)) << word << "\n" << info.output;
 }
 
+// `stoke info` says which pressure solve runs, for liquids as for gases, and that the OpenCL
+// backend runs MGPCG whatever pressure.solver says.
+TEST_F(CliTest, InfoPrintsThePressureSolveThatRuns)
+{
+    const Result dam = run("info " + std::string(STOKE_SOURCE_DIR) + "/scenes/dam_break.json");
+    ASSERT_EQ(0, dam.status) << dam.output;
+    EXPECT_NE(std::string::npos,
+              dam.output.find("pressure  mgpcg (CG preconditioned by multigrid) with the ghost-fluid free surface"))
+        << dam.output;
+    const std::string pcg = write("pcg.json", R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1],
+                                                             "resolution": [8, 8, 8]},
+                                                  "pressure": {"solver": "pcg"}})");
+    const Result info = run("info " + pcg);
+    ASSERT_EQ(0, info.status) << info.output;
+    EXPECT_NE(std::string::npos, info.output.find("pressure  pcg (CG preconditioned by MIC(0)) to relative residual"))
+        << info.output;
+    EXPECT_NE(std::string::npos, info.output.find("; --backend opencl runs mgpcg")) << info.output;
+}
+
 TEST_F(CliTest, BadSceneIsOneClearMessage)
 {
     const std::string path = write("bad.json", R"({"domain": {"min": [0,0,0], "max": [1,1,1], "voxel_size": -0.1}})");
