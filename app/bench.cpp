@@ -86,10 +86,21 @@ Json particleRun(size_t count)
             {"particles_per_second", double(count) / (med * 1e-3)}};
 }
 
+// The timed steps' dt: half a frame, or for a liquid the CFL limit of its initial state (a
+// liquid step past it moves particles further than the transfers assume).
+float benchDt(const Scene& scene, const GasSolver& solver, int frame)
+{
+    const double half = scene.frameSeconds() / 2.0;
+    if (!scene.liquid.enabled) return float(half);
+    const double speed = std::max(double(solver.speedBound(frame)), 1e-3);
+    return float(std::min(half, double(scene.time.cfl) * scene.grid.dx / speed));
+}
+
 // What case `what` of a run times at `res`: the --scene file resampled, or a standard step.
 Scene benchScene(const BenchOptions& o, const std::string& what, int res)
 {
     if (!o.scenePath.empty()) return resampledScene(what, res);
+    if (what == "liquid") return standardLiquidScene(res);
     return what == "fire" ? standardFireScene(res) : standardSmokeScene(res);
 }
 
@@ -106,8 +117,8 @@ Json pairedRatio(const std::string& backend, int device, const Scene& scene, con
     } catch (const SimulationError&) {
         return nullptr;
     }
-    const float dt = float(scene.frameSeconds() / 2.0);
     const int frame = scene.time.startFrame;
+    const float dt = benchDt(scene, *cpu, frame);
     double tc = 0.0, to = 0.0;
     for (int s = 0; s < o.warmupSteps; ++s) {
         cpu->step(dt, tc += dt, frame);
@@ -188,11 +199,11 @@ int runBench(const BenchOptions& o)
                         {{"backend", backend}, {"resolution", res}, {"scene", label}, {"reason", cannot}});
                     continue;
                 }
-                const float dt = float(scene.frameSeconds() / 2.0);
-                double t = 0.0;
                 const int frame = scene.time.startFrame;
+                const float dt = benchDt(scene, *solver, frame);
+                double t = 0.0;
                 for (int s = 0; s < o.warmupSteps; ++s) solver->step(dt, t += dt, frame);
-                std::vector<double> stepMs, iters, activeCells, activeTiles;
+                std::vector<double> stepMs, iters, activeCells, activeTiles, particleCounts;
                 const std::vector<StageId> stageIds = sceneStages(scene);
                 std::vector<std::vector<double>> stageMs(kStageIdCount);
                 for (int s = 0; s < o.steps; ++s) {
@@ -203,6 +214,7 @@ int runBench(const BenchOptions& o)
                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
                     for (StageId id : stageIds) stageMs[size_t(id)].push_back(r.ms[id]);
                     iters.push_back(r.pressure.iterations);
+                    particleCounts.push_back(double(r.particles));
                     if (const SparseFields* sp = solver->sparse()) {  // a sparse scene: its active cells count
                         activeCells.push_back(double(sp->grid->activeCells()));
                         activeTiles.push_back(double(sp->grid->cells().slotCount()) /
@@ -215,11 +227,14 @@ int runBench(const BenchOptions& o)
                 if (!o.quiet) std::fprintf(stderr, "\n");
                 const double cells = activeCells.empty() ? double(scene.grid.cellCount()) : median(activeCells);
                 const int medIters = int(median(iters) + 0.5);
+                // The liquid's particles (the embers of a gas step are timed by particleRun instead).
+                const double particleCount = scene.liquid.enabled ? median(particleCounts) : 0.0;
                 Json stages = Json::object();
                 for (StageId id : stageIds) {
                     const double ms = median(stageMs[size_t(id)]);
                     // The stage list's bytes model (solver/sim/gas_stages.cpp); none: no GB/s.
-                    const double bytes = sceneStageBytesPerCell(scene, id, medIters) * cells;
+                    const double bytes = sceneStageBytesPerCell(scene, id, medIters) * cells +
+                                         sceneStageBytesPerParticle(scene, id) * particleCount;
                     Json entry = {{"ms_median", ms}};
                     entry["gb_s"] = bytes > 0.0 && ms > 0.0 ? Json(bytes / (ms * 1e-3) / 1e9) : Json(nullptr);
                     stages[stageName(id)] = entry;
@@ -239,6 +254,10 @@ int runBench(const BenchOptions& o)
                                 {"bytes_per_cell_at_peak", (rss - baselineRss) * 1048576.0 / cells},
                                 {"stages", stages}});
                 if (!activeTiles.empty()) runs.back()["active_fraction"] = median(activeTiles);
+                if (scene.liquid.enabled) {
+                    runs.back()["particles"] = particleCount;
+                    runs.back()["particles_per_second"] = particleCount / (stepMedian * 1e-3);
+                }
             }
         }
         // Each backend's triad runs after its solver runs, so that its 384 MB do not count in
@@ -277,6 +296,9 @@ int runBench(const BenchOptions& o)
                     r["step_ms_median"].get<double>(), r["cells_per_second"].get<double>(),
                     r["pressure_iterations"].get<int>(), r["peak_rss_mb"].get<double>(),
                     r["bytes_per_cell_at_peak"].get<double>(), r["baseline_rss_mb"].get<double>());
+        if (r.contains("particles"))
+            std::printf("  (%.0f liquid particles, %.3g particles/s; GB/s count particles and cells)\n",
+                        r["particles"].get<double>(), r["particles_per_second"].get<double>());
         if (r.contains("active_fraction"))
             std::printf("  (sparse domain: %.1f%% of the tiles active; cells/s, GB/s and B/cell count active cells)\n",
                         100.0 * r["active_fraction"].get<double>());

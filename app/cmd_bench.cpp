@@ -62,8 +62,8 @@ struct BenchArgs {
 Command addBenchCommand(CLI::App& parent)
 {
     auto a = std::make_shared<BenchArgs>();
-    CLI::App* c =
-        parent.add_subcommand("bench", "Time the standard smoke and fire steps per stage beside a STREAM triad");
+    CLI::App* c = parent.add_subcommand(
+        "bench", "Time the standard smoke, fire and liquid steps per stage beside a STREAM triad");
     CLI::Option* res = c->add_option("--res", a->resolutions,
                                      "Cubic resolutions, comma-separated (--sparse: the plume's width, default 128)")
                            ->capture_default_str();
@@ -74,7 +74,9 @@ Command addBenchCommand(CLI::App& parent)
     c->add_option("--device", a->options.device, "OpenCL device index, as `stoke devices` lists them")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
-    c->add_option("--kind", a->kinds, "Standard steps to time, comma-separated: smoke, fire (ignored with --scene)")
+    c->add_option("--kind", a->kinds,
+                  "Standard steps to time, comma-separated: smoke, fire, liquid (a dam break, res x res/2 x res/2 "
+                  "cells; ignored with --scene)")
         ->capture_default_str();
     c->add_option("--particles", a->options.particles, "Embers in the particle-advance run (0 skips it)")
         ->capture_default_str();
@@ -102,7 +104,7 @@ Command addBenchCommand(CLI::App& parent)
                 if (a->options.sparse && res->count() == 0) a->resolutions = "128";
                 a->options.resolutions = parseIntList(a->resolutions, "--res");
                 a->options.backends = parseList(a->backends, "--backend", availableBackends());
-                a->options.kinds = parseList(a->kinds, "--kind", {"smoke", "fire"});
+                a->options.kinds = parseList(a->kinds, "--kind", {"smoke", "fire", "liquid"});
                 return runBench(a->options);
             }};
 }

@@ -199,6 +199,27 @@ TEST_F(CliTest, SparseSceneWhoseFirstFrameDoesNotFitIsRefusedWithBothEstimates)
     EXPECT_NE(std::string::npos, r.output.find("(the dense grid of 1000000000 cells would need about ")) << r.output;
 }
 
+// `stoke bench --kind liquid`: the standard dam break at res x res/2 x res/2, its particles and
+// particles per second, and GB/s for every liquid stage but the sources (no bytes model).
+TEST_F(CliTest, BenchTimesTheStandardLiquidStepWithItsBytesModels)
+{
+    const std::string json = (mDir / "liquid.json").string();
+    const Result r = run("bench --kind liquid --res 32 --steps 1 --warmup 0 --particles 0 --collider-mesh \"\" "
+                         "--quiet --json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    EXPECT_NE(std::string::npos, r.output.find("cpu 32x16x16 (standard liquid step)")) << r.output;
+    const nlohmann::json doc = nlohmann::json::parse(std::ifstream(json));
+    ASSERT_EQ(1u, doc["runs"].size());
+    const nlohmann::json& run0 = doc["runs"][0];
+    // 15% of the 8192 cells at 8 particles a cell (the column 0.5 x 0.6 x 1 m of the 2 x 1 x 1 m tank).
+    EXPECT_NEAR(0.15 * 8192 * 8, run0["particles"].get<double>(), 0.15 * 8192 * 8 * 0.05);
+    EXPECT_GT(run0["particles_per_second"].get<double>(), 0.0);
+    for (const char* stage : {"p2g", "classify", "extrapolate", "gravity", "surface", "project", "g2p",
+                              "advect_particles", "reseed"})
+        EXPECT_GT(run0["stages"][stage]["gb_s"].get<double>(), 0.0) << stage;
+    EXPECT_TRUE(run0["stages"]["sources"]["gb_s"].is_null());
+}
+
 // `stoke bench --sparse` on a small tall plume (16 x 64 x 16): both solvers timed from one state,
 // the ratios in the JSON; a sparse --scene on the ordinary bench counts its active cells.
 TEST_F(CliTest, BenchTimesTheSparseDomainAgainstTheDenseGrid)
@@ -265,7 +286,8 @@ TEST_F(CliTest, BadFramesAndBackendAreRefused)
     EXPECT_EQ(0u, r.output.find("stoke: error: --backend: \"metal\" is not available in this build (available: cpu"))
         << r.output;
     r = run("bench --kind water --res 8");
-    EXPECT_EQ("stoke: error: --kind: \"water\" is not available in this build (available: smoke, fire)\n", r.output);
+    EXPECT_EQ("stoke: error: --kind: \"water\" is not available in this build (available: smoke, fire, liquid)\n",
+              r.output);
 }
 
 // The OpenCL backend end to end from the command line, where this build and machine have it: the

@@ -1,6 +1,8 @@
 // The benchmark's standard steps (bench_scenes.h).
 #include "solver/sim/bench_scenes.h"
 
+#include <algorithm>
+
 namespace stoke {
 
 Scene standardSmokeScene(int res)
@@ -39,6 +41,27 @@ Scene standardFireScene(int res)
     src.density = 0.f;
     src.fuel = 3.f;
     src.temperature = 900.f;
+    return s;
+}
+
+Scene standardLiquidScene(int res)
+{
+    Scene s;
+    s.path = "<standard liquid step>";
+    s.name = "bench_liquid";
+    const int half = std::max(1, res / 2);
+    s.grid = {res, half, half, 2.f / float(res), Vec3(0.f, 0.f, 0.f)};
+    s.pressure.solver = PressureSolverType::Mgpcg;
+    s.pressure.tolerance = 1e-5;
+    s.liquid.enabled = true;
+    s.liquid.method = LiquidMethod::Flip;
+    s.liquid.particlesPerCell = 8;
+    s.liquid.seed = 1;
+    Shape column;
+    column.type = ShapeType::Box;
+    column.min = Vec3(0.f, 0.f, 0.f);
+    column.max = Vec3(0.5f, 0.6f, 1.f);
+    s.liquid.regions.push_back(column);
     return s;
 }
 

@@ -14,6 +14,11 @@ Scene standardSmokeScene(int res);
 // confinement and embers, so that every fire stage is in the timing.
 Scene standardFireScene(int res);
 
+// The liquid's standard step: a dam break, a column of water 0.5 m x 0.6 m x 1 m against the
+// x- wall of a 2 m x 1 m x 1 m tank of res x res/2 x res/2 cells, free-slip walls, FLIP at 8
+// particles a cell (about 15% of the cells hold water), MGPCG to 1e-5.
+Scene standardLiquidScene(int res);
+
 // The sparse domain's standard case (`stoke bench --sparse`): a tall plume, width x 4 width x
 // width cells over a 1 m x 4 m x 1 m box (dx = 1 / width m), open top, free-slip walls elsewhere,
 // a small hot sphere source with noise near the floor's centre, MacCormack advection, vorticity

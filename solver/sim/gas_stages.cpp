@@ -31,27 +31,30 @@ double combustionBytes(const Scene&, int) { return (4 + 4) * 4.0 + 1; }
 // reads velocity (3), writes vorticity and its magnitude (4), then reads those and updates the
 // velocity (3 + 3 + 4).
 double forcesBytes(const Scene&, int) { return (4 + 3 + 4 + 10) * 4.0 + 1; }
-// Divergence (3 velocity reads, 1 write) and the gradient update (1 pressure read, 3 velocity read
-// and written) once, plus per iteration of MGPCG about 40 floats (the fine-level operator, two dot
-// products, three vector updates and the fine level of the V-cycle: 2 pre- and 2 post-smoothing
-// sweeps, residual, restriction, prolongation).
-double pressureBytes(const Scene&, int iterations) { return (4 + 7) * 4.0 + iterations * 40 * 4.0 + 1; }
+// The projection's, shared with the liquid.
+double pressureBytes(const Scene& s, int iterations) { return projectionBytesPerCell(s, iterations); }
 
 constexpr unsigned kScalars = kWritesDensity | kWritesTemperature | kWritesFuel | kWritesFlame;
 
 }  // namespace
 
+// Divergence (3 velocity reads, 1 write) and the gradient update (1 pressure read, 3 velocity read
+// and written) once, plus per iteration of MGPCG about 40 floats (the fine-level operator, two dot
+// products, three vector updates and the fine level of the V-cycle: 2 pre- and 2 post-smoothing
+// sweeps, residual, restriction, prolongation).
+double projectionBytesPerCell(const Scene&, int iterations) { return (4 + 7) * 4.0 + iterations * 40 * 4.0 + 1; }
+
 const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages()
 {
     // Sources and viscosity (off in the standard step) are not bandwidth-bound: no model.
     static const std::array<Stage<GasStageOps>, kGasStageCount> stages = {{
-        {StageId::Sources, kWritesVelocity | kScalars, &GasStageOps::sources, nullptr, nullptr},
-        {StageId::Advection, kWritesVelocity | kScalars, &GasStageOps::advect, nullptr, advectionBytes},
-        {StageId::Combustion, kScalars, &GasStageOps::combust, burns, combustionBytes},
-        {StageId::Forces, kWritesVelocity, &GasStageOps::forces, nullptr, forcesBytes},
-        {StageId::Viscosity, kWritesVelocity, &GasStageOps::diffuse, viscous, nullptr},
-        {StageId::Pressure, kWritesVelocity | kWritesPressure, &GasStageOps::project, nullptr, pressureBytes},
-        {StageId::Particles, 0u, &GasStageOps::moveEmbers, hasEmbers, nullptr},
+        {StageId::Sources, kWritesVelocity | kScalars, &GasStageOps::sources, nullptr, nullptr, nullptr},
+        {StageId::Advection, kWritesVelocity | kScalars, &GasStageOps::advect, nullptr, advectionBytes, nullptr},
+        {StageId::Combustion, kScalars, &GasStageOps::combust, burns, combustionBytes, nullptr},
+        {StageId::Forces, kWritesVelocity, &GasStageOps::forces, nullptr, forcesBytes, nullptr},
+        {StageId::Viscosity, kWritesVelocity, &GasStageOps::diffuse, viscous, nullptr, nullptr},
+        {StageId::Pressure, kWritesVelocity | kWritesPressure, &GasStageOps::project, nullptr, pressureBytes, nullptr},
+        {StageId::Particles, 0u, &GasStageOps::moveEmbers, hasEmbers, nullptr, nullptr},
     }};
     return stages;
 }

@@ -39,6 +39,10 @@ public:
 };
 
 constexpr size_t kGasStageCount = 7;
+// The projection's bytes model per cell for `iterations` CG iterations (the gas's and the
+// liquid's pressure stages).
+double projectionBytesPerCell(const Scene& scene, int iterations);
+
 const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages();
 
 // One substep of dt seconds ending at timeEnd (s), during `frame`: the list run over `ops`, its

@@ -90,6 +90,9 @@ struct Stage {
     // Minimum bytes per cell the stage must move (4-byte floats, 1-byte flags), for stoke bench's
     // GB/s; null where it has no bandwidth model. `iterations`: the substep's CG iterations.
     double (*bytesPerCell)(const Scene&, int iterations);
+    // Minimum bytes per particle it must move besides (the liquid's transfers and advance); null
+    // where it moves none.
+    double (*bytesPerParticle)(const Scene&);
 };
 
 // "frame F, stage S: field "NAME" holds WHAT at sample (i, j, k)": the message a NaN, an Inf or a
@@ -117,6 +120,16 @@ void runStages(const std::array<Stage<Ops>, N>& stages, const Scene& scene, Ops&
         (*times)[s.id] += msSince(t0);
         if (s.writes) ops.checkWrites(ctx.frame, s.id, s.writes);
     }
+}
+
+// The per-particle part of the bytes model of stage `id` in a list (0 where it has none).
+template <class Ops, size_t N>
+double stageBytesPerParticle(const std::array<Stage<Ops>, N>& stages, StageId id, const Scene& scene)
+{
+    double bytes = 0.0;
+    for (const Stage<Ops>& s : stages)
+        if (s.id == id && s.bytesPerParticle && (!s.active || s.active(scene))) bytes += s.bytesPerParticle(scene);
+    return bytes;
 }
 
 // The bytes model of stage `id` in a list (0 where it has none), summed over its entries.

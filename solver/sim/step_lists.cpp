@@ -17,4 +17,10 @@ double sceneStageBytesPerCell(const Scene& scene, StageId id, int pressureIterat
                                 : stageBytesPerCell(gasStages(), id, scene, pressureIterations);
 }
 
+double sceneStageBytesPerParticle(const Scene& scene, StageId id)
+{
+    return scene.liquid.enabled ? stageBytesPerParticle(liquidStages(), id, scene)
+                                : stageBytesPerParticle(gasStages(), id, scene);
+}
+
 }  // namespace stoke

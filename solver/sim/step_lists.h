@@ -12,5 +12,7 @@ namespace stoke {
 std::vector<StageId> sceneStages(const Scene& scene);
 // The bytes per cell stage `id` must move in this scene (stage.h), 0 where it has no model.
 double sceneStageBytesPerCell(const Scene& scene, StageId id, int pressureIterations);
+// The per-particle part of its model (the liquid's particles; 0 for the gas stages).
+double sceneStageBytesPerParticle(const Scene& scene, StageId id);
 
 }  // namespace stoke
