@@ -5,6 +5,14 @@
 #include "solver/core/parallel.h"
 
 namespace stoke {
+namespace {
+
+// known[]: 0 unknown, 1 known before this layer, 2 filled by this layer (read as unknown until the
+// layer ends). A row of faces (j, k) can gain values only if it or one of its four neighbour rows
+// holds a known face, so rows far from the liquid are skipped whole.
+constexpr uint8_t kKnown = 1, kFilled = 2;
+
+}  // namespace
 
 void extrapolateVelocity(const FlagGrid& flags, int layers, MacVelocity* vel)
 {
@@ -17,41 +25,74 @@ void extrapolateVelocity(const FlagGrid& flags, int layers, MacVelocity* vel)
     for (int axis = 0; axis < 3; ++axis) {
         Array3f& c = vel->component(axis);
         const int cx = c.nx(), cy = c.ny(), cz = c.nz();
-        std::vector<uint8_t> known(c.size(), 0), next;
+        const size_t sy = size_t(cx), sz = size_t(cx) * size_t(cy);
+        std::vector<uint8_t> known(c.size(), 0), rowHas(size_t(cy) * size_t(cz), 0);
         parallelFor(cz, [&](int k) {
-            for (int j = 0; j < cy; ++j)
+            for (int j = 0; j < cy; ++j) {
+                uint8_t any = 0;
                 for (int i = 0; i < cx; ++i) {
                     int lo[3] = {i, j, k};
                     lo[axis] -= 1;
-                    known[c.index(i, j, k)] = uint8_t(liquid(i, j, k) || liquid(lo[0], lo[1], lo[2]));
+                    const uint8_t v = uint8_t(liquid(i, j, k) || liquid(lo[0], lo[1], lo[2]));
+                    known[c.index(i, j, k)] = v;
+                    any |= v;
                 }
+                rowHas[size_t(j) + size_t(cy) * size_t(k)] = any;
+            }
         });
-        // Each layer reads the previous layer's values and marks only: the same bytes on any threads.
+        auto rowNear = [&](int j, int k) {
+            auto has = [&](int b, int d) {
+                return b >= 0 && d >= 0 && b < cy && d < cz && rowHas[size_t(b) + size_t(cy) * size_t(d)];
+            };
+            return has(j, k) || has(j - 1, k) || has(j + 1, k) || has(j, k - 1) || has(j, k + 1);
+        };
+        // Each layer reads only the faces known before it (the filled ones are marked apart until
+        // it ends), each face's average over its neighbours in a fixed order: the same bytes for
+        // any thread count.
         for (int layer = 0; layer < layers; ++layer) {
-            next = known;
-            Array3f before = c;
+            std::vector<uint8_t> near(rowHas.size(), 0);
             parallelFor(cz, [&](int k) {
-                for (int j = 0; j < cy; ++j)
+                for (int j = 0; j < cy; ++j) near[size_t(j) + size_t(cy) * size_t(k)] = uint8_t(rowNear(j, k));
+            });
+            parallelFor(cz, [&](int k) {
+                for (int j = 0; j < cy; ++j) {
+                    if (!near[size_t(j) + size_t(cy) * size_t(k)]) continue;
                     for (int i = 0; i < cx; ++i) {
                         const size_t at = c.index(i, j, k);
                         if (known[at]) continue;
                         float sum = 0.f;
                         int count = 0;
-                        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},
-                                              {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
-                        for (const auto& q : nb) {
-                            if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= cx || q[1] >= cy || q[2] >= cz) continue;
-                            const size_t m = c.index(q[0], q[1], q[2]);
-                            if (!known[m]) continue;
-                            sum += before[m];
-                            ++count;
-                        }
+                        auto add = [&](bool inside, size_t m) {
+                            if (inside && known[m] == kKnown) {
+                                sum += c[m];
+                                ++count;
+                            }
+                        };
+                        add(i > 0, at - 1);
+                        add(i + 1 < cx, at + 1);
+                        add(j > 0, at - sy);
+                        add(j + 1 < cy, at + sy);
+                        add(k > 0, at - sz);
+                        add(k + 1 < cz, at + sz);
                         if (count == 0) continue;
                         c[at] = sum / float(count);
-                        next[at] = 1;
+                        known[at] = kFilled;
                     }
+                }
             });
-            known.swap(next);
+            parallelFor(cz, [&](int k) {
+                for (int j = 0; j < cy; ++j) {
+                    const size_t row = size_t(j) + size_t(cy) * size_t(k);
+                    if (!near[row]) continue;
+                    uint8_t any = 0;
+                    for (int i = 0; i < cx; ++i) {
+                        uint8_t& v = known[c.index(i, j, k)];
+                        if (v == kFilled) v = kKnown;
+                        any |= v;
+                    }
+                    rowHas[row] = any;
+                }
+            });
         }
     }
 }
