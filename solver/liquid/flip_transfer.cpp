@@ -10,36 +10,58 @@
 namespace stoke {
 namespace {
 
-// The lattice of component `axis`: its sample (i, j, k) sits at origin + (i + 1/2, j + 1/2, k + 1/2) h
-// less h/2 along `axis`. Returns the base index and fractions of a world point, clamped so that
-// the 2x2x2 stencil stays inside the component's array.
-void stencil(const GridSpec& g, const Array3f& comp, int axis, const Vec3& world, int base[3], float frac[3])
-{
-    const int n[3] = {comp.nx(), comp.ny(), comp.nz()};
-    for (int a = 0; a < 3; ++a) {
-        float q = (world[a] - g.origin[a]) / g.dx - (a == axis ? 0.f : 0.5f);
-        q = std::clamp(q, 0.f, float(n[a] - 1));
-        int b = std::min(int(std::floor(q)), n[a] - 2);
-        b = std::max(b, 0);
-        base[a] = b;
-        frac[a] = n[a] > 1 ? q - float(b) : 0.f;
-    }
-}
+// The trilinear stencil of one world point on both lattices of each axis at once: the cell
+// centres (lattice 0: n samples, offset by half a cell) and the faces normal to the axis (lattice
+// 1: n + 1 samples). Component `axis` of the MAC grid uses the face lattice along its own axis and
+// the centre lattice along the others, each clamped so that the 2x2x2 stencil stays inside the
+// component's array; computed once for the three components (and the two fields FLIP reads).
+struct MacStencil {
+    int base[2][3];
+    float frac[2][3];
+    int size[2][3];
 
-float sampleComponent(const GridSpec& g, const Array3f& comp, int axis, const Vec3& world)
-{
-    int b[3];
-    float f[3];
-    stencil(g, comp, axis, world, b, f);
-    const int i1 = std::min(b[0] + 1, comp.nx() - 1), j1 = std::min(b[1] + 1, comp.ny() - 1),
-              k1 = std::min(b[2] + 1, comp.nz() - 1);
-    auto lerp = [](float a, float c, float t) { return a + (c - a) * t; };
-    const float c00 = lerp(comp(b[0], b[1], b[2]), comp(i1, b[1], b[2]), f[0]);
-    const float c10 = lerp(comp(b[0], j1, b[2]), comp(i1, j1, b[2]), f[0]);
-    const float c01 = lerp(comp(b[0], b[1], k1), comp(i1, b[1], k1), f[0]);
-    const float c11 = lerp(comp(b[0], j1, k1), comp(i1, j1, k1), f[0]);
-    return lerp(lerp(c00, c10, f[1]), lerp(c01, c11, f[1]), f[2]);
-}
+    MacStencil(const GridSpec& g, const Vec3& world)
+    {
+        const int cells[3] = {g.nx, g.ny, g.nz};
+        for (int lattice = 0; lattice < 2; ++lattice)
+            for (int a = 0; a < 3; ++a) {
+                const int n = cells[a] + lattice;
+                float q = (world[a] - g.origin[a]) / g.dx - (lattice ? 0.f : 0.5f);
+                q = std::clamp(q, 0.f, float(n - 1));
+                int b = std::min(int(std::floor(q)), n - 2);
+                b = std::max(b, 0);
+                base[lattice][a] = b;
+                frac[lattice][a] = n > 1 ? q - float(b) : 0.f;
+                size[lattice][a] = n;
+            }
+    }
+
+    // The base corner and fractions of component `axis`'s stencil.
+    void corner(int axis, int b[3], float f[3]) const
+    {
+        for (int a = 0; a < 3; ++a) {
+            b[a] = base[a == axis][a];
+            f[a] = frac[a == axis][a];
+        }
+    }
+
+    float sample(const Array3f& comp, int axis) const
+    {
+        const int lx = axis == 0, ly = axis == 1, lz = axis == 2;
+        const int b0 = base[lx][0], b1 = base[ly][1], b2 = base[lz][2];
+        const float f0 = frac[lx][0], f1 = frac[ly][1], f2 = frac[lz][2];
+        const int i1 = std::min(b0 + 1, size[lx][0] - 1), j1 = std::min(b1 + 1, size[ly][1] - 1),
+                  k1 = std::min(b2 + 1, size[lz][2] - 1);
+        auto lerp = [](float a, float c, float t) { return a + (c - a) * t; };
+        const float c00 = lerp(comp(b0, b1, b2), comp(i1, b1, b2), f0);
+        const float c10 = lerp(comp(b0, j1, b2), comp(i1, j1, b2), f0);
+        const float c01 = lerp(comp(b0, b1, k1), comp(i1, b1, k1), f0);
+        const float c11 = lerp(comp(b0, j1, k1), comp(i1, j1, k1), f0);
+        return lerp(lerp(c00, c10, f1), lerp(c01, c11, f1), f2);
+    }
+
+    Vec3 sample(const MacVelocity& vel) const { return Vec3(sample(vel.u, 0), sample(vel.v, 1), sample(vel.w, 2)); }
+};
 
 }  // namespace
 
@@ -59,27 +81,29 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, const Parti
     // order. Each face's sum is then in a fixed order (pass, then particle): the same bytes for any
     // thread count.
     const int rowsY = (grid.ny + 2) / 3, rowsZ = (grid.nz + 2) / 3;
-    for (int axis = 0; axis < 3; ++axis) {
-        Array3f& sum = vel->component(axis);
-        Array3f& wsum = w.component(axis);
-        const std::vector<float>& value = *comps[axis];
-        for (int pz = 0; pz < 3; ++pz)
-            for (int py = 0; py < 3; ++py)
-                parallelFor(rowsY * rowsZ, [&](int row) {
-                    const int cj = py + 3 * (row % rowsY), ck = pz + 3 * (row / rowsY);
-                    if (cj >= grid.ny || ck >= grid.nz) return;
-                    for (uint32_t q = bins.rowBegin(0, cj, ck), e = bins.rowEnd(grid.nx - 1, cj, ck); q < e; ++q) {
-                        const size_t n = bins.order[q];
-                        const Vec3 x(bins.x[q], bins.y[q], bins.z[q]);
+    // All three components in each pass (each component's faces lie in the same rows), so that a
+    // particle's stencil is computed and its data read once.
+    for (int pz = 0; pz < 3; ++pz)
+        for (int py = 0; py < 3; ++py)
+            parallelFor(rowsY * rowsZ, [&](int row) {
+                const int cj = py + 3 * (row % rowsY), ck = pz + 3 * (row / rowsY);
+                if (cj >= grid.ny || ck >= grid.nz) return;
+                for (uint32_t q = bins.rowBegin(0, cj, ck), e = bins.rowEnd(grid.nx - 1, cj, ck); q < e; ++q) {
+                    const size_t n = bins.order[q];
+                    const Vec3 x(bins.x[q], bins.y[q], bins.z[q]);
+                    const MacStencil st(grid, x);
+                    for (int axis = 0; axis < 3; ++axis) {
+                        Array3f& sum = vel->component(axis);
+                        Array3f& wsum = w.component(axis);
                         int b[3];
                         float f[3];
-                        stencil(grid, sum, axis, x, b, f);
+                        st.corner(axis, b, f);
                         for (int c = 0; c < 8; ++c) {
                             const int i = b[0] + (c & 1), j = b[1] + ((c >> 1) & 1), k = b[2] + ((c >> 2) & 1);
                             if (i >= sum.nx() || j >= sum.ny() || k >= sum.nz()) continue;
                             const float wt = (c & 1 ? f[0] : 1.f - f[0]) * (c & 2 ? f[1] : 1.f - f[1]) *
                                              (c & 4 ? f[2] : 1.f - f[2]);
-                            float v = value[n];
+                            float v = (*comps[axis])[n];
                             if (affine) {
                                 // The face's offset from the particle, m.
                                 const Vec3 face = grid.faceCentreWorld(axis, i, j, k);
@@ -90,7 +114,11 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, const Parti
                             wsum(i, j, k) += wt;
                         }
                     }
-                });
+                }
+            });
+    for (int axis = 0; axis < 3; ++axis) {
+        Array3f& sum = vel->component(axis);
+        const Array3f& wsum = w.component(axis);
         parallelFor(sum.nz(), [&](int k) {
             for (int j = 0; j < sum.ny(); ++j)
                 for (int i = 0; i < sum.nx(); ++i) {
@@ -112,8 +140,7 @@ void particlesToGrid(const GridSpec& grid, const LiquidParticles& p, MacVelocity
 
 Vec3 sampleMac(const GridSpec& grid, const MacVelocity& vel, const Vec3& world)
 {
-    return Vec3(sampleComponent(grid, vel.u, 0, world), sampleComponent(grid, vel.v, 1, world),
-                sampleComponent(grid, vel.w, 2, world));
+    return MacStencil(grid, world).sample(vel);
 }
 
 void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacVelocity& after, float flipRatio,
@@ -124,8 +151,9 @@ void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacV
     parallelFor((n + kChunk - 1) / kChunk, [&](int c) {
         for (int m = c * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
             const Vec3 x(p->px[size_t(m)], p->py[size_t(m)], p->pz[size_t(m)]);
-            const Vec3 pic = sampleMac(grid, after, x);
-            const Vec3 change = pic - sampleMac(grid, before, x);
+            const MacStencil at(grid, x);
+            const Vec3 pic = at.sample(after);
+            const Vec3 change = pic - at.sample(before);
             const Vec3 own(p->vx[size_t(m)], p->vy[size_t(m)], p->vz[size_t(m)]);
             const Vec3 v = (own + change) * flipRatio + pic * (1.f - flipRatio);
             p->vx[size_t(m)] = v.x;
@@ -145,11 +173,12 @@ void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidPar
             const size_t q = size_t(m);
             const Vec3 x(p->px[q], p->py[q], p->pz[q]);
             float* v[3] = {&p->vx[q], &p->vy[q], &p->vz[q]};
+            const MacStencil st(grid, x);
             for (int axis = 0; axis < 3; ++axis) {
                 const Array3f& comp = vel.component(axis);
                 int b[3];
                 float f[3];
-                stencil(grid, comp, axis, x, b, f);
+                st.corner(axis, b, f);
                 float value = 0.f, grad[3] = {0.f, 0.f, 0.f};
                 for (int c = 0; c < 8; ++c) {
                     const int i = std::min(b[0] + (c & 1), comp.nx() - 1),
