@@ -117,7 +117,8 @@ add_library(stoke_io STATIC
   solver/io/obj_writer.cpp
   solver/io/level_set_mesh.cpp
   solver/io/vdb_cache.cpp
-  solver/io/vdb_points.cpp)
+  solver/io/vdb_points.cpp
+  solver/io/vdb_structure.cpp)
 target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb PkgConfig::XXHASH)
 
 add_library(stoke_sim STATIC

@@ -17,6 +17,7 @@
 
 #include "render/ray_box.h"
 #include "solver/core/errors.h"
+#include "solver/io/vdb_structure.h"
 
 namespace stoke {
 namespace {
@@ -117,6 +118,7 @@ std::unique_ptr<LevelSetTracer> LevelSetTracer::load(const std::string& path, co
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
     openvdb::GridBase::Ptr base;
+    checkVdbStructure(path);
     try {
         openvdb::io::File file(path);
         file.open(/*delayLoad=*/false);
@@ -162,6 +164,7 @@ bool LevelSetTracer::fileHasGrid(const std::string& path, const std::string& nam
 {
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
+    checkVdbStructure(path);
     try {
         openvdb::io::File file(path);
         file.open(/*delayLoad=*/true);

@@ -14,7 +14,6 @@
 #include <fstream>
 
 #include <openvdb/io/File.h>
-#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Morphology.h>
@@ -22,6 +21,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/io/vdb_structure.h"
 
 namespace stoke {
 
@@ -36,80 +36,6 @@ void initializeOpenVdb()
 }
 
 std::string roleKey(const char* role) { return std::string("grids.") + role; }
-
-// An exception's text cut to one short printable line (a damaged file's bytes can end up in it).
-std::string printable(const std::string& text)
-{
-    std::string out;
-    for (char c : text) {
-        if (out.size() >= 200) {
-            out += "...";
-            break;
-        }
-        if (c == ' ' && !out.empty() && out.back() == ' ') continue;  // runs of blanks from padding
-        out += (c >= 32 && c < 127) ? c : '?';
-    }
-    return out;
-}
-
-// Reads a VDB file's header and grid descriptors the way io::File::open does, to learn where each
-// grid's bytes end. io::File reads a grid's descriptor at the end of the grid before it, so a file
-// cut inside its last grid opens and reads its earlier grids without complaint; comparing the
-// last end offset with the file's size catches that truncation.
-class DescriptorReader : public openvdb::io::Archive {
-public:
-    // The name and end offset of the grid that ends last (empty name: the file has no offsets).
-    // `fileSize` in bytes: a grid that ends beyond it is reported before its successor's
-    // descriptor is read from beyond the end.
-    std::pair<std::string, int64_t> lastGridEnd(std::istream& is, int64_t fileSize)
-    {
-        readHeader(is);
-        if (!is) throw std::runtime_error("the header ends early");
-        if (!inputHasGridOffsets()) return {"", 0};
-        // Tag the stream with the versions and compression just read, as io::File::open does;
-        // the grid descriptors' layout depends on them.
-        auto streamMeta = std::make_shared<openvdb::io::StreamMetadata>();
-        streamMeta->setSeekable(true);
-        openvdb::io::setStreamMetadataPtr(is, streamMeta, /*transfer=*/false);
-        setFormatVersion(is);
-        setLibraryVersion(is);
-        setDataCompression(is);
-        openvdb::MetaMap meta;
-        meta.readMeta(is);
-        std::pair<std::string, int64_t> last{"", 0};
-        const int32_t count = readGridCount(is);
-        if (!is) throw std::runtime_error("the file's metadata ends early");
-        for (int32_t n = 0; n < count; ++n) {
-            openvdb::io::GridDescriptor gd;
-            gd.read(is);
-            if (!is) throw std::runtime_error("the grid table ends early");
-            if (gd.getEndPos() >= last.second) last = {gd.gridName(), gd.getEndPos()};
-            if (gd.getEndPos() > fileSize) return {gd.gridName(), gd.getEndPos()};
-            gd.seekToEnd(is);
-        }
-        return last;
-    }
-};
-
-// Throws IoError when the file is shorter than its grid table says.
-void checkNotTruncated(const std::string& path)
-{
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    if (!ec && size == 0) throw IoError(path + ": empty file (0 bytes), not a VDB file");
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw IoError(path + ": cannot open for reading");
-    std::pair<std::string, int64_t> last;
-    try {
-        DescriptorReader reader;
-        last = reader.lastGridEnd(is, ec ? std::numeric_limits<int64_t>::max() : int64_t(size));
-    } catch (const std::exception& e) {
-        throw IoError(path + ": truncated or damaged VDB file (" + printable(e.what()) + ")");
-    }
-    if (!ec && int64_t(size) < last.second)
-        throw IoError(path + ": truncated VDB file: " + std::to_string(size) + " bytes, but grid '" + last.first +
-                      "' ends at byte " + std::to_string(last.second));
-}
 
 }  // namespace
 
@@ -159,14 +85,14 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw IoError(path + ": no such VDB file");
-    checkNotTruncated(path);
+    checkVdbStructure(path);
     openvdb::io::File file(path);
     try {
         file.open(/*delayLoad=*/false);
         openvdb::MetaMap::Ptr meta = file.getMetadata();
         for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) mMetadata[it->first] = it->second->str();
     } catch (const std::exception& e) {
-        throw IoError(path + ": could not read as an OpenVDB file (" + printable(e.what()) + ")");
+        throw IoError(path + ": could not read as an OpenVDB file (" + printableMessage(e.what()) + ")");
     }
 
     std::string available;
@@ -183,7 +109,7 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
         try {
             base = file.readGrid(name);
         } catch (const std::exception& e) {
-            throw IoError(path + ": could not read grid '" + name + "' (" + printable(e.what()) +
+            throw IoError(path + ": could not read grid '" + name + "' (" + printableMessage(e.what()) +
                           "); the file may be truncated");
         }
         openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);

@@ -504,7 +504,32 @@ TEST(VdbCache, ReadErrorsNameTheFileAndTheGrid)
     const std::string text = dir.file("text.vdb");
     writeText(text, "this is not a VDB file, just some text long enough to hold a header\n");
     msg = ioErrorMessage([&] { readVdbMetadata(text); });
-    EXPECT_EQ(msg.rfind(text + ": could not read as an OpenVDB file (", 0), 0u) << msg;
+    EXPECT_EQ(msg.rfind(text + ": truncated or damaged VDB file (", 0), 0u) << msg;
+
+    // A stored length past the file's end is refused before OpenVDB allocates it (a fuzzed cache
+    // once made it allocate 1.9 GB for a grid type's name): the grid table's type string and a
+    // string metadata value of the grid, each set to 2^31 - 1 bytes.
+    const std::string bytes = readBytes(path);
+    const size_t type = bytes.find(std::string("\x10\0\0\0Tree_float_5_4_3", 20));
+    ASSERT_NE(std::string::npos, type);
+    std::string damaged = bytes;
+    damaged.replace(type, 4, std::string("\xff\xff\xff\x7f", 4));
+    const std::string bad = dir.file("bad.vdb");
+    writeText(bad, damaged);
+    EXPECT_EQ(bad + ": damaged VDB file: grid table entry 0's grid type is 2147483647 bytes long at byte " +
+                  std::to_string(type + 4) + ", past the file's end at byte " + std::to_string(bytes.size()),
+              ioErrorMessage([&] { readVdbMetadata(bad); }));
+    const size_t value = bytes.find(std::string("\x06\0\0\0string", 10), type);
+    ASSERT_NE(std::string::npos, value) << "a string metadata entry of the first grid";
+    damaged = bytes;
+    damaged.replace(value + 10, 4, std::string("\xff\xff\xff\x7f", 4));
+    const std::string badMeta = dir.file("bad_meta.vdb");
+    writeText(badMeta, damaged);
+    msg = ioErrorMessage([&] { readVdbMetadata(badMeta); });
+    EXPECT_EQ(msg.rfind(badMeta + ": damaged VDB file: grid '", 0), 0u) << msg;
+    EXPECT_NE(std::string::npos, msg.find("'s metadata, entry ")) << msg;
+    EXPECT_NE(std::string::npos, msg.find("'s value is 2147483647 bytes long at byte " + std::to_string(value + 14)))
+        << msg;
 
     EXPECT_EQ(ioErrorMessage([&] { readVdbFloatGrid(path, "smoke", frame.grid); }),
               path + ": no grid named 'smoke'.");

@@ -5,6 +5,7 @@
 // (i, j, k); the transform puts its centre at the cell centre origin + (i + 1/2) dx.
 #include "solver/io/vdb_cache.h"
 
+#include <filesystem>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -28,6 +29,7 @@
 #include "solver/io/atomic_file.h"
 #include "solver/io/file_writer.h"
 #include "solver/io/vdb_points.h"
+#include "solver/io/vdb_structure.h"
 
 namespace stoke {
 
@@ -297,6 +299,8 @@ void insertMetadata(openvdb::MetaMap* target, const FrameFields& fields)
 std::unique_ptr<openvdb::io::File> openForReading(const std::string& path)
 {
     initializeOpenVdb();
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(path, ec)) checkVdbStructure(path);
     auto file = std::make_unique<openvdb::io::File>(path);
     try {
         // Delayed loading would keep the file mapped after we return; caches are read whole.
