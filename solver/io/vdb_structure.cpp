@@ -142,8 +142,8 @@ private:
     {
         const int64_t after = position();
         if (gd.getGridPos() < 0 || gd.getGridPos() > mSize)
-            throw BadLength(what + " starts at byte " + std::to_string(gd.getGridPos()) + ", past the file's end at byte " +
-                            std::to_string(mSize));
+            throw BadLength(what + " starts at byte " + std::to_string(gd.getGridPos()) +
+                            ", past the file's end at byte " + std::to_string(mSize));
         mIs.seekg(gd.getGridPos());
         if (openvdb::io::getFormatVersion(mIs) >= openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION)
             skip(sizeof(uint32_t), what + "'s compression flags");

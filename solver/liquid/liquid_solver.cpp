@@ -72,26 +72,27 @@ void LiquidSolver::emitSources(int frame)
         const LiquidSource& src = mScene.liquid.sources[s];
         if (frame < src.startFrame || frame > src.endFrame) continue;
         // Particles in the source take its velocity; source cells with too few get new ones.
-        std::vector<uint16_t> count(g.cellCount(), 0);
-        for (size_t p = 0; p < mParticles.size(); ++p) {
-            const Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
-            if (src.shape.signedDistance(x) < 0.f) {
-                mParticles.vx[p] = src.velocity.x;
-                mParticles.vy[p] = src.velocity.y;
-                mParticles.vz[p] = src.velocity.z;
+        const size_t n = mParticles.size();
+        parallelFor(int((n + kParticleChunk - 1) / kParticleChunk), [&](int chunk) {
+            const size_t b = size_t(chunk) * kParticleChunk, e = std::min(n, b + kParticleChunk);
+            for (size_t p = b; p < e; ++p) {
+                const Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
+                if (src.shape.signedDistance(x) < 0.f) {
+                    mParticles.vx[p] = src.velocity.x;
+                    mParticles.vy[p] = src.velocity.y;
+                    mParticles.vz[p] = src.velocity.z;
+                }
             }
-            int c[3];
-            mParticles.cellOf(g, p, c);
-            uint16_t& held = count[mFlags.index(c[0], c[1], c[2])];
-            held = uint16_t(std::min(65535, held + 1));
-        }
+        });
+        mBins.build(g, mParticles);
+        const std::vector<uint32_t>& count = mBins.count;
         int lo[3], hi[3];
         liquidSourceCells(g, src.shape, lo, hi);
         for (int k = lo[2]; k <= hi[2]; ++k)
             for (int j = lo[1]; j <= hi[1]; ++j)
                 for (int i = lo[0]; i <= hi[0]; ++i) {
                     const size_t cell = mFlags.index(i, j, k);
-                    if (isSolid(mFlags[cell]) || count[cell] >= uint16_t(ppc / 2)) continue;
+                    if (isSolid(mFlags[cell]) || count[cell] >= uint32_t(ppc / 2)) continue;
                     if (src.shape.signedDistance(g.cellCentreWorld(i, j, k)) >= 0.f) continue;
                     for (int m = 0; m < ppc; ++m) {
                         const uint32_t salt = liquidEmitSalt(mStep, s) + uint32_t(m);
