@@ -136,6 +136,7 @@ add_library(stoke_sim STATIC
   solver/sim/sparse_smoke_solver.cpp
   solver/sim/checkpoint.cpp
   solver/sim/simulation.cpp
+  solver/liquid/collider_liquid_emission.cpp
   solver/liquid/flip_transfer.cpp
   solver/liquid/liquid_solver.cpp
   solver/liquid/liquid_stages.cpp

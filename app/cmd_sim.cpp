@@ -247,7 +247,16 @@ int cmdInfo(const std::string& path)
                      : c.animation.interpolation == Interpolation::Step ? "step"
                                                                          : "smooth") +
                     ")";
-        if (c.emit) what += ", emits";
+        if (c.emit && c.emit->liquid) {
+            const ColliderLiquidEmit& e = *c.emit->liquid;
+            char buf[160];
+            std::snprintf(buf, sizeof buf, ", pours %g m^3/s of liquid at (%g, %g, %g) m/s relative, frames %d-%d",
+                          e.rate, e.velocity.x, e.velocity.y, e.velocity.z, e.startFrame,
+                          std::min(e.endFrame, sc.time.endFrame));
+            what += buf;
+        } else if (c.emit) {
+            what += ", emits";
+        }
         std::printf("collider  %s: %s\n", c.name.c_str(), what.c_str());
     }
     std::string fields;

@@ -82,5 +82,6 @@ set_tests_properties(farm_slurm PROPERTIES LABELS farm TIMEOUT 300 RESOURCE_LOCK
 # The FLIP liquid: transfers, a still pool, volume, solids, determinism and resume.
 stoke_add_test(test_liquid SOURCES test_liquid.cpp LIBS stoke_sim stoke_io)
 stoke_add_test(test_dam_break_experiment SOURCES test_dam_break_experiment.cpp LIBS stoke_sim)
+stoke_add_test(test_collider_liquid SOURCES test_collider_liquid.cpp LIBS stoke_sim stoke_io)
 # The fuzz targets: short replays of their seeds here, libFuzzer under ./stoke.sh fuzz.
 add_subdirectory(fuzz)

@@ -357,7 +357,8 @@ std::string loadError(const std::string& text)
 TEST(LiquidScene, MessagesNameTheKey)
 {
     const std::string d = R"({"domain": {"min": [0, 0, 0], "max": [1, 1, 1], "resolution": [8, 8, 8]}, )";
-    EXPECT_EQ("water.json: /liquid: a liquid needs at least one of \"regions\" or \"sources\"",
+    EXPECT_EQ("water.json: /liquid: a liquid needs at least one of \"regions\" or \"sources\", or a collider that "
+              "emits \"liquid\"",
               loadError(d + R"("liquid": {}})"));
     EXPECT_EQ(
         "water.json: /liquid/flip_ratio: expected a FLIP fraction from 0 (PIC) to 1 (FLIP), got 1.5",

@@ -206,6 +206,24 @@ TEST(ClLiquid, PourEmitsTheCpuParticles)
     EXPECT_GT(r.clMaxId, seeded.liquidParticles()->size() + 200) << "the source emitted";
 }
 
+// A keyframed sphere pouring liquid (colliders[].emit.liquid) over a pool: the same particles
+// (made on the host by both) and the same flow on the device.
+TEST(ClLiquid, PouringColliderEmitsTheCpuParticles)
+{
+    STOKE_REQUIRE_OPENCL();
+    const Scene sc = tank(R"({"regions": [{"type": "box", "min": [0, 0, 0], "max": [1, 0.15, 1]}]})", 16,
+                          R"(, "colliders": [{"shape": {"type": "sphere", "center": [0, 0, 0], "radius": 0.1},
+                               "animation": {"keys": [{"time": 0, "translate": [0.3, 0.7, 0.5]},
+                                                      {"time": 1, "translate": [0.7, 0.7, 0.5]}]},
+                               "emit": {"liquid": {"rate": 0.02, "velocity": [0, -1, 0]}}}])");
+    LiquidSolver seeded(sc);
+    const Parity r = runBoth(sc, 12, 1.f / 96.f);
+    expectParity(r, sc);
+    // 12 substeps of 1/96 s at 0.02 m^3/s, at (1/16)^3 / 8 m^3 a particle.
+    const double poured = 0.02 * 12.0 / 96.0 / (std::pow(1.0 / 16.0, 3) / 8.0);
+    EXPECT_NEAR(double(r.clCount - seeded.liquidParticles()->size()), poured, 1.0) << "the collider poured";
+}
+
 TEST(ClLiquid, StaticSphereColliderMatchesTheCpu)
 {
     STOKE_REQUIRE_OPENCL();

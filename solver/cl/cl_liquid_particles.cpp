@@ -115,6 +115,20 @@ void ClLiquidParticles::upload(const LiquidParticles& host)
     mKey.fill(mRt, 0u);
 }
 
+void ClLiquidParticles::append(const LiquidParticles& host)
+{
+    const size_t n0 = mSize, m = host.size();
+    if (m == 0) return;
+    reserve(n0 + m);
+    const std::vector<const std::vector<float>*> arrays = host.floatArrays();
+    for (int a = 0; a < mFloats; ++a)
+        mRt.queue().enqueueWriteBuffer(mF.get(), CL_TRUE, (size_t(a) * mCapacity + n0) * sizeof(float),
+                                       m * sizeof(float), arrays[size_t(a)]->data());
+    mRt.queue().enqueueWriteBuffer(mId.get(), CL_TRUE, n0 * sizeof(uint32_t), m * sizeof(uint32_t), host.id.data());
+    mRt.queue().enqueueFillBuffer(mKey.get(), 0u, n0 * sizeof(uint32_t), m * sizeof(uint32_t));
+    mSize = n0 + m;
+}
+
 void ClLiquidParticles::download(LiquidParticles* host) const
 {
     const std::vector<std::vector<float>*> arrays = host->floatArrays();

@@ -46,6 +46,8 @@ public:
     uint32_t scan(const ClBuffer<uint32_t>& in, size_t n, ClBuffer<uint32_t>* out);
 
     void upload(const LiquidParticles& host);
+    // Adds `host`'s particles after the device's (the colliders' emission, made on the host).
+    void append(const LiquidParticles& host);
     // Into `host`, in the device's order; the affine arrays are zeros for FLIP, as on the CPU.
     void download(LiquidParticles* host) const;
 

@@ -17,6 +17,7 @@
 #include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
 #include "solver/liquid/liquid_solver.h"
+#include "solver/liquid/collider_liquid_emission.h"
 #include "solver/liquid/liquid_surface.h"
 #include "solver/step/pressure.h"
 
@@ -73,6 +74,7 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         LiquidParticles seeded;
         mNextId = seedLiquidRegions(scene, mFlags, &seeded);
         mVolumeParticles = seeded.size();
+        if (seeded.empty()) mVolumePerParticle = liquidNominalVolumePerParticle(scene);  // as LiquidSolver
         const bool apic = scene.liquid.method == LiquidMethod::Apic;
         mParticles = std::make_unique<ClLiquidParticles>(*mRt, g, apic);
         mParticles->upload(seeded);
@@ -388,6 +390,14 @@ void ClLiquidSolver::sources(const StepContext& c)
         uploadColliders();
     }
     emitSources(c.frame);
+    // The colliders' liquid, made on the host as the CPU solver makes it (collider_liquid_emission.h).
+    LiquidParticles poured;
+    const size_t n = emitColliderLiquid(mScene, mColliders, mFlags, c.frame, c.timeEnd, c.dt, &mNextId, &poured);
+    if (n) {
+        mParticles->append(poured);
+        mVolumeParticles += n;
+        mBinsValid = false;
+    }
 }
 
 void ClLiquidSolver::classify(const StepContext&)

@@ -16,6 +16,15 @@ namespace stoke {
 // which the OpenCL liquid's kernels include too).
 inline float liquidUniform(uint32_t a, uint32_t b, uint32_t seed) { return stoke_uniform(a, b, seed); }
 
+// The volume (m^3) a particle stands for when the liquid starts from nothing (emitters only): a
+// cell's volume over particles_per_cell. A scene that seeds liquid measures it from the seeded
+// level set instead (volumeControlDivergence), which absorbs the surface's offset from the particles.
+inline double liquidNominalVolumePerParticle(const Scene& scene)
+{
+    const double dx = scene.grid.dx;
+    return dx * dx * dx / double(scene.liquid.particlesPerCell > 0 ? scene.liquid.particlesPerCell : 1);
+}
+
 // The salts of the jitter of the particles source `source` emits and the reseeding adds in substep
 // `step` (particle m of a cell takes salt + m, and + 3 m for the reseeding).
 inline uint32_t liquidEmitSalt(uint64_t step, size_t source) { return uint32_t(step * 131 + source * 7919); }

@@ -8,6 +8,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/liquid/collider_liquid_emission.h"
 #include "solver/liquid/flip_transfer.h"
 #include "solver/liquid/liquid_checkpoint.h"
 #include "solver/liquid/liquid_seeding.h"
@@ -30,6 +31,9 @@ LiquidSolver::LiquidSolver(const Scene& scene)
     for (const auto& c : mColliders) mCollidersMove |= c->moves();
     mNextId = seedLiquidRegions(scene, mFlags, &mParticles);
     mVolumeParticles = mParticles.size();
+    // Liquid that only emitters bring: its first few scattered particles would measure a volume
+    // per particle many times too large.
+    if (mParticles.empty()) mVolumePerParticle = liquidNominalVolumePerParticle(scene);
 }
 
 float LiquidSolver::speedBound(int frame) const
@@ -53,6 +57,9 @@ float liquidSpeedBound(const Scene& scene, const std::vector<std::unique_ptr<Col
     double best = fastestParticle;
     for (const LiquidSource& s : scene.liquid.sources)
         if (frame >= s.startFrame && frame <= s.endFrame) best = std::max(best, double(length(s.velocity)));
+    for (const ColliderSpec& c : scene.colliders)
+        if (c.emit && c.emit->liquid && frame >= c.emit->liquid->startFrame && frame <= c.emit->liquid->endFrame)
+            best = std::max(best, double(length(c.emit->liquid->velocity)));
     bool move = false;
     for (const auto& c : colliders) move = move || c->moves();
     if (move) {
@@ -243,6 +250,7 @@ void LiquidSolver::sources(const StepContext& c)
     // Every substep: the classification below overwrites the flags of the cells that are not solid.
     voxelizeColliders(mScene.grid, mColliders, &mFlags, &mSolidVelocity);
     emitSources(c.frame);
+    mVolumeParticles += emitColliderLiquid(mScene, mColliders, mFlags, c.frame, c.timeEnd, c.dt, &mNextId, &mParticles);
 }
 
 void LiquidSolver::p2g(const StepContext&)

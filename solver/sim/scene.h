@@ -52,14 +52,25 @@ struct ClipSpec {
     double speed = 1.0;
 };
 
+// A collider that pours liquid (colliders[].emit.liquid, liquid scenes): `rate` m^3 a second of
+// particles in the shell one cell thick just outside its posed surface, moving with the surface
+// plus `velocity`.
+struct ColliderLiquidEmit {
+    Vec3 velocity;          // m/s, relative to the surface's own motion
+    float rate = 0.f;       // m^3/s
+    int startFrame = 1;     // inclusive
+    int endFrame = 1 << 30;
+};
+
 // A collider that is also a source (colliders[].emit): density, fuel and heat injected in a shell
-// one voxel thick just outside its surface.
+// one voxel thick just outside its surface (gas scenes), or liquid (liquid scenes).
 struct ColliderEmit {
     float density = 0.f;               // density units per second
     float fuel = 0.f;                  // fuel units per second
     std::optional<float> temperature;  // K
     int startFrame = 1;
     int endFrame = 1 << 30;
+    std::optional<ColliderLiquidEmit> liquid;
 };
 
 struct ColliderSpec {

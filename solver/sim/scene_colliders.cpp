@@ -86,13 +86,37 @@ void readMeshCollider(const JsonReader& r, const JsonObject& o, ColliderSpec* c)
     }
 }
 
+// emit.liquid: a liquid scene's collider pours water (scene.h, ColliderLiquidEmit).
+ColliderLiquidEmit readLiquidEmit(const JsonReader& r, const json& v, const std::string& ptr, const Scene& scene)
+{
+    if (!scene.liquid.enabled)
+        r.fail(ptr, "a liquid emitter needs a liquid scene (a \"liquid\" block); a gas scene's collider emits "
+                    "\"density\", \"fuel\" or \"temperature\"");
+    const JsonObject o(r, v, ptr, {"velocity", "rate", "frames"}, "a liquid emit object");
+    ColliderLiquidEmit e;
+    e.rate = float(r.number(o.require("rate"), o.child("rate"), "a rate > 0 in m^3 per second",
+                            [](double x) { return float(x) > 0.f; }));
+    if (const json* vv = o.find("velocity")) e.velocity = r.vec3(*vv, o.child("velocity"), "m/s");
+    readFrameRange(r, o, scene, &e.startFrame, &e.endFrame);
+    return e;
+}
+
 ColliderEmit readColliderEmit(const JsonReader& r, const json& v, const std::string& ptr, const Scene& scene)
 {
-    const JsonObject o(r, v, ptr, {"density", "fuel", "temperature", "frames"}, "an emit object");
+    const JsonObject o(r, v, ptr, {"density", "fuel", "temperature", "frames", "liquid"}, "an emit object");
+    ColliderEmit e;
+    if (const json* lv = o.find("liquid")) {
+        e.liquid = readLiquidEmit(r, *lv, o.child("liquid"), scene);
+        for (const char* gasKey : {"density", "fuel", "temperature", "frames"})
+            if (o.has(gasKey))
+                r.fail(o.child(gasKey), "a liquid scene's collider emits only \"liquid\" (its frames go inside it)");
+        return e;
+    }
+    if (scene.liquid.enabled)
+        r.fail(ptr, "a liquid scene's collider emits \"liquid\": {\"rate\": m^3/s, \"velocity\", \"frames\"}");
     if (!o.has("density") && !o.has("fuel") && !o.has("temperature")) {
         r.fail(ptr, "a collider's emit needs at least one of \"density\", \"fuel\", \"temperature\"");
     }
-    ColliderEmit e;
     readOptional(o, "density", &e.density, [&](const json& x, const std::string& p) {
         return r.number(x, p, "a number >= 0 (density per second)", [](double d) { return d >= 0; });
     });

@@ -59,9 +59,6 @@ void readLiquid(const JsonReader& r, const JsonObject& root, Scene* scene)
             liq.sources.push_back(src);
         }
     }
-    if (liq.regions.empty() && liq.sources.empty()) {
-        r.fail(root.child("liquid"), "a liquid needs at least one of \"regions\" or \"sources\"");
-    }
     if (const json* fv = o.find("surface")) {
         const JsonObject so(r, *fv, o.child("surface"), {"radius", "smoothing"});
         readOptional(so, "radius", &liq.surfaceRadius, [&](const json& v, const std::string& p) {

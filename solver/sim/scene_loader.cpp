@@ -82,6 +82,12 @@ Scene parseScene(const std::string& jsonText, const std::string& path)
     readSources(r, root, &scene);
     readColliders(r, root, &scene);
     checkSparse(r, root, scene);
+    if (scene.liquid.enabled && scene.liquid.regions.empty() && scene.liquid.sources.empty() &&
+        std::none_of(scene.colliders.begin(), scene.colliders.end(),
+                     [](const ColliderSpec& c) { return c.emit && c.emit->liquid; })) {
+        r.fail(root.child("liquid"),
+               "a liquid needs at least one of \"regions\" or \"sources\", or a collider that emits \"liquid\"");
+    }
     if (scene.fire.enabled) {
         const bool fuelled = std::any_of(scene.sources.begin(), scene.sources.end(),
                                          [](const Source& src) { return src.fuel > 0.f; }) ||
