@@ -115,7 +115,10 @@ case "$cmd" in
     BUILD_DIR=${STOKE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}
     BUILD_TARGETS="fuzz_scene fuzz_render_block fuzz_gltf fuzz_obj fuzz_checkpoint fuzz_cache" \
       CXX=clang++ CC=clang build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_FUZZ=ON
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+    # allocator_may_return_null: an impossible allocation (a damaged file's stored size) throws
+    # std::bad_alloc, as it does in the release build, for the reader to refuse, rather than
+    # aborting the fuzzer; -malloc_limit_mb still reports any single allocation over 4 GB.
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:allocator_may_return_null=1}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     failed=0
     while read -r target seeds; do

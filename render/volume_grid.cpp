@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <sstream>
 
 #include <fstream>
@@ -108,6 +109,10 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
         openvdb::GridBase::Ptr base;
         try {
             base = file.readGrid(name);
+        } catch (const std::bad_alloc&) {
+            // OpenVDB allocates a compressed block's stored size before reading it.
+            throw IoError(path + ": damaged VDB file: grid '" + name +
+                          "' stores a block larger than this machine's memory");
         } catch (const std::exception& e) {
             throw IoError(path + ": could not read grid '" + name + "' (" + printableMessage(e.what()) +
                           "); the file may be truncated");

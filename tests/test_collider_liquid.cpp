@@ -65,7 +65,8 @@ TEST(ColliderLiquid, PouredVolumeIsRateTimesTime)
 TEST(ColliderLiquid, ParticlesLeaveAtTheSurfacesVelocityPlusTheEmitters)
 {
     const Scene sc = pouringTank(R"({"shape": {"type": "sphere", "center": [0, 0, 0], "radius": 0.08},
-        "animation": {"keys": [{"time": 0, "translate": [0.15, 0.6, 0.25]}, {"time": 1, "translate": [1.15, 0.6, 0.25]}]},
+        "animation": {"keys": [{"time": 0, "translate": [0.15, 0.6, 0.25]},
+                               {"time": 1, "translate": [1.15, 0.6, 0.25]}]},
         "emit": {"liquid": {"rate": 0.05, "velocity": [0, -0.5, 0]}}})");
     LiquidSolver solver(sc);
     const float dt = 1.f / 240.f;

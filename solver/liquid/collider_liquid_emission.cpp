@@ -62,7 +62,8 @@ size_t emitColliderLiquid(const Scene& scene, const std::vector<std::unique_ptr<
             const size_t b = size_t(chunk) * kParticleChunk, end = std::min(count, b + kParticleChunk);
             for (size_t q = b; q < end; ++q) {
                 const uint32_t m = uint32_t(first + q);
-                const size_t pick = std::min(shell.size() - 1, size_t(liquidUniform(m, salt, seed) * float(shell.size())));
+                const size_t pick =
+                    std::min(shell.size() - 1, size_t(liquidUniform(m, salt, seed) * float(shell.size())));
                 const uint32_t cell = shell[pick];
                 const int i = int(cell % uint32_t(g.nx)), j = int(cell / uint32_t(g.nx) % uint32_t(g.ny)),
                           k = int(cell / (uint32_t(g.nx) * uint32_t(g.ny)));
