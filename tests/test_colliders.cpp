@@ -225,7 +225,7 @@ TEST(ColliderBounds, BoxesGiveTheWholeGridsBytes)
     for (int c = 0; c < 4; ++c) {
         ColliderSpec spec;
         spec.name = "c" + std::to_string(c);
-        spec.emit = ColliderEmit{2.f, 0.f, 500.f, 1, 10};
+        spec.emit = ColliderEmit{2.f, 0.f, 500.f, 1, 10, std::nullopt};
         scene.colliders.push_back(spec);
     }
     Array3f db(g.nx, g.ny, g.nz, 0.f), dw = db, tb(g.nx, g.ny, g.nz, scene.gas.ambientTemperature), tw = tb;

@@ -104,8 +104,8 @@ TEST(OpenClColliders, ClearAndEmitKernelsRepeatTheCpuBits)
 {
     STOKE_REQUIRE_OPENCL();
     Scene scene = sweptBox();
-    scene.colliders[0].emit = ColliderEmit{4.f, 0.f, 450.f, 1, 100};
-    ColliderEmit fuelled{0.f, 7.f, std::nullopt, 1, 100};
+    scene.colliders[0].emit = ColliderEmit{4.f, 0.f, 450.f, 1, 100, std::nullopt};
+    ColliderEmit fuelled{0.f, 7.f, std::nullopt, 1, 100, std::nullopt};
     ColliderSpec sphere;
     sphere.name = "ball";
     sphere.shape.type = ShapeType::Sphere;
@@ -257,7 +257,7 @@ TEST(OpenClColliders, EmittingColliderAgreesOnTotalDensity)
     // The swept box emits smoke and heat from its surface as it moves; no smoke layer.
     Scene scene = sweptBox();
     scene.sources.clear();
-    scene.colliders[0].emit = ColliderEmit{6.f, 0.f, 420.f, 1, 100};
+    scene.colliders[0].emit = ColliderEmit{6.f, 0.f, 420.f, 1, 100, std::nullopt};
     SmokeSolver cpu(scene);
     ClSmokeSolver cl(scene);
     const float dt = 1.f / 48.f;
@@ -286,7 +286,7 @@ TEST(OpenClColliders, TwoRunsWithAMovingEmittingColliderGiveTheSameBytes)
     STOKE_REQUIRE_OPENCL();
     Scene scene = sweptBox();
     scene.grid = {16, 16, 16, 1.f / 16.f, Vec3(0.f, 0.f, 0.f)};
-    scene.colliders[0].emit = ColliderEmit{6.f, 0.f, 420.f, 1, 100};
+    scene.colliders[0].emit = ColliderEmit{6.f, 0.f, 420.f, 1, 100, std::nullopt};
     EXPECT_GT(test::expectTwoOpenClRunsSameBytes(scene), 0.f);
 }
 
