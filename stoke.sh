@@ -119,6 +119,7 @@ case "$cmd" in
     # std::bad_alloc, as it does in the release build, for the reader to refuse, rather than
     # aborting the fuzzer; -malloc_limit_mb still reports any single allocation over 4 GB.
     export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:allocator_may_return_null=1}
+    export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp:print_suppressions=0}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     failed=0
     while read -r target seeds; do
