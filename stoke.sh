@@ -91,7 +91,9 @@ case "$cmd" in
       # tests/sanitize/lsan.supp; stoke's own are reported.
       BUILD_DIR=${STOKE_SANITIZE_BUILD_DIR:-$ROOT/build-sanitize}
       build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_SANITIZE=ON
-      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
+      # allocator_may_return_null: an impossible allocation (the fuzz replays' damaged files) throws
+      # std::bad_alloc for the reader to refuse, as in the release build (tests/fuzz/README.md).
+      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:allocator_may_return_null=1}
       export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitize/lsan.supp:print_suppressions=0}
       export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     elif [ -n "${2:-}" ]; then
