@@ -91,9 +91,7 @@ case "$cmd" in
       # tests/sanitize/lsan.supp; stoke's own are reported.
       BUILD_DIR=${STOKE_SANITIZE_BUILD_DIR:-$ROOT/build-sanitize}
       build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_SANITIZE=ON
-      # allocator_may_return_null: an impossible allocation (the fuzz replays' damaged files) throws
-      # std::bad_alloc for the reader to refuse, as in the release build (tests/fuzz/README.md).
-      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:allocator_may_return_null=1}
+      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}
       export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/sanitize/lsan.supp:print_suppressions=0}
       export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     elif [ -n "${2:-}" ]; then
@@ -117,10 +115,7 @@ case "$cmd" in
     BUILD_DIR=${STOKE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}
     BUILD_TARGETS="fuzz_scene fuzz_render_block fuzz_gltf fuzz_obj fuzz_checkpoint fuzz_cache" \
       CXX=clang++ CC=clang build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTOKE_FUZZ=ON
-    # allocator_may_return_null: an impossible allocation (a damaged file's stored size) throws
-    # std::bad_alloc, as it does in the release build, for the reader to refuse, rather than
-    # aborting the fuzzer; -malloc_limit_mb still reports any single allocation over 4 GB.
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:allocator_may_return_null=1}
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
     export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp:print_suppressions=0}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     failed=0
