@@ -86,8 +86,8 @@ Json particleRun(size_t count)
             {"particles_per_second", double(count) / (med * 1e-3)}};
 }
 
-// The timed steps' dt: half a frame, or for a liquid the CFL limit of its initial state (a
-// liquid step past it moves particles further than the transfers assume).
+// A timed step's dt: half a frame, or for a liquid the CFL limit of its state before the step (a
+// liquid step past it moves particles further than the transfers assume), taken again each step.
 float benchDt(const Scene& scene, const GasSolver& solver, int frame)
 {
     const double half = scene.frameSeconds() / 2.0;
@@ -118,14 +118,15 @@ Json pairedRatio(const std::string& backend, int device, const Scene& scene, con
         return nullptr;
     }
     const int frame = scene.time.startFrame;
-    const float dt = benchDt(scene, *cpu, frame);
     double tc = 0.0, to = 0.0;
     for (int s = 0; s < o.warmupSteps; ++s) {
+        const float dt = benchDt(scene, *cpu, frame);
         cpu->step(dt, tc += dt, frame);
         other->step(dt, to += dt, frame);
     }
     std::vector<double> q;
     for (int s = 0; s < o.steps; ++s) {
+        const float dt = benchDt(scene, *cpu, frame);
         auto t0 = Clock::now();
         cpu->step(dt, tc += dt, frame);
         const double c = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -200,14 +201,17 @@ int runBench(const BenchOptions& o)
                     continue;
                 }
                 const int frame = scene.time.startFrame;
-                const float dt = benchDt(scene, *solver, frame);
                 double t = 0.0;
-                for (int s = 0; s < o.warmupSteps; ++s) solver->step(dt, t += dt, frame);
+                for (int s = 0; s < o.warmupSteps; ++s) {
+                    const float dt = benchDt(scene, *solver, frame);
+                    solver->step(dt, t += dt, frame);
+                }
                 std::vector<double> stepMs, iters, activeCells, activeTiles, particleCounts;
                 const std::vector<StageId> stageIds = sceneStages(scene);
                 std::vector<std::vector<double>> stageMs(kStageIdCount);
                 for (int s = 0; s < o.steps; ++s) {
                     // The step's wall time: its stages and what runs between them (the NaN scans).
+                    const float dt = benchDt(scene, *solver, frame);
                     const auto t0 = std::chrono::steady_clock::now();
                     const SubstepReport r = solver->step(dt, t += dt, frame);
                     stepMs.push_back(
