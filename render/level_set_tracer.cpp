@@ -17,6 +17,7 @@
 
 #include "render/ray_box.h"
 #include "solver/core/errors.h"
+#include "solver/io/openvdb_init.h"
 #include "solver/io/vdb_structure.h"
 
 namespace stoke {
@@ -115,8 +116,7 @@ LevelSetTracer::~LevelSetTracer() = default;
 std::unique_ptr<LevelSetTracer> LevelSetTracer::load(const std::string& path, const std::string& name,
                                                      const Role& role)
 {
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    initializeOpenVdb();
     openvdb::GridBase::Ptr base;
     checkVdbStructure(path);
     try {
@@ -162,8 +162,7 @@ std::unique_ptr<LevelSetTracer> LevelSetTracer::load(const std::string& path, co
 
 bool LevelSetTracer::fileHasGrid(const std::string& path, const std::string& name)
 {
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    initializeOpenVdb();
     checkVdbStructure(path);
     try {
         openvdb::io::File file(path);

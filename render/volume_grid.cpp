@@ -22,6 +22,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/io/openvdb_init.h"
 #include "solver/io/vdb_structure.h"
 
 namespace stoke {
@@ -29,12 +30,6 @@ namespace stoke {
 namespace {
 
 using Intersector = openvdb::tools::VolumeRayIntersector<openvdb::BoolGrid, /*NodeLevel=*/0>;
-
-void initializeOpenVdb()
-{
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
-}
 
 std::string roleKey(const char* role) { return std::string("grids.") + role; }
 

@@ -20,6 +20,17 @@ void parallelFor(int n, const Body& body)
     });
 }
 
+// Calls body(begin, end) for the consecutive chunks of `chunk` items that cover [0, n), in
+// parallel: a loop over particles. The chunks do not depend on the thread count.
+template <typename Body>
+void parallelForChunks(size_t n, size_t chunk, const Body& body)
+{
+    parallelFor(int((n + chunk - 1) / chunk), [&](int c) {
+        const size_t begin = size_t(c) * chunk;
+        body(begin, begin + chunk < n ? begin + chunk : n);
+    });
+}
+
 // Sum over k in [0, n) of body(k) (a double), in parallel, combined in index order so the result
 // does not depend on the thread count.
 template <typename Body>

@@ -7,11 +7,13 @@
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include "solver/io/openvdb_init.h"
+
 namespace stoke {
 
 TriangleMesh levelSetToMesh(const GridSpec& g, const Array3f& phi, float band, std::vector<Vec3>* normals)
 {
-    openvdb::initialize();
+    initializeOpenVdb();
     const double h = g.dx;
     openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
     xform->postTranslate(openvdb::Vec3d(g.origin.x + 0.5 * h, g.origin.y + 0.5 * h, g.origin.z + 0.5 * h));

@@ -5,12 +5,12 @@
 // (i, j, k); the transform puts its centre at the cell centre origin + (i + 1/2) dx.
 #include "solver/io/vdb_cache.h"
 
-#include <filesystem>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -28,18 +28,13 @@
 #include "solver/core/parallel.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/file_writer.h"
+#include "solver/io/openvdb_init.h"
 #include "solver/io/vdb_points.h"
 #include "solver/io/vdb_structure.h"
 
 namespace stoke {
 
 namespace {
-
-void initializeOpenVdb()
-{
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
-}
 
 // OpenVDB's own io::File::write ignores the stream state after writing, so a full disk would give a
 // truncated file that we would then rename into place. This writes the same seekable archive

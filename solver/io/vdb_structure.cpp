@@ -15,6 +15,7 @@
 #include <openvdb/openvdb.h>
 
 #include "solver/core/errors.h"
+#include "solver/io/openvdb_init.h"
 
 namespace stoke {
 namespace {
@@ -175,8 +176,7 @@ std::string printableMessage(const std::string& text)
 
 void checkVdbStructure(const std::string& path)
 {
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    initializeOpenVdb();
     std::error_code ec;
     const auto size = std::filesystem::file_size(path, ec);
     if (!ec && size == 0) throw IoError(path + ": empty file (0 bytes), not a VDB file");

@@ -12,8 +12,7 @@ namespace {
 // The salt of the emitter of collider c (distinct from the sources' and the reseeding's).
 uint32_t emitterSalt(size_t c) { return uint32_t(0x9E3779B9u ^ uint32_t(c * 2654435761u)); }
 
-}  // namespace
-
+// The particles `emit` has poured by time t (s) in all.
 uint64_t colliderLiquidEmitted(const Scene& scene, const ColliderLiquidEmit& emit, double t)
 {
     const double fps = scene.time.fps;
@@ -21,6 +20,8 @@ uint64_t colliderLiquidEmitted(const Scene& scene, const ColliderLiquidEmit& emi
     const double elapsed = std::clamp(t, begin, end) - begin;
     return uint64_t(std::floor(double(emit.rate) * elapsed / liquidNominalVolumePerParticle(scene)));
 }
+
+}  // namespace
 
 size_t emitColliderLiquid(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders,
                           const FlagGrid& flags, int frame, double timeEnd, float dt, uint32_t* nextId,
@@ -58,8 +59,7 @@ size_t emitColliderLiquid(const Scene& scene, const std::vector<std::unique_ptr<
         const uint32_t salt = emitterSalt(c), seed = scene.liquid.seed + 2;
         const size_t n0 = out->size(), count = size_t(last - first);
         out->resize(n0 + count);
-        parallelFor(int((count + kParticleChunk - 1) / kParticleChunk), [&](int chunk) {
-            const size_t b = size_t(chunk) * kParticleChunk, end = std::min(count, b + kParticleChunk);
+        parallelForChunks(count, kParticleChunk, [&](size_t b, size_t end) {
             for (size_t q = b; q < end; ++q) {
                 const uint32_t m = uint32_t(first + q);
                 const size_t pick =

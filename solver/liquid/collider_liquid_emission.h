@@ -30,7 +30,4 @@ size_t emitColliderLiquid(const Scene& scene, const std::vector<std::unique_ptr<
                           const FlagGrid& flags, int frame, double timeEnd, float dt, uint32_t* nextId,
                           LiquidParticles* out);
 
-// The number of particles collider `c`'s liquid emitter has emitted by time t (s) in total.
-uint64_t colliderLiquidEmitted(const Scene& scene, const ColliderLiquidEmit& emit, double t);
-
 }  // namespace stoke

@@ -146,31 +146,26 @@ Vec3 sampleMac(const GridSpec& grid, const MacVelocity& vel, const Vec3& world)
 void gridToParticles(const GridSpec& grid, const MacVelocity& before, const MacVelocity& after, float flipRatio,
                      LiquidParticles* p)
 {
-    const int n = int(p->size());
-    constexpr int kChunk = 4096;
-    parallelFor((n + kChunk - 1) / kChunk, [&](int c) {
-        for (int m = c * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
-            const Vec3 x(p->px[size_t(m)], p->py[size_t(m)], p->pz[size_t(m)]);
+    parallelForChunks(p->size(), kParticleChunk, [&](size_t b, size_t e) {
+        for (size_t m = b; m < e; ++m) {
+            const Vec3 x(p->px[m], p->py[m], p->pz[m]);
             const MacStencil at(grid, x);
             const Vec3 pic = at.sample(after);
             const Vec3 change = pic - at.sample(before);
-            const Vec3 own(p->vx[size_t(m)], p->vy[size_t(m)], p->vz[size_t(m)]);
+            const Vec3 own(p->vx[m], p->vy[m], p->vz[m]);
             const Vec3 v = (own + change) * flipRatio + pic * (1.f - flipRatio);
-            p->vx[size_t(m)] = v.x;
-            p->vy[size_t(m)] = v.y;
-            p->vz[size_t(m)] = v.z;
+            p->vx[m] = v.x;
+            p->vy[m] = v.y;
+            p->vz[m] = v.z;
         }
     });
 }
 
 void gridToParticlesApic(const GridSpec& grid, const MacVelocity& vel, LiquidParticles* p)
 {
-    const int n = int(p->size());
-    constexpr int kChunk = 4096;
     const float invH = 1.f / grid.dx;
-    parallelFor((n + kChunk - 1) / kChunk, [&](int chunk) {
-        for (int m = chunk * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
-            const size_t q = size_t(m);
+    parallelForChunks(p->size(), kParticleChunk, [&](size_t b, size_t e) {
+        for (size_t q = b; q < e; ++q) {
             const Vec3 x(p->px[q], p->py[q], p->pz[q]);
             float* v[3] = {&p->vx[q], &p->vy[q], &p->vz[q]};
             const MacStencil st(grid, x);

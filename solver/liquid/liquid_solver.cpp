@@ -80,8 +80,7 @@ void LiquidSolver::emitSources(int frame)
         if (frame < src.startFrame || frame > src.endFrame) continue;
         // Particles in the source take its velocity; source cells with too few get new ones.
         const size_t n = mParticles.size();
-        parallelFor(int((n + kParticleChunk - 1) / kParticleChunk), [&](int chunk) {
-            const size_t b = size_t(chunk) * kParticleChunk, e = std::min(n, b + kParticleChunk);
+        parallelForChunks(n, kParticleChunk, [&](size_t b, size_t e) {
             for (size_t p = b; p < e; ++p) {
                 const Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
                 if (src.shape.signedDistance(x) < 0.f) {
@@ -122,12 +121,10 @@ void LiquidSolver::advectParticles(const StepContext& ctx)
     const GridSpec& g = mScene.grid;
     const Vec3 lo = g.origin, hi = g.maxCorner();
     const float eps = 1e-3f * g.dx;
-    const int n = int(mParticles.size());
-    std::vector<uint8_t> gone(size_t(n), 0);
-    constexpr int kChunk = 4096;
-    parallelFor((n + kChunk - 1) / kChunk, [&](int c) {
-        for (int m = c * kChunk, e = std::min(n, m + kChunk); m < e; ++m) {
-            const size_t p = size_t(m);
+    const size_t n = mParticles.size();
+    std::vector<uint8_t> gone(n, 0);
+    parallelForChunks(n, kParticleChunk, [&](size_t b, size_t e) {
+        for (size_t p = b; p < e; ++p) {
             Vec3 x(mParticles.px[p], mParticles.py[p], mParticles.pz[p]);
             // RK2 (midpoint) through the projected, extrapolated grid velocity.
             const Vec3 mid = x + sampleMac(g, mVel, x) * (0.5f * dt);

@@ -1,6 +1,5 @@
 #include "solver/liquid/particle_bins.h"
 
-#include <algorithm>
 
 #include "solver/core/parallel.h"
 
@@ -12,12 +11,10 @@ void ParticleBins::build(const GridSpec& g, const LiquidParticles& p)
     ny = g.ny;
     nz = g.nz;
     const size_t cells = g.cellCount(), n = p.size();
-    const int chunks = int((n + kParticleChunk - 1) / kParticleChunk);
     // Each particle's cell in parallel; the count, the prefix sum and the stable scatter are one
     // pass each over the particles or the cells, serial so their order is fixed.
     std::vector<uint32_t> key(n);
-    parallelFor(chunks, [&](int c) {
-        const size_t b = size_t(c) * kParticleChunk, e = std::min(n, b + kParticleChunk);
+    parallelForChunks(n, kParticleChunk, [&](size_t b, size_t e) {
         for (size_t m = b; m < e; ++m) {
             int at[3];
             p.cellOf(g, m, at);
@@ -38,8 +35,7 @@ void ParticleBins::build(const GridSpec& g, const LiquidParticles& p)
     x.resize(n);
     y.resize(n);
     z.resize(n);
-    parallelFor(chunks, [&](int c) {
-        const size_t b = size_t(c) * kParticleChunk, e = std::min(n, b + kParticleChunk);
+    parallelForChunks(n, kParticleChunk, [&](size_t b, size_t e) {
         for (size_t m = b; m < e; ++m) {
             x[m] = p.px[order[m]];
             y[m] = p.py[order[m]];

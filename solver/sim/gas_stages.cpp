@@ -31,9 +31,6 @@ double combustionBytes(const Scene&, int) { return (4 + 4) * 4.0 + 1; }
 // reads velocity (3), writes vorticity and its magnitude (4), then reads those and updates the
 // velocity (3 + 3 + 4).
 double forcesBytes(const Scene&, int) { return (4 + 3 + 4 + 10) * 4.0 + 1; }
-// The projection's, shared with the liquid.
-double pressureBytes(const Scene& s, int iterations) { return projectionBytesPerCell(s, iterations); }
-
 constexpr unsigned kScalars = kWritesDensity | kWritesTemperature | kWritesFuel | kWritesFlame;
 
 }  // namespace
@@ -53,7 +50,8 @@ const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages()
         {StageId::Combustion, kScalars, &GasStageOps::combust, burns, combustionBytes, nullptr},
         {StageId::Forces, kWritesVelocity, &GasStageOps::forces, nullptr, forcesBytes, nullptr},
         {StageId::Viscosity, kWritesVelocity, &GasStageOps::diffuse, viscous, nullptr, nullptr},
-        {StageId::Pressure, kWritesVelocity | kWritesPressure, &GasStageOps::project, nullptr, pressureBytes, nullptr},
+        {StageId::Pressure, kWritesVelocity | kWritesPressure, &GasStageOps::project, nullptr, projectionBytesPerCell,
+         nullptr},
         {StageId::Particles, 0u, &GasStageOps::moveEmbers, hasEmbers, nullptr, nullptr},
     }};
     return stages;
