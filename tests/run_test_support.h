@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,7 +14,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "solver/sim/simulation.h"
+
 namespace stoke::test {
+
+// `options` with `cancel` raised at the first substep of `frame`: the run stops in the middle of
+// that frame, as Ctrl-C would. `cancel` must outlive the run.
+inline RunOptions stoppingDuringFrame(RunOptions options, int frame, std::atomic<bool>* cancel)
+{
+    options.cancel = cancel;
+    options.onProgress = [cancel, frame](const ProgressEvent& ev) {
+        if (ev.frame == frame && ev.kind == ProgressEvent::Kind::Substep) *cancel = true;
+    };
+    return options;
+}
 
 inline std::string readBytes(const std::string& path)
 {

@@ -104,12 +104,8 @@ TEST_F(ColliderLiquidRun, ResumedRunPoursWhatAStraightOneDoes)
     a.outDir = dir("a");
     runSimulation(sc, a);
     std::atomic<bool> cancel{false};
-    RunOptions cut;
+    RunOptions cut = test::stoppingDuringFrame(RunOptions(), 5, &cancel);
     cut.outDir = dir("b");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 5 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
     EXPECT_TRUE(runSimulation(sc, cut).cancelled);
     RunOptions resume;
     resume.outDir = dir("b");

@@ -350,12 +350,8 @@ TEST_F(PistonRun, SameBytesTwiceAndAfterAResume)
     runSimulation(mScene, again);
 
     std::atomic<bool> cancel{false};
-    RunOptions cut = straight;
+    RunOptions cut = test::stoppingDuringFrame(straight, 14, &cancel);
     cut.outDir = dir("resumed");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 14 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
     const RunResult first = runSimulation(mScene, cut);
     EXPECT_TRUE(first.cancelled);
     EXPECT_EQ(13, first.lastCompleteFrame) << "cut inside frame 14, with the piston moving";

@@ -62,12 +62,8 @@ TEST_F(FireRun, InterruptedAndResumedCampfireEqualsStraightRun)
     runSimulation(sc, straight);
 
     std::atomic<bool> cancel{false};
-    RunOptions cut = straight;
+    RunOptions cut = test::stoppingDuringFrame(straight, 4, &cancel);
     cut.outDir = dir("resumed");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 4 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
     EXPECT_TRUE(runSimulation(sc, cut).cancelled);
 
     RunOptions resume;

@@ -203,12 +203,8 @@ TEST_F(LiquidRun, SameBytesForOneThreadOrTwoAndAfterAResume)
         runSimulation(sc, b);
     }
     std::atomic<bool> cancel{false};
-    RunOptions cut = a;
+    RunOptions cut = test::stoppingDuringFrame(a, 5, &cancel);
     cut.outDir = dir("c");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 5 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
     EXPECT_TRUE(runSimulation(sc, cut).cancelled);
     RunOptions resume;
     resume.outDir = dir("c");

@@ -53,12 +53,8 @@ TEST_F(SimulationTest, InterruptedAndResumedRunEqualsStraightRun)
 
     // Stop in the middle of frame 4, as Ctrl-C would.
     std::atomic<bool> cancel{false};
-    RunOptions cut = straight;
+    RunOptions cut = test::stoppingDuringFrame(straight, 4, &cancel);
     cut.outDir = dir("resumed");
-    cut.cancel = &cancel;
-    cut.onProgress = [&](const ProgressEvent& ev) {
-        if (ev.frame == 4 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-    };
     const RunResult first = runSimulation(sc, cut);
     EXPECT_TRUE(first.cancelled);
     EXPECT_EQ(3, first.lastCompleteFrame);

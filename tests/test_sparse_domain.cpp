@@ -48,12 +48,8 @@ protected:
             runSimulation(sc, o);
         }
         std::atomic<bool> cancel{false};
-        RunOptions cut = o;
+        RunOptions cut = test::stoppingDuringFrame(o, 3, &cancel);
         cut.outDir = dir("resumed");
-        cut.cancel = &cancel;
-        cut.onProgress = [&](const ProgressEvent& ev) {
-            if (ev.frame == 3 && ev.kind == ProgressEvent::Kind::Substep) cancel = true;
-        };
         EXPECT_TRUE(runSimulation(sc, cut).cancelled);
         RunOptions again = o;
         again.outDir = dir("resumed");
