@@ -118,7 +118,8 @@ add_library(stoke_io STATIC
   solver/io/level_set_mesh.cpp
   solver/io/vdb_cache.cpp
   solver/io/vdb_points.cpp
-  solver/io/vdb_structure.cpp)
+  solver/io/vdb_structure.cpp
+  solver/io/vdb_tree_check.cpp)
 target_link_libraries(stoke_io PUBLIC stoke_core PRIVATE OpenVDB::openvdb PkgConfig::XXHASH)
 
 add_library(stoke_sim STATIC

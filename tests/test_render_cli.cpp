@@ -18,6 +18,7 @@
 #include "render/synthetic_volume.h"
 #include "solver/io/vdb_cache.h"
 #include "test_render_support.h"
+#include "tests/vdb_test_bytes.h"
 
 namespace stoke {
 namespace {
@@ -184,7 +185,8 @@ TEST_F(RenderCliTest, MissingTruncatedAndGridlessFramesAreNamedAndTheOthersStill
 // A compressed block whose stored size is impossibly large (found by tests/fuzz/fuzz_cache:
 // OpenVDB allocates it before reading) is a damaged file named with its grid, not an escaping
 // std::bad_alloc; the other frames render.
-TEST_F(RenderCliTest, ABlockLargerThanMemoryIsADamagedFrame)
+// A fuzzed frame's block size of 4.3e17 bytes, which OpenVDB would allocate before reading it.
+TEST_F(RenderCliTest, ABlockLargerThanTheFileIsADamagedFrame)
 {
     writeFrames(1, 2);
     std::string bytes;
@@ -192,24 +194,18 @@ TEST_F(RenderCliTest, ABlockLargerThanMemoryIsADamagedFrame)
         std::ifstream in(frame(2), std::ios::binary);
         bytes.assign(std::istreambuf_iterator<char>(in), {});
     }
-    // A blosc block: its 64-bit compressed size, then blosc's header (version 2 first, the
-    // compressed size again at byte 12).
-    size_t at = std::string::npos;
-    for (size_t p = 0; p + 24 < bytes.size() && at == std::string::npos; ++p) {
-        int64_t n = 0;
-        uint32_t again = 0;
-        std::memcpy(&n, bytes.data() + p, 8);
-        std::memcpy(&again, bytes.data() + p + 20, 4);
-        if (n > 16 && n < int64_t(bytes.size()) && bytes[p + 8] == 2 && int64_t(again) == n) at = p;
-    }
-    ASSERT_NE(std::string::npos, at) << "a blosc block in the cache frame";
+    const std::vector<size_t> blocks = test::bloscBlockOffsets(bytes);
+    ASSERT_FALSE(blocks.empty()) << "a blosc block in the cache frame";
+    const size_t at = blocks.front();
     const int64_t huge = 0x05f7000100050100;
     std::memcpy(bytes.data() + at, &huge, 8);
     std::ofstream(frame(2), std::ios::binary | std::ios::trunc) << bytes;
     const CommandResult r = render(scene(), "--frames 1-2 -q");
     EXPECT_EQ(1, r.status) << r.output;
-    EXPECT_TRUE(contains(r.output, frame(2) + ": damaged VDB file: grid 'density' stores a block larger than this "
-                                              "machine's memory"))
+    EXPECT_TRUE(contains(r.output, frame(2) +
+                                       ": damaged VDB file: grid 'density': a blosc block of leaf 0's values is " +
+                                       std::to_string(huge) + " bytes long at byte " + std::to_string(at + 8) +
+                                       ", past the file's end at byte " + std::to_string(bytes.size())))
         << r.output;
     EXPECT_TRUE(fs::exists(exr(1)));
 }

@@ -23,6 +23,7 @@
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/vdb_cache.h"
+#include "tests/vdb_test_bytes.h"
 
 namespace fs = std::filesystem;
 
@@ -540,6 +541,76 @@ TEST(VdbCache, ReadErrorsNameTheFileAndTheGrid)
     shifted.origin.x += frame.grid.dx;
     msg = ioErrorMessage([&] { readVdbFloatGrid(path, "density", shifted); });
     EXPECT_EQ(msg.rfind(path + ": grid 'density' has voxel size ", 0), 0u) << msg;
+}
+
+// Each size a tree stores is checked before OpenVDB reads it (solver/io/vdb_tree_check.h): a
+// fuzzed cache once had a leaf block of 10^17 bytes, which OpenVDB allocates before its read.
+TEST(VdbCache, DamagedTreeSizesAreRefusedBeforeOpenVdbReadsThem)
+{
+    TempDir dir;
+    TestFrame frame;
+    const std::string path = dir.file("frame.vdb");
+    writeFrameVdb(path, frame.fields, false, Compression::Blosc);
+    EXPECT_NO_THROW(readVdbFloatGrid(path, "density", frame.grid));
+    const std::string bytes = readBytes(path);
+    const std::string size = std::to_string(bytes.size());
+    const std::vector<size_t> blocks = test::bloscBlockOffsets(bytes);
+    ASSERT_FALSE(blocks.empty());
+    const size_t at = blocks.front();  // the first leaf's values of the first grid
+    int64_t n = 0;
+    uint32_t holds = 0;  // the uncompressed bytes blosc's header states
+    std::memcpy(&n, bytes.data() + at, 8);
+    std::memcpy(&holds, bytes.data() + at + 12, 4);
+    int copies = 0;
+    auto damaged = [&](size_t offset, const void* with, size_t length) {
+        std::string b = bytes;
+        b.replace(offset, length, static_cast<const char*>(with), length);
+        const std::string out = dir.file("damaged" + std::to_string(copies++) + ".vdb");
+        writeText(out, b);
+        return out;
+    };
+    auto refusal = [&](const std::string& file) {
+        return ioErrorMessage([&] { readVdbFloatGrid(file, "density", frame.grid); });
+    };
+    const std::string leaf = ": damaged VDB file: grid 'density': ";
+
+    const int64_t huge = 100000000000000000;
+    std::string bad = damaged(at, &huge, 8);
+    EXPECT_EQ(bad + leaf + "a blosc block of leaf 0's values is " + std::to_string(huge) + " bytes long at byte " +
+                  std::to_string(at + 8) + ", past the file's end at byte " + size,
+              refusal(bad));
+
+    // blosc reads as far as its header says: a header claiming one byte more than its block.
+    const uint32_t more = uint32_t(n + 1);
+    bad = damaged(at + 8 + 12, &more, 4);
+    EXPECT_EQ(bad + leaf + "the blosc block of leaf 0's values at byte " + std::to_string(at) + " says it holds " +
+                  std::to_string(more) + " bytes for " + std::to_string(holds) + ", but it is " + std::to_string(n) +
+                  " bytes for " + std::to_string(holds),
+              refusal(bad));
+
+    // A block stored uncompressed is read into the leaf's own buffer: 7 bytes is not its size.
+    const int64_t plain = -7;
+    bad = damaged(at, &plain, 8);
+    EXPECT_EQ(bad + leaf + "leaf 0's values are stored uncompressed in 7 bytes at byte " + std::to_string(at) +
+                  ", but the node holds " + std::to_string(holds),
+              refusal(bad));
+
+    const uint32_t version = 221;
+    bad = damaged(8, &version, 4);
+    EXPECT_EQ(bad + ": VDB file format version 221 is older than the 222 stoke reads; save it again with a current "
+                    "OpenVDB",
+              refusal(bad));
+
+    // The delayed-load record's leaf count sizes two arrays OpenVDB allocates.
+    const size_t record = bytes.find(std::string("\x0d\0\0\0__delayedload", 17));
+    ASSERT_NE(std::string::npos, record);
+    const uint32_t leaves = 0x7fffffff;
+    bad = damaged(record + 17 + 4, &leaves, 4);
+    const std::string msg = refusal(bad);
+    EXPECT_EQ(0u, msg.rfind(bad + ": damaged VDB file: grid 'density''s metadata, entry ", 0)) << msg;
+    EXPECT_NE(std::string::npos, msg.find("'s value counts 2147483647 leaves, more than a file of " + size +
+                                          " bytes holds"))
+        << msg;
 }
 
 // --- interoperability -------------------------------------------------------------------------

@@ -10,18 +10,20 @@
 #include <utility>
 
 #include <openvdb/io/Archive.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/io.h>
 #include <openvdb/openvdb.h>
 
 #include "solver/core/errors.h"
 #include "solver/io/openvdb_init.h"
+#include "solver/io/vdb_tree_check.h"
 
 namespace stoke {
 namespace {
 
-// A stored length past the end of the file; what() says what held it.
-struct BadLength : std::runtime_error {
+// A file older than the layouts checked here; what() says which version.
+struct OldFormat : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
@@ -45,6 +47,12 @@ public:
     std::pair<std::string, int64_t> walk()
     {
         readHeader(mIs);
+        // Older files keep their compression in the header and lay leaves out differently; OpenVDB
+        // 2.0 (2013) wrote 222 already, Blender and Houdini write 224. (A version left unread
+        // keeps its default, the current one.)
+        if (fileVersion() < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION)
+            throw OldFormat("VDB file format version " + std::to_string(fileVersion()) +
+                            " is older than the 222 stoke reads; save it again with a current OpenVDB");
         if (!mIs) throw std::runtime_error("the header ends early");
         if (!inputHasGridOffsets()) return {"", 0};
         // Tag the stream with the versions and compression just read, as io::File::open does;
@@ -67,7 +75,7 @@ public:
             if (!mIs) throw std::runtime_error("the grid table ends early");
             if (gd.getEndPos() >= last.second) last = {gd.gridName(), gd.getEndPos()};
             if (gd.getEndPos() > mSize) return {gd.gridName(), gd.getEndPos()};
-            checkGridHead(gd, "grid '" + printableMessage(gd.gridName()) + "'");
+            checkGrid(gd, "grid '" + printableMessage(gd.gridName()) + "'");
             gd.seekToEnd(mIs);
         }
         return last;
@@ -90,7 +98,7 @@ private:
     {
         const int64_t at = position();
         if (at < 0 || uint64_t(mSize - at) < bytes)
-            throw BadLength(what + " is " + std::to_string(bytes) + " bytes long at byte " + std::to_string(at) +
+            throw VdbDamage(what + " is " + std::to_string(bytes) + " bytes long at byte " + std::to_string(at) +
                             ", past the file's end at byte " + std::to_string(mSize));
         mIs.seekg(std::streamoff(bytes), std::ios_base::cur);
     }
@@ -122,9 +130,51 @@ private:
             const uint32_t bytes = readLength(entry + "'s value");
             if (fixedSize(type))
                 skip(openvdb::Metadata::createMetadata(type)->size(), entry + "'s value");
+            else if (type == openvdb::io::DelayedLoadMetadata::staticTypeName())
+                checkDelayedLoad(bytes, entry + "'s value");
             else
                 skip(bytes, entry + "'s value");
         }
+    }
+    // DelayedLoadMetadata::readValue's layout, which ignores the byte count before it: a leaf count,
+    // then a mask byte and a block size per leaf, each array blosc-compressed (its byte count, then
+    // a blosc chunk) or stored plain (a zero count). OpenVDB sizes both arrays by the leaf count and
+    // reserves what the blosc header says the chunk holds.
+    void checkDelayedLoad(uint32_t bytes, const std::string& what)
+    {
+        const int64_t start = position();
+        skip(bytes, what);
+        if (bytes == 0) return;
+        mIs.seekg(start);
+        const int64_t end = start + bytes;
+        const uint32_t leaves = readLength(what);
+        // Every leaf stores at least its 64-byte value mask elsewhere in the file.
+        if (uint64_t(leaves) * 64 > uint64_t(mSize))
+            throw VdbDamage(what + " counts " + std::to_string(leaves) + " leaves, more than a file of " +
+                            std::to_string(mSize) + " bytes holds");
+        auto array = [&](uint32_t stored, uint64_t plainBytes, const std::string& which) {
+            const int64_t at = position();
+            const uint64_t body = stored > 0 ? stored : plainBytes;
+            if (uint64_t(end - at) < body)
+                throw VdbDamage(which + " is " + std::to_string(body) + " bytes long at byte " + std::to_string(at) +
+                                ", past the value's end at byte " + std::to_string(end));
+            if (stored > 0) {
+                uint32_t header[4] = {};
+                // compression::bloscCompress pads an array shorter than 128 bytes to 128.
+                if (stored < sizeof header || !mIs.read(reinterpret_cast<char*>(header), sizeof header) ||
+                    (header[1] != plainBytes && !(plainBytes < 128 && header[1] == 128)) || header[3] > stored)
+                    throw VdbDamage(which + " at byte " + std::to_string(at) + " is a blosc chunk of " +
+                                    std::to_string(stored) + " bytes whose header does not hold " +
+                                    std::to_string(plainBytes) + " bytes");
+            }
+            mIs.seekg(at + int64_t(body));
+        };
+        array(readLength(what), leaves, what + "'s leaf masks");
+        const uint32_t sizes = readLength(what);
+        if (sizes != std::numeric_limits<uint32_t>::max())  // that count: no block sizes stored
+            array(sizes, uint64_t(leaves) * sizeof(openvdb::io::DelayedLoadMetadata::CompressedSizeType),
+                  what + "'s block sizes");
+        mIs.seekg(end);
     }
     // GridDescriptor::read's strings: the unique name, the type and (from file version 216) the
     // instance parent's name; then it reads its offsets. Checked, then the stream is put back.
@@ -137,19 +187,31 @@ private:
             skipString(what + "'s instance parent");
         mIs.seekg(start);
     }
-    // A grid's block as Archive::readGrid reads it: its compression flags (from version 222), its
-    // metadata, then its transform's type name.
-    void checkGridHead(const openvdb::io::GridDescriptor& gd, const std::string& what)
+    // A grid's block as Archive::readGrid reads it: its compression flags, its metadata, its
+    // transform (a type name, then that map's fixed-size fields), then (unless it is an instance of
+    // another grid's tree) its tree.
+    void checkGrid(const openvdb::io::GridDescriptor& gd, const std::string& what)
     {
         const int64_t after = position();
         if (gd.getGridPos() < 0 || gd.getGridPos() > mSize)
-            throw BadLength(what + " starts at byte " + std::to_string(gd.getGridPos()) +
+            throw VdbDamage(what + " starts at byte " + std::to_string(gd.getGridPos()) +
                             ", past the file's end at byte " + std::to_string(mSize));
         mIs.seekg(gd.getGridPos());
-        if (openvdb::io::getFormatVersion(mIs) >= openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION)
-            skip(sizeof(uint32_t), what + "'s compression flags");
+        const uint32_t compression = readLength(what + "'s compression flags");
         skipMetaMap(what + "'s metadata");
+        const int64_t transform = position();
         skipString(what + "'s transform type");
+        mIs.seekg(transform);
+        openvdb::math::Transform().read(mIs);
+        if (!mIs) throw std::runtime_error(what + "'s transform ends early");
+        if (!gd.isInstance()) {
+            if (const auto values = vdbTreeValues(gd.gridType(), gd.saveFloatAsHalf())) {
+                checkVdbTree(mIs, mSize, compression, *values, what);
+                if (position() > gd.getEndPos())
+                    throw VdbDamage(what + "'s tree runs to byte " + std::to_string(position()) +
+                                    ", past the grid's end at byte " + std::to_string(gd.getEndPos()));
+            }
+        }
         mIs.clear();
         mIs.seekg(after);
     }
@@ -186,7 +248,9 @@ void checkVdbStructure(const std::string& path)
     try {
         StructureReader reader(is, ec ? std::numeric_limits<int64_t>::max() : int64_t(size));
         last = reader.walk();
-    } catch (const BadLength& e) {
+    } catch (const OldFormat& e) {
+        throw IoError(path + ": " + e.what());
+    } catch (const VdbDamage& e) {
         throw IoError(path + ": damaged VDB file: " + e.what());
     } catch (const std::exception& e) {
         throw IoError(path + ": truncated or damaged VDB file (" + printableMessage(e.what()) + ")");
