@@ -9,14 +9,15 @@
     const int a = AXIS == 0 ? i : (AXIS == 1 ? j : k);                                                \
     const int na = AXIS == 0 ? STOKE_NX : (AXIS == 1 ? STOKE_NY : STOKE_NZ);
 
+/* solidMoves 0: every solid is at rest and `solid` is a one-sample placeholder, never read. */
 #define STOKE_ENFORCE(name, AXIS)                                                                     \
     __kernel void name(__global float* vel, __global const float* solid, __global const uchar* flags, \
-                       int lowSet, int highSet, float lowVel, float highVel)                          \
+                       int lowSet, int highSet, float lowVel, float highVel, int solidMoves)          \
     {                                                                                                 \
         STOKE_FACE_SETUP(AXIS)                                                                        \
         if (a == 0 && lowSet) vel[f] = lowVel;                                                        \
         else if (a == na && highSet) vel[f] = highVel;                                                \
-        else if ((flags[lo] | flags[hi]) & STOKE_CELL_SOLID) vel[f] = solid[f];                       \
+        else if ((flags[lo] | flags[hi]) & STOKE_CELL_SOLID) vel[f] = solidMoves ? solid[f] : 0.0f;   \
     }
 
 #define STOKE_SUBTRACT_GRADIENT(name, AXIS)                                                           \

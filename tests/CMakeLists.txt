@@ -52,12 +52,13 @@ if(OpenCL_FOUND)
   stoke_add_test(test_opencl_colliders SOURCES test_opencl_colliders.cpp LIBS stoke_cl)
   # The FLIP liquid on the OpenCL backend against the CPU's.
   stoke_add_test(test_opencl_liquid SOURCES test_opencl_liquid.cpp LIBS stoke_cl)
-  # The same parity suites with the kernels GPUs get (one work-item per sample, STOKE_CL_ROWS=0),
-  # built and run on PoCL, so that the form no CPU device picks by itself stays correct.
+  # The same parity suites with the kernels GPUs get (one work-item per sample, STOKE_CL_ROWS=0)
+  # and memory of the device's own beside the host's (STOKE_CL_HOST_MEMORY=0), built and run on
+  # PoCL, so that the form no CPU device picks by itself stays correct.
   foreach(suite test_opencl test_opencl_fire test_opencl_colliders test_opencl_liquid)
     add_test(NAME ${suite}_per_sample_form COMMAND ${suite})
-    set_tests_properties(${suite}_per_sample_form PROPERTIES ENVIRONMENT "STOKE_CL_ROWS=0" LABELS opencl-gpu-form
-      TIMEOUT 900)
+    set_tests_properties(${suite}_per_sample_form PROPERTIES ENVIRONMENT "STOKE_CL_ROWS=0;STOKE_CL_HOST_MEMORY=0"
+      LABELS opencl-gpu-form TIMEOUT 900)
   endforeach()
 endif()
 stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)

@@ -7,7 +7,7 @@
 
 namespace stoke {
 
-ClAdvection::ClAdvection(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
+ClAdvection::ClAdvection(ClRuntime& rt, const GridSpec& grid, ClScratch* scratch) : mRt(rt), mGrid(grid)
 {
     mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"advection.cl"}, gridDefines(grid));
     const char* sl[3] = {"advect_sl_u", "advect_sl_v", "advect_sl_w"};
@@ -26,10 +26,12 @@ ClAdvection::ClAdvection(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(g
     if (largest >= (size_t(1) << 31))
         throw std::invalid_argument("device advection: a field of " + std::to_string(largest) +
                                     " samples is too large for the kernels' 32-bit indices");
+    // Slots in the order the fewest scalars touch them: two advected scalars (smoke) and the
+    // velocity use forward 0 to 3 and low and high 0 and 1 (slots 0 to 5 and 8, 9).
     for (int c = 0; c < kGroup; ++c) {
-        mForward[c] = ClFloats(rt, largest);
-        mLow[c] = ClFloats(rt, largest);
-        mHigh[c] = ClFloats(rt, largest);
+        mForward[c] = scratch ? scratch->slot(size_t(c), largest) : ClFloats(rt, largest);
+        mLow[c] = scratch ? scratch->slot(size_t(kGroup + c), largest) : ClFloats(rt, largest);
+        mHigh[c] = scratch ? scratch->slot(size_t(2 * kGroup + c), largest) : ClFloats(rt, largest);
     }
 }
 
@@ -70,7 +72,7 @@ void ClAdvection::advectScalar(AdvectionScheme scheme, const ClMac& vel, float d
     advectScalars(scheme, vel, dt, {dst});
 }
 
-void ClAdvection::advectVelocity(AdvectionScheme scheme, const ClMac& vel, float dt, ClMac* dst)
+void ClAdvection::advectComponents(AdvectionScheme scheme, const ClMac& vel, float dt, const cl::Buffer* dst[3])
 {
     const float s = dt / mGrid.dx;
     for (int a = 0; a < 3; ++a) {
@@ -78,14 +80,32 @@ void ClAdvection::advectVelocity(AdvectionScheme scheme, const ClMac& vel, float
             mRt.samples(mGrid.nx + (a == 0), mGrid.ny + (a == 1), mGrid.nz + (a == 2));
         const ClFloats& src = vel.component(a);
         if (scheme == AdvectionScheme::SemiLagrangian) {
-            launch(mRt, mSl[a], range, src.get(), dst->component(a).get(), vel.u.get(), vel.v.get(), vel.w.get(), s);
+            launch(mRt, mSl[a], range, src.get(), *dst[a], vel.u.get(), vel.v.get(), vel.w.get(), s);
             continue;
         }
         launch(mRt, mFwd[a], range, src.get(), mForward[0].get(), mLow[0].get(), mHigh[0].get(), vel.u.get(),
                vel.v.get(), vel.w.get(), s);
-        launch(mRt, mMc[a], range, src.get(), mForward[0].get(), mLow[0].get(), mHigh[0].get(),
-               dst->component(a).get(), vel.u.get(), vel.v.get(), vel.w.get(), s);
+        launch(mRt, mMc[a], range, src.get(), mForward[0].get(), mLow[0].get(), mHigh[0].get(), *dst[a],
+               vel.u.get(), vel.v.get(), vel.w.get(), s);
     }
+}
+
+void ClAdvection::advectVelocity(AdvectionScheme scheme, const ClMac& vel, float dt, ClMac* dst)
+{
+    const cl::Buffer* out[3] = {&dst->u.get(), &dst->v.get(), &dst->w.get()};
+    advectComponents(scheme, vel, dt, out);
+}
+
+void ClAdvection::advectVelocity(AdvectionScheme scheme, float dt, ClMac* vel)
+{
+    // MacCormack's passes use the first scratch set; the results take the other three, each sized
+    // for the largest component.
+    static_assert(kGroup >= 4, "three spare scratch fields for the velocity's components");
+    const cl::Buffer* out[3] = {&mForward[1].get(), &mForward[2].get(), &mForward[3].get()};
+    advectComponents(scheme, *vel, dt, out);
+    for (int a = 0; a < 3; ++a)
+        mRt.queue().enqueueCopyBuffer(mForward[1 + a].get(), vel->component(a).get(), 0, 0,
+                                      vel->component(a).bytes());
 }
 
 void ClAdvection::dissipate(const ClBytes& flags, float keepDensity, float keepHeat, float ambientK,

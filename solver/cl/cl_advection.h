@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "solver/cl/cl_grid.h"
+#include "solver/cl/cl_scratch.h"
 #include "solver/sim/scene.h"
 
 namespace stoke {
@@ -16,7 +17,9 @@ class ClAdvection {
 public:
     static constexpr int kGroup = 4;  // scalars per launch (kernels/advection.cl)
 
-    ClAdvection(ClRuntime& rt, const GridSpec& grid);
+    // With `scratch`, its backtrace fields are the pool's slots 0 to 11 (free between advect
+    // calls for other stages to borrow); without, its own.
+    ClAdvection(ClRuntime& rt, const GridSpec& grid, ClScratch* scratch = nullptr);
 
     // Each field carried along vel for dt seconds, in place; any number of distinct fields.
     void advectScalars(AdvectionScheme scheme, const ClMac& vel, float dt, const std::vector<ClFloats*>& fields);
@@ -24,6 +27,9 @@ public:
     void advectScalar(AdvectionScheme scheme, const ClMac& vel, float dt, const ClFloats& src, ClFloats* dst);
     // dst = vel carried along itself. dst must not be vel.
     void advectVelocity(AdvectionScheme scheme, const ClMac& vel, float dt, ClMac* dst);
+    // vel carried along itself, in place: the new components go to three of the scalars' scratch
+    // fields, then back, so the solver keeps no second velocity.
+    void advectVelocity(AdvectionScheme scheme, float dt, ClMac* vel);
     // Dissipation over dt and the inside of solids cleared (SmokeSolver::step's pass after
     // advection); fuel and flame (both or neither) are cleared in solids.
     void dissipate(const ClBytes& flags, float keepDensity, float keepHeat, float ambientK, ClFloats* density,
@@ -37,6 +43,8 @@ private:
     cl::Kernel mSlCells, mFwdCells, mMcCells, mDissipate;
     // MacCormack's forward values and bounds per group slot, each of the largest component's size.
     ClFloats mForward[kGroup], mLow[kGroup], mHigh[kGroup];
+    // The velocity's components advected into dst[axis].
+    void advectComponents(AdvectionScheme scheme, const ClMac& vel, float dt, const cl::Buffer* dst[3]);
 };
 
 }  // namespace stoke

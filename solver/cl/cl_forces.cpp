@@ -6,7 +6,7 @@
 
 namespace stoke {
 
-ClForces::ClForces(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
+ClForces::ClForces(ClRuntime& rt, const GridSpec& grid, ClScratch* scratch) : mRt(rt), mGrid(grid)
 {
     mProgram = std::make_unique<ClProgram>(rt, std::vector<std::string>{"forces.cl", "vorticity.cl"},
                                            gridDefines(grid));
@@ -19,10 +19,8 @@ ClForces::ClForces(ClRuntime& rt, const GridSpec& grid) : mRt(rt), mGrid(grid)
     mCurl = mProgram->kernel("vorticity_curl");
     mForce = mProgram->kernel("vorticity_force");
     const size_t n = grid.cellCount();
-    mWx = ClFloats(rt, n);
-    mWy = ClFloats(rt, n);
-    mWz = ClFloats(rt, n);
-    mMag = ClFloats(rt, n);
+    ClFloats* fields[4] = {&mWx, &mWy, &mWz, &mMag};
+    for (size_t f = 0; f < 4; ++f) *fields[f] = scratch ? scratch->slot(f, n) : ClFloats(rt, n);
 }
 
 cl::NDRange ClForces::faceRows(int axis) const

@@ -5,13 +5,16 @@
 #include <memory>
 
 #include "solver/cl/cl_grid.h"
+#include "solver/cl/cl_scratch.h"
 #include "solver/core/vec3.h"
 
 namespace stoke {
 
 class ClForces {
 public:
-    ClForces(ClRuntime& rt, const GridSpec& grid);
+    // With `scratch`, the vorticity fields are its slots 0 to 3 (borrowed: dead outside the
+    // forces); without, its own.
+    ClForces(ClRuntime& rt, const GridSpec& grid, ClScratch* scratch = nullptr);
 
     void addBuoyancy(const ClBytes& flags, const ClFloats& density, const ClFloats& temperatureK, float ambientK,
                      float alpha, float beta, const Vec3& up, float dt, ClMac* vel);

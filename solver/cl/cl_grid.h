@@ -35,6 +35,23 @@ struct ClMac {
     ClMac(ClRuntime& rt, const GridSpec& g) : u(rt, faceCount(g, 0)), v(rt, faceCount(g, 1)), w(rt, faceCount(g, 2))
     {
     }
+    // Over `host` (sized for g, outliving the buffers) where the device shares host memory.
+    ClMac(ClRuntime& rt, const GridSpec& g, MacVelocity* host)
+        : u(rt, faceCount(g, 0), host->u.data()), v(rt, faceCount(g, 1), host->v.data()),
+          w(rt, faceCount(g, 2), host->w.data())
+    {
+    }
+    // One sample a component: the velocity of solids that are all at rest, which the boundary
+    // kernels then never read (ClPressure::enforceBoundary).
+    static ClMac atRest(ClRuntime& rt)
+    {
+        ClMac m;
+        for (ClFloats* c : {&m.u, &m.v, &m.w}) {
+            *c = ClFloats(rt, 1);
+            c->fill(rt, 0.f);
+        }
+        return m;
+    }
     ClFloats& component(int axis) { return axis == 0 ? u : (axis == 1 ? v : w); }
     const ClFloats& component(int axis) const { return axis == 0 ? u : (axis == 1 ? v : w); }
     void upload(ClRuntime& rt, const MacVelocity& m)

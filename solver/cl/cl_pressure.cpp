@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "kernels/layout.h"
@@ -107,7 +108,7 @@ struct ClPressure::Level {
 };
 
 ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, const FlagGrid& flags,
-                       const DomainBoundary& boundary)
+                       const DomainBoundary& boundary, ClScratch* scratch)
     : mRt(rt), mReducer(reducer), mGrid(grid), mBoundary(boundary)
 {
     // The levels' sizes: halve until at most kCoarsestSize a side.
@@ -124,12 +125,9 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
     }
 
     const size_t n = grid.cellCount();
-    mB = ClFloats(rt, n);
+    ClFloats* vectors[5] = {&mB, &mR, &mZ, &mD, &mQ};
+    for (size_t v = 0; v < 5; ++v) *vectors[v] = scratch ? scratch->slot(v, n) : ClFloats(rt, n);
     mX = ClBuffer<double>(rt, n);
-    mR = ClFloats(rt, n);
-    mZ = ClFloats(rt, n);
-    mD = ClFloats(rt, n);
-    mQ = ClFloats(rt, n);
     for (size_t l = 0; l < grids.size(); ++l) {
         const poisson::StencilGrid& g = grids[l];
         auto level = std::make_unique<Level>();
@@ -200,11 +198,9 @@ ClPressure::ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, 
     mSubtractExtraX = fine.kernel("subtract_extra_diagonal_x");
 
     // The flood fill's storage, sized once so that setFlags allocates nothing.
-    mLabel = ClBytes(rt, n);
-    mMeans = ClFloats(rt, kMaxSealedRegions);
     mHostLabel.assign(n, 0);
-    mRegion.assign(n, -1);
-    mQueue.reserve(n);
+    mLabel = ClBytes(rt, n, mHostLabel.data());
+    mMeans = ClFloats(rt, kMaxSealedRegions);
     mRegionCells.reserve(kMaxSealedRegions);
     for (size_t c = 0; c < n; ++c) grids[0].type[c] = kindOf(flags[c]);
     rebuildTopology();
@@ -259,8 +255,9 @@ void ClPressure::rebuildTopology()
     // pocket behind a collider), found by a flood fill from the Dirichlet boundary.
     const poisson::StencilGrid& g = grids[0];
     const size_t n = g.count();
-    std::vector<int>& region = mRegion;  // -2: reached from a Dirichlet face
-    std::fill(region.begin(), region.end(), -1);
+    std::vector<int8_t>& region = mRegion;  // -2: reached from a Dirichlet face, -1: not yet
+    region.assign(n, -1);
+    mQueue.reserve(n);
     mRegionCells.clear();
     const int nx = g.nx, ny = g.ny, nz = g.nz;
     auto unknown = [&](size_t c) { return (g.type[c] & poisson::kUnknownBit) != 0; };
@@ -280,9 +277,9 @@ void ClPressure::rebuildTopology()
     };
     // Breadth first, the queue a vector read from its front (each cell enters it at most once).
     auto flood = [&](size_t start, int id) {
-        region[start] = id;
+        region[start] = int8_t(id);
         mQueue.clear();
-        mQueue.push_back(start);
+        mQueue.push_back(uint32_t(start));
         for (size_t head = 0; head < mQueue.size(); ++head) {
             const size_t c = mQueue[head];
             const int i = int(c % size_t(nx)), j = int((c / size_t(nx)) % size_t(ny)),
@@ -295,8 +292,8 @@ void ClPressure::rebuildTopology()
                     if (q[a] < 0 || q[a] >= sz[a]) continue;
                     const size_t m = g.rowOffset(q[1], q[2]) + size_t(q[0]);
                     if (!unknown(m) || region[m] != -1) continue;
-                    region[m] = id;
-                    mQueue.push_back(m);
+                    region[m] = int8_t(id);
+                    mQueue.push_back(uint32_t(m));
                 }
         }
         return double(mQueue.size());
@@ -315,8 +312,13 @@ void ClPressure::rebuildTopology()
                                   "backend supports at most that many");
         mRegionCells.push_back(flood(c, int(mRegionCells.size())));
     }
+    mRt.finish();  // mHostLabel is mLabel's memory on a CPU device: no kernel may be reading it
     for (size_t c = 0; c < n; ++c) mHostLabel[c] = region[c] >= 0 ? uint8_t(region[c] + 1) : 0;
     mLabel.upload(mRt, mHostLabel.data());
+    if (++mBuilds == 1) {
+        std::vector<int8_t>().swap(mRegion);
+        std::vector<uint32_t>().swap(mQueue);
+    }
 }
 
 ClPressure::~ClPressure() = default;
@@ -326,9 +328,15 @@ void ClPressure::enforceBoundary(const ClBytes& flags, const ClMac& solid, ClMac
     for (int a = 0; a < 3; ++a) {
         const FaceBoundary& lo = mBoundary.face(a, false);
         const FaceBoundary& hi = mBoundary.face(a, true);
+        const size_t faces = faceCount(mGrid, a);
+        const bool moves = solid.component(a).count() == faces;
+        if (!moves && solid.component(a).count() > 1)
+            throw std::invalid_argument("OpenCL pressure: the solid velocity's component " + std::to_string(a) +
+                                        " has " + std::to_string(solid.component(a).count()) + " samples, not " +
+                                        std::to_string(faces) + " (or one, for solids at rest)");
         launch(mRt, mEnforce[a], faceRange(mGrid, a), vel->component(a).get(), solid.component(a).get(), flags.get(),
                cl_int(mBoundary.isPrescribed(a, false)), cl_int(mBoundary.isPrescribed(a, true)), lo.velocity[a],
-               hi.velocity[a]);
+               hi.velocity[a], cl_int(moves ? 1 : 0));
     }
 }
 

@@ -16,6 +16,7 @@
 
 #include "solver/cl/cl_grid.h"
 #include "solver/cl/cl_reduce.h"
+#include "solver/cl/cl_scratch.h"
 #include "solver/core/boundary.h"
 #include "solver/core/cell_flags.h"
 #include "solver/sim/scene.h"
@@ -40,16 +41,20 @@ public:
     static constexpr int kMaxSealedRegions = 32;
     static constexpr int kCoarsestSweeps = 24;
 
+    // With `scratch`, the CG's float vectors (b, r, z, d, q) are its slots 0 to 4, borrowed for the
+    // length of project(); without, its own.
     ClPressure(ClRuntime& rt, ClReducer& reducer, const GridSpec& grid, const FlagGrid& flags,
-               const DomainBoundary& boundary);
+               const DomainBoundary& boundary, ClScratch* scratch = nullptr);
     ~ClPressure();
 
     // Re-derives everything the solve takes from the flags (the levels' cell bytes, the sealed
-    // regions) when they differ from the last flags seen; returns whether they did. Allocates
-    // nothing; throws SimulationError for more than kMaxSealedRegions sealed regions.
+    // regions) when they differ from the last flags seen; returns whether they did. Allocates only
+    // the first time they differ; throws SimulationError for more than kMaxSealedRegions sealed
+    // regions.
     bool setFlags(const FlagGrid& flags);
 
-    // Sets every prescribed face (ClPressure::project calls it first).
+    // Sets every prescribed face (ClPressure::project calls it first). solidVelocity is the solids'
+    // face velocities, or ClMac::atRest's one-sample placeholder when every solid is at rest.
     void enforceBoundary(const ClBytes& flags, const ClMac& solidVelocity, ClMac* vel);
 
     // Projects vel over dt (s); `pressure` (kinematic, m^2/s^2) is the warm start and the result.
@@ -78,9 +83,12 @@ private:
     std::vector<std::unique_ptr<Level>> mLevels;  // 0 the fine grid
     std::vector<poisson::StencilGrid> mHostLevels;  // the levels' cell bytes on the host
     ClBytes mLabel;                                // sealed region + 1, 0 elsewhere
-    std::vector<uint8_t> mHostLabel;
-    std::vector<int> mRegion;     // the flood fill's region per cell
-    std::vector<size_t> mQueue;   // the flood fill's queue
+    std::vector<uint8_t> mHostLabel;               // mLabel's host view (its memory on a CPU device)
+    // The flood fill's region per cell and its queue: freed after the first build, kept once the
+    // flags have changed (moving colliders rebuild every substep).
+    std::vector<int8_t> mRegion;
+    std::vector<uint32_t> mQueue;
+    int mBuilds = 0;
     std::vector<double> mRegionCells;
     ClFloats mMeans;
     ClFloats mB, mR, mZ, mD, mQ;

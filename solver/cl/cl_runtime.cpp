@@ -136,6 +136,9 @@ ClRuntime::ClRuntime(int index)
                 mCorrectDivSqrt = (fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) != 0;
                 mRows = (mDevice.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0;
                 if (const char* rows = std::getenv("STOKE_CL_ROWS")) mRows = std::strcmp(rows, "0") != 0;
+                mHostMemory = (mDevice.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0;
+                if (const char* host = std::getenv("STOKE_CL_HOST_MEMORY"))
+                    mHostMemory = mHostMemory && std::strcmp(host, "0") != 0;
             } catch (const cl::Error& e) {
                 rethrowClError(e, "setting up device " + std::to_string(index) + " (" + mInfo.name + ")");
             }

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -58,6 +59,11 @@ public:
     // work-item per sample costs 2 to 3 times more, docs/toolchain.md) or one per sample
     // (GPUs). Every program sees it as STOKE_ROWS; STOKE_CL_ROWS=0 or 1 overrides it.
     bool rows() const { return mRows; }
+    // Whether the device computes in the host's memory (CPU devices such as PoCL): then a field's
+    // buffer is made over its host array (CL_MEM_USE_HOST_PTR) instead of beside it, so it is held
+    // once, and reading it back is a map, not a copy. STOKE_CL_HOST_MEMORY=0 turns it off (the
+    // suite runs the GPUs' form, separate device memory, that way on PoCL).
+    bool sharesHostMemory() const { return mHostMemory; }
     // The global range of a kernel over a field of sx by sy by sz samples in this form.
     cl::NDRange samples(int sx, int sy, int sz) const
     {
@@ -86,6 +92,7 @@ private:
     cl::Context mContext;
     cl::CommandQueue mQueue;
     bool mCorrectDivSqrt = false;
+    bool mHostMemory = false;
     bool mRows = false;
 };
 
@@ -130,17 +137,58 @@ public:
     {
         mBuffer = cl::Buffer(rt.context(), CL_MEM_READ_WRITE, std::max<size_t>(count, 1) * sizeof(T));
     }
+    // Over `host` (count elements that outlive the buffer) where the device shares host memory:
+    // download(host) and upload(host) then only hand the memory between host and device.
+    // Elsewhere a buffer of its own, as above.
+    ClBuffer(ClRuntime& rt, size_t count, T* host) : mCount(count)
+    {
+        if (!rt.sharesHostMemory() || !host || count == 0) {
+            *this = ClBuffer(rt, count);
+            return;
+        }
+        mBuffer = cl::Buffer(rt.context(), CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, count * sizeof(T), host);
+        mHost = host;
+    }
     size_t count() const { return mCount; }
     size_t bytes() const { return mCount * sizeof(T); }
     cl::Buffer& get() { return mBuffer; }
     const cl::Buffer& get() const { return mBuffer; }
     void upload(ClRuntime& rt, const T* host)
     {
-        if (mCount) rt.queue().enqueueWriteBuffer(mBuffer, CL_TRUE, 0, bytes(), host);
+        if (!mCount) return;
+        if (host != mHost) {
+            rt.queue().enqueueWriteBuffer(mBuffer, CL_TRUE, 0, bytes(), host);
+            return;
+        }
+        // The host wrote the buffer's own memory: a map that keeps nothing of the device's, then
+        // the unmap that hands it back.
+        void* p = rt.queue().enqueueMapBuffer(mBuffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes());
+        if (p != mHost) std::memcpy(p, mHost, bytes());
+        rt.queue().enqueueUnmapMemObject(mBuffer, p);
     }
     void download(ClRuntime& rt, T* host) const
     {
-        if (mCount) rt.queue().enqueueReadBuffer(mBuffer, CL_TRUE, 0, bytes(), host);
+        if (!mCount) return;
+        if (host != mHost) {
+            rt.queue().enqueueReadBuffer(mBuffer, CL_TRUE, 0, bytes(), host);
+            return;
+        }
+        // A read map brings the device's bits into the host memory the buffer was made over.
+        void* p = rt.queue().enqueueMapBuffer(mBuffer, CL_TRUE, CL_MAP_READ, 0, bytes());
+        if (p != mHost) std::memcpy(mHost, p, bytes());
+        rt.queue().enqueueUnmapMemObject(mBuffer, p);
+        rt.queue().finish();
+    }
+    // Whether this buffer is made over host memory (zero-copy).
+    bool hostBacked() const { return mHost != nullptr; }
+    // A handle on the same memory seen as its first `count` elements (scratch borrowed at a
+    // smaller size, solver/cl/cl_scratch.h).
+    ClBuffer view(size_t count) const
+    {
+        if (count > mCount) throw std::invalid_argument("ClBuffer::view: larger than the buffer");
+        ClBuffer v = *this;
+        v.mCount = count;
+        return v;
     }
     void fill(ClRuntime& rt, T value)
     {
@@ -154,11 +202,13 @@ public:
     {
         std::swap(mBuffer, o.mBuffer);
         std::swap(mCount, o.mCount);
+        std::swap(mHost, o.mHost);
     }
 
 private:
     cl::Buffer mBuffer;
     size_t mCount = 0;
+    T* mHost = nullptr;  // the host memory the buffer is made over, if any
 };
 
 using ClFloats = ClBuffer<float>;

@@ -32,48 +32,62 @@ ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene
         for (const auto& c : mColliders) mCollidersMove = mCollidersMove || c->moves();
         voxelizeColliders(g, mColliders, &mFlags, &mHostSolid);
         const size_t n = g.cellCount();
-        mFlagsDev = ClBytes(*mRt, n);
+        // The host views come first: on a CPU device each buffer is made over its view, so that
+        // the field is held once (ClRuntime::sharesHostMemory).
+        mHostVel.resize(g);
+        mHostDensity.resize(g.nx, g.ny, g.nz);
+        mHostTemperature.resize(g.nx, g.ny, g.nz);
+        mHostPressure.resize(g.nx, g.ny, g.nz);
+        mFlagsDev = ClBytes(*mRt, n, mFlags.data());
         mFlagsDev.upload(*mRt, mFlags.data());
-        mSolid = ClMac(*mRt, g);
-        mSolid.upload(*mRt, mHostSolid);
+        // Solids that never move have no velocity to keep: a placeholder, and no host copy.
+        bool solidsRest = !mCollidersMove;
+        for (const Array3f* c : {&mHostSolid.u, &mHostSolid.v, &mHostSolid.w})
+            for (size_t f = 0; f < c->size() && solidsRest; ++f) solidsRest = (*c)[f] == 0.f;
+        if (solidsRest) {
+            mSolid = ClMac::atRest(*mRt);
+            mHostSolid = MacVelocity();
+        } else {
+            mSolid = ClMac(*mRt, g, &mHostSolid);
+            mSolid.upload(*mRt, mHostSolid);
+        }
         mDeviceColliders = std::make_unique<ClColliders>(*mRt, g);
-        mVel = ClMac(*mRt, g);
-        mVelScratch = ClMac(*mRt, g);
+        mVel = ClMac(*mRt, g, &mHostVel);
         for (int a = 0; a < 3; ++a) mVel.component(a).fill(*mRt, 0.f);
-        mDensity = ClFloats(*mRt, n);
-        mTemperature = ClFloats(*mRt, n);
-        mPressure = ClFloats(*mRt, n);
+        mDensity = ClFloats(*mRt, n, mHostDensity.data());
+        mTemperature = ClFloats(*mRt, n, mHostTemperature.data());
+        mPressure = ClFloats(*mRt, n, mHostPressure.data());
         mDensity.fill(*mRt, 0.f);
         mTemperature.fill(*mRt, scene.gas.ambientTemperature);
         mPressure.fill(*mRt, 0.f);
         mSources = std::make_unique<ClSources>(*mRt, g);
-        mAdvection = std::make_unique<ClAdvection>(*mRt, g);
-        mForces = std::make_unique<ClForces>(*mRt, g);
+        // One scratch pool for the stages' temporaries: advection's backtrace fields, the forces'
+        // vorticity and the projection's CG vectors are never live at once.
+        mScratch = std::make_unique<ClScratch>(
+            *mRt, std::max({faceCount(g, 0), faceCount(g, 1), faceCount(g, 2)}));
+        mAdvection = std::make_unique<ClAdvection>(*mRt, g, mScratch.get());
+        mForces = std::make_unique<ClForces>(*mRt, g, mScratch.get());
         if (scene.gas.viscosity > 0.f) mViscosity = std::make_unique<ClViscosity>(*mRt, *mReducer, g, scene.boundary);
-        mPressureSolver = std::make_unique<ClPressure>(*mRt, *mReducer, g, mFlags, scene.boundary);
+        mPressureSolver = std::make_unique<ClPressure>(*mRt, *mReducer, g, mFlags, scene.boundary, mScratch.get());
         if (burns()) {
-            for (ClFloats* f : {&mFuel, &mFlame, &mBurned}) {
-                *f = ClFloats(*mRt, n);
-                f->fill(*mRt, 0.f);
-            }
+            mHostFuel.resize(g.nx, g.ny, g.nz);
+            mHostFlame.resize(g.nx, g.ny, g.nz);
+            mHostBurned.resize(g.nx, g.ny, g.nz);
+            mFuel = ClFloats(*mRt, n, mHostFuel.data());
+            mFlame = ClFloats(*mRt, n, mHostFlame.data());
+            mBurned = ClFloats(*mRt, n, mHostBurned.data());
+            for (ClFloats* f : {&mFuel, &mFlame, &mBurned}) f->fill(*mRt, 0.f);
             mCombustion = std::make_unique<ClCombustion>(*mRt, *mReducer, g);
             if (scene.fire.embers.enabled) {
                 mEmbers = std::make_unique<EmberSystem>(g, scene.fire.embers);
                 mDevEmbers = std::make_unique<ClEmbers>(*mRt, g, scene.fire.embers);
             }
-            mHostFuel.resize(g.nx, g.ny, g.nz);
-            mHostFlame.resize(g.nx, g.ny, g.nz);
-            mHostBurned.resize(g.nx, g.ny, g.nz);
         }
         mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
         mRt->finish();
     } catch (const cl::Error& e) {
         rethrowClError(e, "setting up the solver for \"" + scene.path + "\"");
     }
-    mHostVel.resize(g);
-    mHostDensity.resize(g.nx, g.ny, g.nz);
-    mHostTemperature.resize(g.nx, g.ny, g.nz);
-    mHostPressure.resize(g.nx, g.ny, g.nz);
 }
 
 ClSmokeSolver::~ClSmokeSolver() = default;
@@ -154,6 +168,9 @@ float ClSmokeSolver::speedBound(int frame) const
 
 void ClSmokeSolver::updateColliders(double t0, double t1)
 {
+    // Posing rewrites the host flags and solid velocities, which on a CPU device are the
+    // buffers' own memory: nothing queued may still read them.
+    mRt->finish();
     mDeviceColliders->pose(mColliders, t1, t1 - t0, &mFlags, &mHostSolid, &mFlagsDev, &mSolid);
     mPressureSolver->setFlags(mFlags);
     mDeviceColliders->clearSolids(mFlagsDev, mScene.gas.ambientTemperature, &mDensity, &mTemperature,
@@ -219,8 +236,7 @@ void ClSmokeSolver::advect(const StepContext& c)
         mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature, &mFuel, &mFlame});
     else
         mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature});
-    mAdvection->advectVelocity(gas.advection, mVel, c.dt, &mVelScratch);
-    mVel.swap(mVelScratch);
+    mAdvection->advectVelocity(gas.advection, c.dt, &mVel);
     mAdvection->dissipate(mFlagsDev, std::exp(-gas.dissipationDensity * c.dt),
                           std::exp(-gas.dissipationTemperature * c.dt), gas.ambientTemperature, &mDensity,
                           &mTemperature, burns() ? &mFuel : nullptr, burns() ? &mFlame : nullptr);

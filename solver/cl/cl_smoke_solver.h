@@ -98,9 +98,10 @@ private:
     FlagGrid mFlags;              // host mirrors of mFlagsDev and mSolid, rewritten in place
     MacVelocity mHostSolid;
     ClBytes mFlagsDev;
-    ClMac mSolid, mVel, mVelScratch;
+    ClMac mSolid, mVel;
     ClFloats mDensity, mTemperature, mPressure;
     ClFloats mFuel, mFlame, mBurned;  // fire only
+    std::unique_ptr<ClScratch> mScratch;  // lent to advection, forces and the projection in turn
     std::unique_ptr<ClSources> mSources;
     std::unique_ptr<ClColliders> mDeviceColliders;
     std::unique_ptr<ClAdvection> mAdvection;
