@@ -258,6 +258,10 @@ int runBench(const BenchOptions& o)
                                 {"bytes_per_cell_at_peak", (rss - baselineRss) * 1048576.0 / cells},
                                 {"stages", stages}});
                 if (!activeTiles.empty()) runs.back()["active_fraction"] = median(activeTiles);
+                if (const size_t device = solver->peakDeviceBytes()) {
+                    runs.back()["device_buffers_mb"] = double(device) / 1048576.0;
+                    runs.back()["device_bytes_per_cell"] = double(device) / cells;
+                }
                 if (scene.liquid.enabled) {
                     runs.back()["particles"] = particleCount;
                     runs.back()["particles_per_second"] = particleCount / (stepMedian * 1e-3);
@@ -300,6 +304,9 @@ int runBench(const BenchOptions& o)
                     r["step_ms_median"].get<double>(), r["cells_per_second"].get<double>(),
                     r["pressure_iterations"].get<int>(), r["peak_rss_mb"].get<double>(),
                     r["bytes_per_cell_at_peak"].get<double>(), r["baseline_rss_mb"].get<double>());
+        if (r.contains("device_buffers_mb"))
+            std::printf("  (device buffers at most %.0f MB at once, %.0f B/cell: what the device must hold)\n",
+                        r["device_buffers_mb"].get<double>(), r["device_bytes_per_cell"].get<double>());
         if (r.contains("particles"))
             std::printf("  (%.0f liquid particles, %.3g particles/s; GB/s count particles and cells)\n",
                         r["particles"].get<double>(), r["particles_per_second"].get<double>());

@@ -220,6 +220,30 @@ TEST_F(CliTest, BenchTimesTheStandardLiquidStepWithItsBytesModels)
     EXPECT_TRUE(run0["stages"]["sources"]["gb_s"].is_null());
 }
 
+// An OpenCL run reports the most its device buffers held at once: at least the step's own fields
+// (the velocity, density, temperature and pressure at 4 bytes a sample, 24 B/cell) and, with the
+// stages' scratch shared, under the 120 B/cell; the CPU run has no device figure.
+TEST_F(CliTest, BenchReportsTheDeviceBuffersOfAnOpenClRun)
+{
+    const std::string json = (mDir / "device.json").string();
+    const Result r = run("bench --backend cpu,opencl --kind smoke --res 32 --steps 1 --warmup 0 --particles 0 "
+                         "--collider-mesh \"\" --quiet --json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    const nlohmann::json doc = nlohmann::json::parse(std::ifstream(json));
+    int openCl = 0;
+    for (const nlohmann::json& run : doc["runs"]) {
+        if (run["backend"] == "cpu") {
+            EXPECT_FALSE(run.contains("device_bytes_per_cell"));
+            continue;
+        }
+        ++openCl;
+        EXPECT_GE(run["device_bytes_per_cell"].get<double>(), 24.0) << run.dump();
+        EXPECT_LE(run["device_bytes_per_cell"].get<double>(), 120.0) << run.dump();
+    }
+    EXPECT_EQ(1, openCl) << r.output;
+    EXPECT_NE(std::string::npos, r.output.find("(device buffers at most ")) << r.output;
+}
+
 // `stoke bench --sparse` on a small tall plume (16 x 64 x 16): both solvers timed from one state,
 // the ratios in the JSON; a sparse --scene on the ordinary bench counts its active cells.
 TEST_F(CliTest, BenchTimesTheSparseDomainAgainstTheDenseGrid)

@@ -26,12 +26,28 @@ ClAdvection::ClAdvection(ClRuntime& rt, const GridSpec& grid, ClScratch* scratch
     if (largest >= (size_t(1) << 31))
         throw std::invalid_argument("device advection: a field of " + std::to_string(largest) +
                                     " samples is too large for the kernels' 32-bit indices");
-    // Slots in the order the fewest scalars touch them: two advected scalars (smoke) and the
-    // velocity use forward 0 to 3 and low and high 0 and 1 (slots 0 to 5 and 8, 9).
+    mLargest = largest;
+    mScratch = scratch;
+    if (scratch) {
+        // The velocity's four forward fields now; the scalars' low and high bounds past the first
+        // when a group that large is advected (a smoke's two scalars never make the last two).
+        for (int c = 0; c < kGroup; ++c) mForward[c] = scratch->slot(size_t(c), largest);
+        groupFields(1);
+        return;
+    }
     for (int c = 0; c < kGroup; ++c) {
-        mForward[c] = scratch ? scratch->slot(size_t(c), largest) : ClFloats(rt, largest);
-        mLow[c] = scratch ? scratch->slot(size_t(kGroup + c), largest) : ClFloats(rt, largest);
-        mHigh[c] = scratch ? scratch->slot(size_t(2 * kGroup + c), largest) : ClFloats(rt, largest);
+        mForward[c] = ClFloats(rt, largest);
+        mLow[c] = ClFloats(rt, largest);
+        mHigh[c] = ClFloats(rt, largest);
+    }
+}
+
+void ClAdvection::groupFields(int count)
+{
+    if (!mScratch) return;
+    for (int c = 0; c < count; ++c) {
+        if (mLow[c].count() == 0) mLow[c] = mScratch->slot(size_t(kGroup + c), mLargest);
+        if (mHigh[c].count() == 0) mHigh[c] = mScratch->slot(size_t(2 * kGroup + c), mLargest);
     }
 }
 
@@ -46,6 +62,7 @@ void ClAdvection::advectScalars(AdvectionScheme scheme, const ClMac& vel, float 
     const size_t n = mGrid.cellCount();
     for (size_t first = 0; first < fields.size(); first += kGroup) {
         const int count = int(std::min(fields.size() - first, size_t(kGroup)));
+        groupFields(count);
         auto field = [&](int c) -> cl::Buffer& { return fields[first + size_t(std::min(c, count - 1))]->get(); };
         auto fwd = [&](int c) -> cl::Buffer& { return mForward[std::min(c, count - 1)].get(); };
         auto lo = [&](int c) -> cl::Buffer& { return mLow[std::min(c, count - 1)].get(); };

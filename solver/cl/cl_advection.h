@@ -43,6 +43,10 @@ private:
     cl::Kernel mSlCells, mFwdCells, mMcCells, mDissipate;
     // MacCormack's forward values and bounds per group slot, each of the largest component's size.
     ClFloats mForward[kGroup], mLow[kGroup], mHigh[kGroup];
+    ClScratch* mScratch = nullptr;
+    size_t mLargest = 0;  // samples of the largest velocity component: each scratch field's size
+    // The low and high bounds of the first `count` scalars of a group, borrowed on first use.
+    void groupFields(int count);
     // The velocity's components advected into dst[axis].
     void advectComponents(AdvectionScheme scheme, const ClMac& vel, float dt, const cl::Buffer* dst[3]);
 };

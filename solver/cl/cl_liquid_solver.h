@@ -58,6 +58,7 @@ public:
     const EmberSystem* embers() const override { return nullptr; }
     const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     uint64_t stepIndex() const override { return mStep; }
+    size_t peakDeviceBytes() const override { return mRt->peakBufferBytes(); }
     void restore(const SolverState& state, const EmberSystem* embers) override;
     void writeExtra(std::ostream& os) const override;
     void readExtra(std::istream& is, const std::string& path) override;

@@ -152,6 +152,32 @@ ClRuntime::ClRuntime(int index)
                   " device(s) exist, numbered from 0 (see `stoke devices`)");
 }
 
+namespace {
+
+struct TrackedBuffer {
+    std::shared_ptr<ClRuntime::ByteCount> count;
+    size_t bytes;
+};
+
+void CL_CALLBACK bufferReleased(cl_mem, void* user)
+{
+    std::unique_ptr<TrackedBuffer> t(static_cast<TrackedBuffer*>(user));
+    t->count->now -= t->bytes;
+}
+
+}  // namespace
+
+void ClRuntime::trackBuffer(cl::Buffer& buffer, size_t bytes)
+{
+    auto t = std::make_unique<TrackedBuffer>(TrackedBuffer{mBufferBytes, bytes});
+    if (clSetMemObjectDestructorCallback(buffer(), bufferReleased, t.get()) != CL_SUCCESS) return;
+    t.release();
+    const size_t now = (mBufferBytes->now += bytes);
+    size_t peak = mBufferBytes->peak.load();
+    while (now > peak && !mBufferBytes->peak.compare_exchange_weak(peak, now)) {
+    }
+}
+
 void ClRuntime::finish()
 {
     try {

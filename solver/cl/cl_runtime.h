@@ -5,6 +5,7 @@
 // checks and parity with the CPU need IEEE behaviour (issue 5).
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -84,7 +85,19 @@ public:
     };
     std::map<std::string, KernelTime> takeKernelTimes();
 
+    // The bytes of the buffers made through ClBuffer that are alive now, and the most alive at
+    // once since the runtime was made (released buffers are counted out by OpenCL's destructor
+    // callback, whoever held the last handle).
+    size_t bufferBytes() const { return mBufferBytes->now.load(); }
+    size_t peakBufferBytes() const { return mBufferBytes->peak.load(); }
+    void trackBuffer(cl::Buffer& buffer, size_t bytes);
+
+    struct ByteCount {
+        std::atomic<size_t> now{0}, peak{0};
+    };
+
 private:
+    std::shared_ptr<ByteCount> mBufferBytes = std::make_shared<ByteCount>();
     ClDeviceInfo mInfo;
     bool mProfiling = false;
     std::vector<std::pair<std::string, cl::Event>> mEvents;
@@ -136,6 +149,7 @@ public:
     ClBuffer(ClRuntime& rt, size_t count) : mCount(count)
     {
         mBuffer = cl::Buffer(rt.context(), CL_MEM_READ_WRITE, std::max<size_t>(count, 1) * sizeof(T));
+        rt.trackBuffer(mBuffer, std::max<size_t>(count, 1) * sizeof(T));
     }
     // Over `host` (count elements that outlive the buffer) where the device shares host memory:
     // download(host) and upload(host) then only hand the memory between host and device.
@@ -147,6 +161,7 @@ public:
             return;
         }
         mBuffer = cl::Buffer(rt.context(), CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, count * sizeof(T), host);
+        rt.trackBuffer(mBuffer, count * sizeof(T));
         mHost = host;
     }
     size_t count() const { return mCount; }

@@ -58,6 +58,7 @@ public:
     const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     uint64_t emberDroppedCount() const { return mDevEmbers ? mDevEmbers->droppedCount() : 0; }
     uint64_t stepIndex() const override { return mStepIndex; }
+    size_t peakDeviceBytes() const override { return mRt->peakBufferBytes(); }
     void restore(const SolverState& state, const EmberSystem* embers) override;
     // Upload a state (tests and checkpoints).
     void setVelocity(const MacVelocity& v);

@@ -103,6 +103,9 @@ public:
     virtual double liquidVolume() const { return 0.0; }  // m^3
     // The tiles of a sparse domain (null for a dense solver, whose host views hold the state).
     virtual const SparseFields* sparse() const { return nullptr; }
+    // Device backends: the most bytes their device buffers held at once (what a GPU must hold);
+    // 0 for the CPU.
+    virtual size_t peakDeviceBytes() const { return 0; }
 };
 
 }  // namespace stoke
