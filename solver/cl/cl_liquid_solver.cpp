@@ -80,21 +80,25 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
         mParticles->upload(seeded);
 
         const size_t n = g.cellCount();
-        mFlagsDev = ClBytes(*mRt, n);
+        // Host views first: on a CPU device the buffers below are made over them (one copy).
+        mHostVel.resize(g);
+        mHostPressure.resize(g.nx, g.ny, g.nz);
+        mHostTarget.resize(g.nx, g.ny, g.nz);
+        mFlagsDev = ClBytes(*mRt, n, mFlags.data());
         mFlagsDev.upload(*mRt, mFlags.data());
         size_t faces = 0;
         for (int a = 0; a < 3; ++a) faces = std::max(faces, faceCount(g, a));
         mKnown = ClBytes(*mRt, faces);
-        mSolid = ClMac(*mRt, g);
+        mSolid = ClMac(*mRt, g, &mHostSolid);
         mSolid.upload(*mRt, mHostSolid);
-        for (ClMac* m : {&mVel, &mVelBefore, &mScratch, &mFaceScale}) {
-            *m = ClMac(*mRt, g);
+        mVel = ClMac(*mRt, g, &mHostVel);
+        for (ClMac* m : {&mVelBefore, &mScratch, &mFaceScale}) *m = ClMac(*mRt, g);
+        for (ClMac* m : {&mVel, &mVelBefore, &mScratch, &mFaceScale})
             for (int a = 0; a < 3; ++a) m->component(a).fill(*mRt, 0.f);
-        }
-        for (ClFloats* f : {&mPressure, &mPhi, &mPhi2, &mHeaviside, &mExtraDiagonal, &mTarget}) {
-            *f = ClFloats(*mRt, n);
-            f->fill(*mRt, 0.f);
-        }
+        mPressure = ClFloats(*mRt, n, mHostPressure.data());
+        mTarget = ClFloats(*mRt, n, mHostTarget.data());
+        for (ClFloats* f : {&mPhi, &mPhi2, &mHeaviside, &mExtraDiagonal}) *f = ClFloats(*mRt, n);
+        for (ClFloats* f : {&mPressure, &mPhi, &mPhi2, &mHeaviside, &mExtraDiagonal, &mTarget}) f->fill(*mRt, 0.f);
         mWant = ClBuffer<uint32_t>(*mRt, n);
         mRank = ClBuffer<uint32_t>(*mRt, n);
         mFirst = ClBuffer<uint32_t>(*mRt, 1);
@@ -144,7 +148,6 @@ ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(sce
     } catch (const cl::Error& e) {
         rethrowClError(e, "setting up the liquid solver for \"" + scene.path + "\"");
     }
-    mHostVel.resize(g);
 }
 
 ClLiquidSolver::~ClLiquidSolver() = default;
@@ -384,6 +387,7 @@ void ClLiquidSolver::sources(const StepContext& c)
     if (mCollidersMove) {
         // Posed at the substep's end, voxelised, uploaded (as the CPU liquid and ClSmokeSolver).
         for (const auto& col : mColliders) col->update(c.timeEnd, double(c.dt));
+        mRt->finish();  // the host flags and solid velocities are the buffers' memory on a CPU device
         voxelizeColliders(mScene.grid, mColliders, &mFlags, &mHostSolid);
         mFlagsDev.upload(*mRt, mFlags.data());
         mSolid.upload(*mRt, mHostSolid);
@@ -477,8 +481,6 @@ const MacVelocity& ClLiquidSolver::velocity() const
 const Array3f& ClLiquidSolver::pressure() const
 {
     if (!mHostPressureValid) {
-        const GridSpec& g = mScene.grid;
-        mHostPressure.resize(g.nx, g.ny, g.nz);
         mPressure.download(*mRt, mHostPressure.data());
         mHostPressureValid = true;
     }
@@ -487,10 +489,8 @@ const Array3f& ClLiquidSolver::pressure() const
 
 double ClLiquidSolver::maxDivergence() const
 {
-    const GridSpec& g = mScene.grid;
-    mHostTarget.resize(g.nx, g.ny, g.nz);
     mTarget.download(*mRt, mHostTarget.data());
-    return stoke::maxDivergence(g, mFlags, velocity(), &mHostTarget);
+    return stoke::maxDivergence(mScene.grid, mFlags, velocity(), &mHostTarget);
 }
 
 const LiquidParticles* ClLiquidSolver::liquidParticles() const
