@@ -6,12 +6,16 @@
 #include <fstream>
 #include <string>
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 namespace stoke {
 
 inline void resetPeakRss()
 {
+    // Freed heap the allocator still holds counts as resident: hand it back first, so that a run
+    // is not charged with the pages an earlier run freed.
+    malloc_trim(0);
     std::ofstream os("/proc/self/clear_refs");
     os << "5";
 }
