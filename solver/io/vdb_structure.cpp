@@ -97,7 +97,7 @@ private:
     void skip(uint64_t bytes, const std::string& what)
     {
         const int64_t at = position();
-        if (at < 0 || uint64_t(mSize - at) < bytes)
+        if (at < 0 || at > mSize || uint64_t(mSize - at) < bytes)
             throw VdbDamage(what + " is " + std::to_string(bytes) + " bytes long at byte " + std::to_string(at) +
                             ", past the file's end at byte " + std::to_string(mSize));
         mIs.seekg(std::streamoff(bytes), std::ios_base::cur);
@@ -155,7 +155,7 @@ private:
         auto array = [&](uint32_t stored, uint64_t plainBytes, const std::string& which) {
             const int64_t at = position();
             const uint64_t body = stored > 0 ? stored : plainBytes;
-            if (uint64_t(end - at) < body)
+            if (at > end || uint64_t(end - at) < body)
                 throw VdbDamage(which + " is " + std::to_string(body) + " bytes long at byte " + std::to_string(at) +
                                 ", past the value's end at byte " + std::to_string(end));
             if (stored > 0) {

@@ -84,7 +84,7 @@ private:
     void skip(uint64_t bytes, const std::string& what)
     {
         const int64_t at = position();
-        if (at < 0 || uint64_t(mSize - at) < bytes)
+        if (at < 0 || at > mSize || uint64_t(mSize - at) < bytes)
             throw VdbDamage(mWhat + ": " + what + " is " + std::to_string(bytes) + " bytes long at byte " +
                             std::to_string(at) + ", past the file's end at byte " + std::to_string(mSize));
         mIs.seekg(std::streamoff(bytes), std::ios_base::cur);
