@@ -2,13 +2,26 @@
 include(GoogleTest)
 
 function(stoke_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ENVIRONMENT" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STOKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STOKE_BINARY="$<TARGET_FILE:stoke>")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  if(T_ENVIRONMENT)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600 ENVIRONMENT "${T_ENVIRONMENT}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
+
+# Under the sanitizers (./stoke.sh test --sanitize), LeakSanitizer's tracer crashed (signal 11)
+# scanning thread storage at the exit of processes that had run PoCL's worker threads; the OpenCL
+# suites run with use_tls=0, which can only report more (tests/sanitize/lsan.supp says what).
+set(STOKE_OPENCL_TEST_ENV "")
+if(STOKE_SANITIZE)
+  set(STOKE_OPENCL_TEST_ENV
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitize/lsan.supp:print_suppressions=0:use_tls=0")
+endif()
 
 # The layering rule (STYLE.md): solver/core, solver/step, solver/anim, solver/io and render/ include
 # nothing of solver/sim; the script names each offending file and line.
@@ -29,7 +42,7 @@ stoke_add_test(test_embers SOURCES test_embers.cpp LIBS stoke_sim stoke_io)
 find_package(OpenCL QUIET)
 if(OpenCL_FOUND)
   stoke_add_test(test_opencl SOURCES test_opencl_runtime.cpp test_opencl_stages.cpp test_opencl_plume.cpp
-  test_opencl_viscosity.cpp LIBS stoke_cl)
+  test_opencl_viscosity.cpp LIBS stoke_cl ENVIRONMENT ${STOKE_OPENCL_TEST_ENV})
 endif()
 # The renderer: physics against closed forms, golden images through `stoke compare`, the CLI.
 stoke_add_test(test_render SOURCES test_render_physics.cpp test_render_images.cpp test_render_cli.cpp
@@ -47,18 +60,22 @@ stoke_add_test(test_render_collider SOURCES test_render_collider.cpp LIBS stoke_
 stoke_add_test(test_render_liquid SOURCES test_render_liquid.cpp LIBS stoke_render OpenVDB::openvdb)
 # Fire on the OpenCL backend: combustion and boosted confinement parity, the campfire against the CPU.
 if(OpenCL_FOUND)
-  stoke_add_test(test_opencl_fire SOURCES test_opencl_fire.cpp LIBS stoke_cl)
+  stoke_add_test(test_opencl_fire SOURCES test_opencl_fire.cpp LIBS stoke_cl ENVIRONMENT ${STOKE_OPENCL_TEST_ENV})
   # Moving, emitting and skinned colliders on the OpenCL backend against the CPU.
-  stoke_add_test(test_opencl_colliders SOURCES test_opencl_colliders.cpp LIBS stoke_cl)
+  stoke_add_test(test_opencl_colliders SOURCES test_opencl_colliders.cpp LIBS stoke_cl
+    ENVIRONMENT ${STOKE_OPENCL_TEST_ENV})
   # The FLIP liquid on the OpenCL backend against the CPU's.
-  stoke_add_test(test_opencl_liquid SOURCES test_opencl_liquid.cpp LIBS stoke_cl)
+  stoke_add_test(test_opencl_liquid SOURCES test_opencl_liquid.cpp LIBS stoke_cl ENVIRONMENT ${STOKE_OPENCL_TEST_ENV})
   # The same parity suites with the kernels GPUs get (one work-item per sample, STOKE_CL_ROWS=0)
   # and memory of the device's own beside the host's (STOKE_CL_HOST_MEMORY=0), built and run on
   # PoCL, so that the form no CPU device picks by itself stays correct.
   foreach(suite test_opencl test_opencl_fire test_opencl_colliders test_opencl_liquid)
     add_test(NAME ${suite}_per_sample_form COMMAND ${suite})
-    set_tests_properties(${suite}_per_sample_form PROPERTIES ENVIRONMENT "STOKE_CL_ROWS=0;STOKE_CL_HOST_MEMORY=0"
-      LABELS opencl-gpu-form TIMEOUT 900)
+    set(env "STOKE_CL_ROWS=0;STOKE_CL_HOST_MEMORY=0")
+    if(STOKE_OPENCL_TEST_ENV)
+      list(APPEND env "${STOKE_OPENCL_TEST_ENV}")
+    endif()
+    set_tests_properties(${suite}_per_sample_form PROPERTIES ENVIRONMENT "${env}" LABELS opencl-gpu-form TIMEOUT 900)
   endforeach()
 endif()
 stoke_add_test(test_colliders SOURCES test_colliders.cpp test_mesh_collider.cpp LIBS stoke_sim stoke_io OpenVDB::openvdb)
