@@ -19,6 +19,7 @@
 #include "solver/core/errors.h"
 #include "solver/io/openvdb_init.h"
 #include "solver/io/vdb_structure.h"
+#include "solver/io/vdb_up_axis.h"
 
 namespace stoke {
 namespace {
@@ -145,7 +146,7 @@ std::unique_ptr<LevelSetTracer> LevelSetTracer::load(const std::string& path, co
     auto impl = std::make_unique<Impl>();
     impl->levelSet = ls;
     impl->voxelSize = float(ls->voxelSize()[0]);
-    const openvdb::Mat4d inv = ls->transform().baseMap()->getAffineMap()->getMat4().inverse();
+    const openvdb::Mat4d inv = solverIndexToWorld(*ls).inverse();  // Y-up either way (vdb_up_axis.h)
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) impl->worldToIndex[r][c] = inv(c, r);  // OpenVDB multiplies row vectors
         impl->worldToIndex[r][3] = inv(3, r);

@@ -23,10 +23,11 @@ float smoothstep(float e0, float e1, float x)
 GridSpec unitCube(int n) { return GridSpec{n, n, n, 1.f / float(n), Vec3(0.f, 0.f, 0.f)}; }
 
 void writeFields(const std::string& path, const GridSpec& g, int frame, const char* scene, Array3f* density,
-                 Array3f* temperature, Array3f* flame)
+                 Array3f* temperature, Array3f* flame, bool zUp = false)
 {
     FrameFields fields;
     fields.grid = g;
+    fields.zUp = zUp;
     fields.scalars = {{"density", density, 0.f, 0.f}, {"temperature", temperature, kAmbientK, 0.5f}};
     if (flame) fields.scalars.push_back({"flame", flame, 0.f, 0.f});
     fields.numberMeta = {{"frame", double(frame)}, {"ambient_temperature_K", double(kAmbientK)},
@@ -74,7 +75,7 @@ void writeSyntheticFireFrame(const std::string& path, int n, int frame)
     writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame);
 }
 
-void writeSyntheticSmokeFrame(const std::string& path, int n, int frame)
+void writeSyntheticSmokeFrame(const std::string& path, int n, int frame, bool zUp)
 {
     const GridSpec g = unitCube(n);
     Array3f density(n, n, n, 0.f), temperature(n, n, n, kAmbientK);
@@ -101,7 +102,7 @@ void writeSyntheticSmokeFrame(const std::string& path, int n, int frame)
             }
         }
     });
-    writeFields(path, g, frame, "synthetic_smoke", &density, &temperature, nullptr);
+    writeFields(path, g, frame, "synthetic_smoke", &density, &temperature, nullptr, zUp);
 }
 
 }  // namespace stoke

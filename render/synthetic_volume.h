@@ -14,6 +14,7 @@ void writeSyntheticFireFrame(const std::string& path, int n, int frame = 1);
 
 // An n^3 smoke frame: a puff that rises and spreads with the frame number, its surface broken by
 // travelling waves (`density`, 0..1), and `temperature` 293.15 K plus up to 150 K inside it.
-void writeSyntheticSmokeFrame(const std::string& path, int n, int frame = 1);
+// zUp: written Z-up (output.up_axis "z"), the same puff in Blender's axes.
+void writeSyntheticSmokeFrame(const std::string& path, int n, int frame = 1, bool zUp = false);
 
 }  // namespace stoke

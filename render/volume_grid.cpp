@@ -24,6 +24,7 @@
 #include "solver/core/parallel.h"
 #include "solver/io/openvdb_init.h"
 #include "solver/io/vdb_structure.h"
+#include "solver/io/vdb_up_axis.h"
 
 namespace stoke {
 
@@ -137,7 +138,8 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
         *g = out;
     }
 
-    const openvdb::Mat4d m = xform.baseMap()->getAffineMap()->getMat4();
+    // In the solver's Y-up world, whichever way the cache was written (solver/io/vdb_up_axis.h).
+    const openvdb::Mat4d m = solverIndexToWorld(*mImpl->density);
     const openvdb::Mat4d inv = m.inverse();
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) {

@@ -210,6 +210,36 @@ TEST_F(RenderCliTest, ABlockLargerThanTheFileIsADamagedFrame)
     EXPECT_TRUE(fs::exists(exr(1)));
 }
 
+// output.up_axis "z" writes the cache turned for Blender; the renderer turns it back from its
+// "up_axis" metadata, so the same render block gives the same image from either cache. The quarter
+// turn and its inverse multiply by 0 and +-1 only, so the pixels are the same bits.
+TEST_F(RenderCliTest, AZUpCacheRendersAsItsYUpTwin)
+{
+    // Frame 1 both times (a frame's number seeds its samples), the Z-up one in a cache of its own.
+    fs::create_directories(mDir / "cache");
+    writeSyntheticSmokeFrame(frame(1), 16, 1, /*zUp=*/false);
+    const fs::path zUp = mDir / "zup";
+    fs::create_directories(zUp / "cache");
+    writeSyntheticSmokeFrame(cacheFramePath(zUp.string(), "cli", 1), 16, 1, /*zUp=*/true);
+    const std::string s = scene();
+    CommandResult r = render(s, "--frames 1 -q");
+    ASSERT_EQ(0, r.status) << r.output;
+    r = runStoke("render '" + s + "' --cache '" + zUp.string() + "' --out '" + zUp.string() + "' --frames 1 -q");
+    ASSERT_EQ(0, r.status) << r.output;
+    const ExrFile y = readImage(exr(1)), z = readImage((zUp / "render/cli.0001.exr").string());
+    ASSERT_EQ(y.pixels.size(), z.pixels.size());
+    const size_t channels = y.channels.size();
+    double sum = 0.0;
+    for (size_t n = 0; n < y.pixels.size(); ++n) {
+        if (y.channels[n % channels] == "R") sum += y.pixels[n];
+        // Bits equal (the depth of a pixel that sees nothing is infinite in both).
+        EXPECT_EQ(y.pixels[n], z.pixels[n]) << "channel " << y.channels[n % channels] << " of pixel "
+                                            << n / channels;
+        if (y.pixels[n] != z.pixels[n]) break;
+    }
+    EXPECT_GT(sum, 0.0) << "the puff is in view";
+}
+
 TEST_F(RenderCliTest, AnEmptyCacheRendersExactlyTheBackground)
 {
     fs::create_directories(mDir / "cache");

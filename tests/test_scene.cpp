@@ -202,7 +202,7 @@ TEST(SceneFiles, EveryKeyIsRead)
         "colliders": [{"name": "c", "shape": {"type": "sphere", "center": [0, 0.5, 0.5],
                                               "radius": 0.25}}],
         "output": {"dir": "elsewhere", "fields": ["vel", "density"], "half": true,
-                   "compression": "zip"}})",
+                   "compression": "zip", "up_axis": "z"}})",
                                kPath);
     EXPECT_EQ(s.name, "full");
     EXPECT_EQ(s.grid.nx, 32);
@@ -253,6 +253,7 @@ TEST(SceneFiles, EveryKeyIsRead)
     EXPECT_EQ(s.output.fields, (std::vector<std::string>{"vel", "density"}));
     EXPECT_TRUE(s.output.half);
     EXPECT_EQ(s.output.compression, Compression::Zip);
+    EXPECT_TRUE(s.output.zUp);
 }
 
 TEST(SceneFiles, SourcesWithoutFramesCoverAStartAtFrameZero)
@@ -495,6 +496,8 @@ TEST(SceneErrors, EnumsAndSettings)
          expect(R"(/pressure/solver: expected one of "mgpcg", "pcg", got "jacobi")")},
         {"compression", withDomain(R"("output": {"compression": "lz4"})"),
          expect(R"(/output/compression: expected one of "blosc", "zip", "none", got "lz4")")},
+        {"up axis", withDomain(R"("output": {"up_axis": "x"})"),
+         expect(R"(/output/up_axis: expected one of "y", "z", got "x")")},
         {"shape type",
          withSource(R"({"shape": {"type": "torus", "center": [0, 0, 0]}, "density": 1})"),
          expect(R"(/sources/0/shape/type: expected one of "sphere", "box", "capsule", got "torus")")},

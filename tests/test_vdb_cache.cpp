@@ -21,6 +21,7 @@
 #include <string>
 
 #include "solver/core/errors.h"
+#include "solver/core/up_axis.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/vdb_cache.h"
 #include "tests/vdb_test_bytes.h"
@@ -611,6 +612,42 @@ TEST(VdbCache, DamagedTreeSizesAreRefusedBeforeOpenVdbReadsThem)
     EXPECT_NE(std::string::npos, msg.find("'s value counts 2147483647 leaves, more than a file of " + size +
                                           " bytes holds"))
         << msg;
+}
+
+// output.up_axis "z" (solver/core/up_axis.h): the transform takes the solver's +Y to +Z, the
+// velocities turn with it, and the file and its grids say "up_axis" "z".
+TEST(VdbCache, AZUpCacheTurnsItsTransformAndVelocities)
+{
+    TempDir dir;
+    TestFrame frame;
+    frame.fields.zUp = true;
+    const std::string path = dir.file("zup.vdb");
+    writeFrameVdb(path, frame.fields, false, Compression::Blosc);
+    EXPECT_EQ("z", readVdbMetadata(path).at("up_axis"));
+    const openvdb::GridBase::Ptr density = readGridDirectly(path, "density");
+    EXPECT_EQ("z", density->metaValue<std::string>("up_axis"));
+    const double dx = frame.grid.dx;
+    const openvdb::Vec3d o = density->indexToWorld(openvdb::Vec3d(0, 0, 0));
+    const Vec3 c0 = toZUp(frame.grid.cellCentreWorld(0, 0, 0));
+    EXPECT_NEAR(c0.x, o.x(), 1e-6);
+    EXPECT_NEAR(c0.y, o.y(), 1e-6);
+    EXPECT_NEAR(c0.z, o.z(), 1e-6);
+    const openvdb::Vec3d up = density->indexToWorld(openvdb::Vec3d(0, 1, 0)) - o;  // the solver's +Y
+    const openvdb::Vec3d depth = density->indexToWorld(openvdb::Vec3d(0, 0, 1)) - o;
+    EXPECT_NEAR(0.0, (up - openvdb::Vec3d(0, 0, dx)).length(), 1e-12);
+    EXPECT_NEAR(0.0, (depth - openvdb::Vec3d(0, -dx, 0)).length(), 1e-12);
+    const openvdb::Vec3SGrid::Ptr vel = openvdb::gridPtrCast<openvdb::Vec3SGrid>(readGridDirectly(path, "vel"));
+    ASSERT_TRUE(vel);
+    const Vec3 v = frame.vel(6, 4, 3), t = toZUp(v);
+    const openvdb::Vec3s stored = vel->tree().getValue(openvdb::Coord(6, 4, 3));
+    ASSERT_GT(length(v), 0.f);
+    EXPECT_EQ(t.x, stored.x());
+    EXPECT_EQ(t.y, stored.y());
+    EXPECT_EQ(t.z, stored.z());
+    // A Y-up frame says so too.
+    frame.fields.zUp = false;
+    writeFrameVdb(path, frame.fields, false, Compression::Blosc);
+    EXPECT_EQ("y", readVdbMetadata(path).at("up_axis"));
 }
 
 // --- interoperability -------------------------------------------------------------------------

@@ -54,6 +54,9 @@ struct FrameFields {
     std::vector<ScalarField> scalars;
     std::vector<VectorField> vectors;
     std::vector<PointsField> points;
+    // Written Z-up (solver/core/up_axis.h): transforms, vectors and points turned, and the file's
+    // "up_axis" metadata "z" (else "y").
+    bool zUp = false;
     // Stored as file-level and per-grid metadata; numbers as double, strings as strings.
     std::map<std::string, double> numberMeta;
     std::map<std::string, std::string> stringMeta;

@@ -16,6 +16,7 @@ struct OutputSettings {
     Compression compression = Compression::Blosc;
     bool colliderMeshes = false;          // write each mesh collider's posed surface per frame (DIR/mesh/)
     bool liquidMesh = true;               // a liquid scene: its surface meshed per frame (DIR/mesh/)
+    bool zUp = false;                     // output.up_axis "z": the caches Z-up (solver/core/up_axis.h)
 };
 
 }  // namespace stoke

@@ -26,6 +26,7 @@
 
 #include "solver/core/errors.h"
 #include "solver/core/parallel.h"
+#include "solver/core/up_axis.h"
 #include "solver/io/atomic_file.h"
 #include "solver/io/file_writer.h"
 #include "solver/io/openvdb_init.h"
@@ -94,6 +95,13 @@ bool isReservedGridMetaName(const std::string& key)
         GridBase::META_FILE_VOXEL_COUNT, GridBase::META_FILE_DELAYED_LOAD,
     };
     return reserved.count(key) != 0;
+}
+
+// A velocity as the cache stores it: turned Z-up with the transform (solver/core/up_axis.h).
+openvdb::Vec3s vdbVector(const Vec3& v, bool zUp)
+{
+    const Vec3 w = zUp ? toZUp(v) : v;
+    return openvdb::Vec3s(w.x, w.y, w.z);
 }
 
 // Index space is cell space; world = dx * index + (origin + dx/2), computed in double so that the
@@ -288,6 +296,8 @@ void insertMetadata(openvdb::MetaMap* target, const FrameFields& fields)
     for (const auto& kv : fields.stringMeta) {
         target->insertMeta(kv.first, openvdb::StringMetadata(kv.second));
     }
+    // On the file and every grid, so that a reader of one grid knows which way is up.
+    target->insertMeta("up_axis", openvdb::StringMetadata(fields.zUp ? "z" : "y"));
 }
 
 // Opens a VDB file for reading, with every failure as an IoError naming the file.
@@ -345,6 +355,10 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
     checkPointsFields(path, fields);
     const GridSpec& g = fields.grid;
     const openvdb::math::Transform::Ptr xform = cellCentredTransform(g);
+    const bool zUp = fields.zUp;
+    // Z-up: toZUp's quarter turn about +X after the placement (OpenVDB's row vectors: the matrix
+    // takes (x, y, z) to (x, -z, y)), exact in double.
+    if (zUp) xform->postMult(openvdb::Mat4d(1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1));
 
     openvdb::GridPtrVec grids;
     try {
@@ -383,13 +397,13 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
             openvdb::Vec3SGrid::Ptr grid;
             if (f.tiles) {
                 grid = buildGridFromTiles<openvdb::Vec3SGrid>(
-                    *f.tiles, openvdb::Vec3s(0.f, 0.f, 0.f),
-                    [](const Vec3& v) { return openvdb::Vec3s(v.x, v.y, v.z); }, isActive);
+                    *f.tiles, openvdb::Vec3s(0.f, 0.f, 0.f), [zUp](const Vec3& v) { return vdbVector(v, zUp); },
+                    isActive);
             } else {
                 const Vec3* data = f.values->data();
                 grid = buildSparseGrid<openvdb::Vec3SGrid>(
-                    g, openvdb::Vec3s(0.f, 0.f, 0.f),
-                    [data](size_t n) { return openvdb::Vec3s(data[n].x, data[n].y, data[n].z); }, isActive);
+                    g, openvdb::Vec3s(0.f, 0.f, 0.f), [data, zUp](size_t n) { return vdbVector(data[n], zUp); },
+                    isActive);
             }
             grid->setName(f.name);
             // Cell-centred velocities: not GRID_STAGGERED, which would mean MAC face samples.
@@ -403,7 +417,7 @@ void writeFrameVdb(const std::string& path, const FrameFields& fields, bool half
         }
         for (const PointsField& p : fields.points) {
             // Same transform as the fields: a point's voxel is the cell it lies in.
-            openvdb::GridBase::Ptr grid = buildPointDataGrid(p, *xform);
+            openvdb::GridBase::Ptr grid = buildPointDataGrid(p, *xform, zUp);
             grid->setCreator("stoke");
             insertMetadata(grid.get(), fields);
             grids.push_back(grid);

@@ -17,6 +17,7 @@
 #include <openvdb/tools/PointIndexGrid.h>
 
 #include "solver/core/errors.h"
+#include "solver/core/up_axis.h"
 
 namespace stoke {
 
@@ -29,27 +30,35 @@ public:
     using PosType = openvdb::Vec3R;
     using value_type = openvdb::Vec3R;
 
-    explicit PositionList(const PointsField& p) : mP(p) { }
+    PositionList(const PointsField& p, bool zUp) : mP(p), mZUp(zUp) { }
     size_t size() const { return mP.count; }
     void getPos(size_t n, PosType& xyz) const
     {
-        xyz = PosType(double(mP.px[n]), double(mP.py[n]), double(mP.pz[n]));
+        // The quarter turn of toZUp, in double.
+        xyz = mZUp ? PosType(double(mP.px[n]), -double(mP.pz[n]), double(mP.py[n]))
+                   : PosType(double(mP.px[n]), double(mP.py[n]), double(mP.pz[n]));
     }
 
 private:
     const PointsField& mP;
+    bool mZUp;
 };
 
 // Attribute lists in populateAttribute's shape: get(value, n) and get(value, n, component).
 class Vec3List {
 public:
     using value_type = openvdb::Vec3f;
-    explicit Vec3List(const std::array<const float*, 3>& c) : mC(c) { }
-    void get(value_type& v, size_t n) const { v = value_type(mC[0][n], mC[1][n], mC[2][n]); }
+    Vec3List(const std::array<const float*, 3>& c, bool zUp) : mC(c), mZUp(zUp) { }
+    void get(value_type& v, size_t n) const
+    {
+        const Vec3 a(mC[0][n], mC[1][n], mC[2][n]), b = mZUp ? toZUp(a) : a;
+        v = value_type(b.x, b.y, b.z);
+    }
     void get(value_type& v, size_t n, openvdb::Index) const { get(v, n); }
 
 private:
     std::array<const float*, 3> mC;
+    bool mZUp;
 };
 
 class FloatList {
@@ -126,12 +135,12 @@ void checkPointsFields(const std::string& path, const FrameFields& fields)
     }
 }
 
-openvdb::GridBase::Ptr buildPointDataGrid(const PointsField& points,
-                                          const openvdb::math::Transform& xform)
+openvdb::GridBase::Ptr buildPointDataGrid(const PointsField& points, const openvdb::math::Transform& xform,
+                                          bool zUp)
 {
     using openvdb::points::NullCodec;
     using openvdb::points::PointDataGrid;
-    const PositionList positions(points);
+    const PositionList positions(points, zUp);
     const openvdb::tools::PointIndexGrid::Ptr index =
         openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positions, xform);
     PointDataGrid::Ptr grid =
@@ -144,7 +153,7 @@ openvdb::GridBase::Ptr buildPointDataGrid(const PointsField& points,
         const openvdb::tools::PointIndexTree& indexTree = index->tree();
         for (const auto& a : points.vec3Attributes) {
             openvdb::points::appendAttribute<openvdb::Vec3f>(tree, a.first);
-            openvdb::points::populateAttribute(tree, indexTree, a.first, Vec3List(a.second));
+            openvdb::points::populateAttribute(tree, indexTree, a.first, Vec3List(a.second, zUp));
         }
         for (const auto& a : points.floatAttributes) {
             openvdb::points::appendAttribute<float>(tree, a.first);

@@ -17,8 +17,9 @@ namespace stoke {
 void checkPointsFields(const std::string& path, const FrameFields& fields);
 
 // The PointDataGrid of one points set on `xform` (positions are world meters), named after it.
-// An empty set gives a valid grid with no leaves, so every frame lists the same grids.
-openvdb::GridBase::Ptr buildPointDataGrid(const PointsField& points,
-                                          const openvdb::math::Transform& xform);
+// An empty set gives a valid grid with no leaves, so every frame lists the same grids. zUp: the
+// positions and vector attributes turned Z-up first (xform is then the Z-up one).
+openvdb::GridBase::Ptr buildPointDataGrid(const PointsField& points, const openvdb::math::Transform& xform,
+                                          bool zUp = false);
 
 }  // namespace stoke

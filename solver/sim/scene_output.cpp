@@ -19,7 +19,7 @@ void readOutput(const JsonReader& r, const JsonObject& root, Scene* scene)
         return;
     }
     const JsonObject o(r, *ov, root.child("output"),
-                       {"dir", "fields", "half", "compression", "collider_meshes", "liquid_mesh"});
+                       {"dir", "fields", "half", "compression", "collider_meshes", "liquid_mesh", "up_axis"});
     if (const json* dv = o.find("dir")) {
         if (!dv->is_string() || dv->get<std::string>().empty()) {
             r.expected(o.child("dir"), "a non-empty directory path", *dv);
@@ -61,6 +61,8 @@ void readOutput(const JsonReader& r, const JsonObject& root, Scene* scene)
                  [&](const json& v, const std::string& p) { return r.boolean(v, p); });
     readOptional(o, "half", &out.half,
                  [&](const json& v, const std::string& p) { return r.boolean(v, p); });
+    readOptional(o, "up_axis", &out.zUp,
+                 [&](const json& v, const std::string& p) { return r.choice(v, p, {"y", "z"}) == 1; });
     readOptional(o, "compression", &out.compression, [&](const json& v, const std::string& p) {
         const int c = r.choice(v, p, {"blosc", "zip", "none"});
         return c == 0 ? Compression::Blosc : (c == 1 ? Compression::Zip : Compression::None);

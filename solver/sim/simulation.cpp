@@ -388,6 +388,7 @@ void runFrames(const Scene& scene, const RunOptions& options, RunResult* resultO
         const auto w0 = Clock::now();
         FrameFields ff;
         ff.grid = g;
+        ff.zUp = scene.output.zUp;
         const SparseFields* sp = solver.sparse();
         auto scalar = [&](const char* name, const Array3f* dense, const TiledField* tiles, float bg, float tol) {
             ScalarField f{name, sp ? nullptr : dense, bg, tol};
