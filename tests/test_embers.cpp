@@ -32,6 +32,7 @@
 #include <string>
 
 #include "solver/core/errors.h"
+#include "solver/core/up_axis.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/sim/embers.h"
 #include "solver/step/advection.h"
@@ -796,15 +797,53 @@ std::map<int32_t, ReadPoint> readPoints(const openvdb::points::PointDataGrid& gr
     return out;
 }
 
+// `steps` substeps of 0.02 s of emission from the scene's burned fuel, then advance in its wind.
+void emitAndAdvance(const EmissionScene& scene, int steps, EmberSystem* embers)
+{
+    for (int step = 0; step < steps; ++step) {
+        embers->emit(scene.burned, scene.temperature, scene.vel, 0.02f, uint64_t(step));
+        embers->advance(scene.vel, 293.f, Vec3(0.f, 1.f, 0.f), 0.02f);
+    }
+}
+
+// output.up_axis "z": the points turn with the grids (solver/core/up_axis.h), positions and v alike,
+// so Blender sees the embers rise along +Z.
+TEST(EmbersVdb, AZUpFrameTurnsThePointsAndTheirVelocities)
+{
+    EmissionScene scene;
+    EmberSystem embers(scene.grid, EmberSettings{});
+    emitAndAdvance(scene, 2, &embers);
+    const ParticleSoA& p = embers.particles();
+    ASSERT_GT(p.size(), 100u);
+    FrameFields fields;
+    fields.grid = scene.grid;
+    fields.zUp = true;
+    fields.points.push_back(embersPointsField(p));
+    TempDir dir;
+    const std::string path = dir.file("fire.zup.vdb");
+    writeFrameVdb(path, fields, /*half=*/false, Compression::Blosc);
+    const openvdb::points::PointDataGrid::Ptr grid = readEmbersGrid(path);
+    ASSERT_TRUE(grid);
+    const std::map<int32_t, ReadPoint> back = readPoints(*grid);
+    ASSERT_EQ(back.size(), p.size());
+    float worst = 0.f;
+    for (size_t n = 0; n < p.size(); ++n) {
+        const ReadPoint& r = back.at(int32_t(p.id[n]));
+        worst = std::max(worst, length(r.position - toZUp(position(p, n))));
+        const Vec3 v = toZUp(Vec3(p.vx[n], p.vy[n], p.vz[n]));
+        ASSERT_EQ(r.v.x, v.x);
+        ASSERT_EQ(r.v.y, v.y);
+        ASSERT_EQ(r.v.z, v.z);
+    }
+    EXPECT_LT(worst, 1e-5f) << "world positions turned (1e-5 m)";
+}
+
 TEST(EmbersVdb, PointsGridReadsBackWithPositionsAndAttributes)
 {
     EmissionScene scene;
     EmberSettings s;
     EmberSystem embers(scene.grid, s);
-    for (int step = 0; step < 4; ++step) {
-        embers.emit(scene.burned, scene.temperature, scene.vel, 0.02f, uint64_t(step));
-        embers.advance(scene.vel, 293.f, Vec3(0.f, 1.f, 0.f), 0.02f);
-    }
+    emitAndAdvance(scene, 4, &embers);
     const ParticleSoA& p = embers.particles();
     ASSERT_GT(p.size(), 10000u);
 
