@@ -261,6 +261,12 @@ int runBench(const BenchOptions& o)
                 if (const size_t device = solver->peakDeviceBytes()) {
                     runs.back()["device_buffers_mb"] = double(device) / 1048576.0;
                     runs.back()["device_bytes_per_cell"] = double(device) / cells;
+                    if (const size_t capacity = solver->deviceParticleCapacity()) {
+                        // The particles' arrays per particle of room, the rest per cell.
+                        const double particleBytes = double(solver->deviceParticleBytes());
+                        runs.back()["device_bytes_per_particle"] = particleBytes / double(capacity);
+                        runs.back()["device_grid_bytes_per_cell"] = (double(device) - particleBytes) / cells;
+                    }
                 }
                 if (scene.liquid.enabled) {
                     runs.back()["particles"] = particleCount;
@@ -307,6 +313,9 @@ int runBench(const BenchOptions& o)
         if (r.contains("device_buffers_mb"))
             std::printf("  (device buffers at most %.0f MB at once, %.0f B/cell: what the device must hold)\n",
                         r["device_buffers_mb"].get<double>(), r["device_bytes_per_cell"].get<double>());
+        if (r.contains("device_bytes_per_particle"))
+            std::printf("  (of which the particles' arrays %.0f B per particle of room, the grid's %.0f B/cell)\n",
+                        r["device_bytes_per_particle"].get<double>(), r["device_grid_bytes_per_cell"].get<double>());
         if (r.contains("particles"))
             std::printf("  (%.0f liquid particles, %.3g particles/s; GB/s count particles and cells)\n",
                         r["particles"].get<double>(), r["particles_per_second"].get<double>());

@@ -226,8 +226,8 @@ TEST_F(CliTest, BenchTimesTheStandardLiquidStepWithItsBytesModels)
 TEST_F(CliTest, BenchReportsTheDeviceBuffersOfAnOpenClRun)
 {
     const std::string json = (mDir / "device.json").string();
-    const Result r = run("bench --backend cpu,opencl --kind smoke --res 32 --steps 1 --warmup 0 --particles 0 "
-                         "--collider-mesh \"\" --quiet --json " + json);
+    const Result r = run("bench --backend cpu,opencl --kind smoke,liquid --res 32 --steps 1 --warmup 0 "
+                         "--particles 0 --collider-mesh \"\" --quiet --json " + json);
     ASSERT_EQ(0, r.status) << r.output;
     const nlohmann::json doc = nlohmann::json::parse(std::ifstream(json));
     int openCl = 0;
@@ -237,10 +237,18 @@ TEST_F(CliTest, BenchReportsTheDeviceBuffersOfAnOpenClRun)
             continue;
         }
         ++openCl;
-        EXPECT_GE(run["device_bytes_per_cell"].get<double>(), 24.0) << run.dump();
-        EXPECT_LE(run["device_bytes_per_cell"].get<double>(), 120.0) << run.dump();
+        if (run["scene"] == "standard smoke step") {
+            EXPECT_GE(run["device_bytes_per_cell"].get<double>(), 24.0) << run.dump();
+            EXPECT_LE(run["device_bytes_per_cell"].get<double>(), 120.0) << run.dump();
+            continue;
+        }
+        // A liquid particle keeps its position and velocity twice (the sort's two sets) and an id,
+        // key and order of 4 bytes: at least 64 bytes.
+        EXPECT_GE(run["device_bytes_per_particle"].get<double>(), 64.0) << run.dump();
+        EXPECT_LE(run["device_bytes_per_particle"].get<double>(), 256.0) << run.dump();
+        EXPECT_GT(run["device_grid_bytes_per_cell"].get<double>(), 24.0) << run.dump();
     }
-    EXPECT_EQ(1, openCl) << r.output;
+    EXPECT_EQ(2, openCl) << r.output;
     EXPECT_NE(std::string::npos, r.output.find("(device buffers at most ")) << r.output;
 }
 

@@ -24,6 +24,11 @@ public:
     size_t size() const { return mSize; }
     size_t capacity() const { return mCapacity; }
     int floats() const { return mFloats; }
+    // The bytes of the per-particle arrays (both float sets, ids, keys, order) at this capacity.
+    size_t particleBytes() const
+    {
+        return mF.bytes() + mF2.bytes() + mId.bytes() + mId2.bytes() + mKey.bytes() + mOrder.bytes();
+    }
     ClFloats& data() { return mF; }
     ClBuffer<uint32_t>& ids() { return mId; }
     // Per particle: 0, or kGone once a stage marks it (sort() resets them).

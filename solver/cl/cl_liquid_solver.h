@@ -59,6 +59,8 @@ public:
     const std::vector<std::unique_ptr<Collider>>& colliders() const override { return mColliders; }
     uint64_t stepIndex() const override { return mStep; }
     size_t peakDeviceBytes() const override { return mRt->peakBufferBytes(); }
+    size_t deviceParticleBytes() const override { return mParticles->particleBytes(); }
+    size_t deviceParticleCapacity() const override { return mParticles->capacity(); }
     void restore(const SolverState& state, const EmberSystem* embers) override;
     void writeExtra(std::ostream& os) const override;
     void readExtra(std::istream& is, const std::string& path) override;

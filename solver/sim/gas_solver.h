@@ -106,6 +106,10 @@ public:
     // Device backends: the most bytes their device buffers held at once (what a GPU must hold);
     // 0 for the CPU.
     virtual size_t peakDeviceBytes() const { return 0; }
+    // Of those, the per-particle arrays now (a liquid's particles) and how many particles they hold
+    // room for; 0 without.
+    virtual size_t deviceParticleBytes() const { return 0; }
+    virtual size_t deviceParticleCapacity() const { return 0; }
 };
 
 }  // namespace stoke
