@@ -194,8 +194,6 @@ public:
         rt.queue().enqueueUnmapMemObject(mBuffer, p);
         rt.queue().finish();
     }
-    // Whether this buffer is made over host memory (zero-copy).
-    bool hostBacked() const { return mHost != nullptr; }
     // A handle on the same memory seen as its first `count` elements (scratch borrowed at a
     // smaller size, solver/cl/cl_scratch.h).
     ClBuffer view(size_t count) const

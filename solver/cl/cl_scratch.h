@@ -25,12 +25,6 @@ public:
         return mSlots[i].view(count);
     }
     size_t floats() const { return mFloats; }
-    size_t slotsMade() const
-    {
-        size_t n = 0;
-        for (const ClFloats& s : mSlots) n += s.count() != 0;
-        return n;
-    }
 
 private:
     ClRuntime& mRt;
