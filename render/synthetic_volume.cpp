@@ -38,7 +38,7 @@ void writeFields(const std::string& path, const GridSpec& g, int frame, const ch
 
 }  // namespace
 
-void writeSyntheticFireFrame(const std::string& path, int n, int frame)
+void writeSyntheticFireFrame(const std::string& path, int n, int frame, bool zUp)
 {
     const GridSpec g = unitCube(n);
     Array3f density(n, n, n, 0.f), temperature(n, n, n, kAmbientK), flame(n, n, n, 0.f);
@@ -72,7 +72,7 @@ void writeSyntheticFireFrame(const std::string& path, int n, int frame)
             }
         }
     });
-    writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame);
+    writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame, zUp);
 }
 
 void writeSyntheticSmokeFrame(const std::string& path, int n, int frame, bool zUp)
