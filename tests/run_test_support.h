@@ -29,6 +29,23 @@ inline RunOptions stoppingDuringFrame(RunOptions options, int frame, std::atomic
     return options;
 }
 
+// The two runs of a Ctrl-C test: `options` into `outDir`, stopped in the middle of `frame`, then
+// resumed there with the same options.
+struct StopAndResume {
+    RunResult stopped, resumed;
+};
+inline StopAndResume stopDuringFrameAndResume(const Scene& scene, RunOptions options, int frame,
+                                              const std::string& outDir)
+{
+    options.outDir = outDir;
+    std::atomic<bool> cancel{false};
+    StopAndResume r;
+    r.stopped = runSimulation(scene, stoppingDuringFrame(options, frame, &cancel));
+    options.resume = true;
+    r.resumed = runSimulation(scene, options);
+    return r;
+}
+
 inline std::string readBytes(const std::string& path)
 {
     std::ifstream is(path, std::ios::binary);

@@ -3,7 +3,6 @@
 // plus the emitter's, a resumed run pours what a straight one does, and bad keys are refused.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -103,14 +102,9 @@ TEST_F(ColliderLiquidRun, ResumedRunPoursWhatAStraightOneDoes)
     RunOptions a;
     a.outDir = dir("a");
     runSimulation(sc, a);
-    std::atomic<bool> cancel{false};
-    RunOptions cut = test::stoppingDuringFrame(RunOptions(), 5, &cancel);
-    cut.outDir = dir("b");
-    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-    RunOptions resume;
-    resume.outDir = dir("b");
-    resume.resume = true;
-    EXPECT_EQ(8, runSimulation(sc, resume).lastCompleteFrame);
+    const test::StopAndResume runs = test::stopDuringFrameAndResume(sc, RunOptions(), 5, dir("b"));
+    EXPECT_TRUE(runs.stopped.cancelled);
+    EXPECT_EQ(8, runs.resumed.lastCompleteFrame);
     for (int f = 1; f <= 8; ++f)
         EXPECT_EQ(test::readBytes(cacheFramePath(dir("a"), sc.name, f)),
                   test::readBytes(cacheFramePath(dir("b"), sc.name, f)))

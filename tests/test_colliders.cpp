@@ -4,7 +4,6 @@
 // the loader's messages for bad animation keys.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -349,16 +348,10 @@ TEST_F(PistonRun, SameBytesTwiceAndAfterAResume)
     again.outDir = dir("again");
     runSimulation(mScene, again);
 
-    std::atomic<bool> cancel{false};
-    RunOptions cut = test::stoppingDuringFrame(straight, 14, &cancel);
-    cut.outDir = dir("resumed");
-    const RunResult first = runSimulation(mScene, cut);
-    EXPECT_TRUE(first.cancelled);
-    EXPECT_EQ(13, first.lastCompleteFrame) << "cut inside frame 14, with the piston moving";
-    RunOptions resume;
-    resume.outDir = dir("resumed");
-    resume.resume = true;
-    EXPECT_EQ(16, runSimulation(mScene, resume).lastCompleteFrame);
+    const test::StopAndResume runs = test::stopDuringFrameAndResume(mScene, straight, 14, dir("resumed"));
+    EXPECT_TRUE(runs.stopped.cancelled);
+    EXPECT_EQ(13, runs.stopped.lastCompleteFrame) << "cut inside frame 14, with the piston moving";
+    EXPECT_EQ(16, runs.resumed.lastCompleteFrame);
     for (int f = 12; f <= 16; ++f) {
         const std::string a = readBytes(cacheFramePath(dir("straight"), mScene.name, f));
         ASSERT_FALSE(a.empty()) << "frame " << f;

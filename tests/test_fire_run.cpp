@@ -2,7 +2,6 @@
 // and a run cut in the middle of a frame and resumed equals the straight run, embers included.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -61,16 +60,9 @@ TEST_F(FireRun, InterruptedAndResumedCampfireEqualsStraightRun)
     straight.lastFrame = 5;
     runSimulation(sc, straight);
 
-    std::atomic<bool> cancel{false};
-    RunOptions cut = test::stoppingDuringFrame(straight, 4, &cancel);
-    cut.outDir = dir("resumed");
-    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-
-    RunOptions resume;
-    resume.outDir = dir("resumed");
-    resume.lastFrame = 5;
-    resume.resume = true;
-    EXPECT_EQ(5, runSimulation(sc, resume).lastCompleteFrame);
+    const test::StopAndResume runs = test::stopDuringFrameAndResume(sc, straight, 4, dir("resumed"));
+    EXPECT_TRUE(runs.stopped.cancelled);
+    EXPECT_EQ(5, runs.resumed.lastCompleteFrame);
     for (int f = 1; f <= 5; ++f)
         EXPECT_EQ(readBytes(cacheFramePath(dir("straight"), sc.name, f)),
                   readBytes(cacheFramePath(dir("resumed"), sc.name, f)))

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 
@@ -202,14 +201,9 @@ TEST_F(LiquidRun, SameBytesForOneThreadOrTwoAndAfterAResume)
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
         runSimulation(sc, b);
     }
-    std::atomic<bool> cancel{false};
-    RunOptions cut = test::stoppingDuringFrame(a, 5, &cancel);
-    cut.outDir = dir("c");
-    EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-    RunOptions resume;
-    resume.outDir = dir("c");
-    resume.resume = true;
-    EXPECT_EQ(8, runSimulation(sc, resume).lastCompleteFrame);
+    const test::StopAndResume runs = test::stopDuringFrameAndResume(sc, a, 5, dir("c"));
+    EXPECT_TRUE(runs.stopped.cancelled);
+    EXPECT_EQ(8, runs.resumed.lastCompleteFrame);
     for (int f = 1; f <= 8; ++f) {
         const std::string bytes = test::readBytes(cacheFramePath(dir("a"), sc.name, f));
         ASSERT_FALSE(bytes.empty());

@@ -8,7 +8,6 @@
 #include <tbb/global_control.h>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -47,14 +46,7 @@ protected:
             tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
             runSimulation(sc, o);
         }
-        std::atomic<bool> cancel{false};
-        RunOptions cut = test::stoppingDuringFrame(o, 3, &cancel);
-        cut.outDir = dir("resumed");
-        EXPECT_TRUE(runSimulation(sc, cut).cancelled);
-        RunOptions again = o;
-        again.outDir = dir("resumed");
-        again.resume = true;
-        runSimulation(sc, again);
+        EXPECT_TRUE(test::stopDuringFrameAndResume(sc, o, 3, dir("resumed")).stopped.cancelled);
         for (int f = 1; f <= 4; ++f) {
             const std::string a = readBytes(cacheFramePath(dir("two"), sc.name, f));
             ASSERT_FALSE(a.empty());
