@@ -139,7 +139,7 @@ PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMa
         if (hit == 0 && std::isinf(st.depth)) st.depth = surface.t * dot(cur.dir, mCamera.forward());
         st.transmittance *= r.transmission;
         cur = r.continuation;
-        if (st.done()) break;
+        if (st.done() || r.ends) break;
     }
     PixelValue px;
     px.emission = st.emission;

@@ -20,6 +20,7 @@
 
 #include "render/collider_surface.h"
 #include "render/exr_output.h"
+#include "render/ground_surface.h"
 #include "render/level_set_tracer.h"
 #include "render/lighting.h"
 #include "render/liquid_surface.h"
@@ -113,22 +114,31 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     const double bake = secondsSince(t0);
     t0 = Clock::now();
     // The frame's collider and liquid surface, drawn when the settings want them and the file has
-    // them (both: the nearest of the two, and the collider seen through the liquid); a surface the
-    // caller passes takes their place.
+    // them, and the ground (both or all: the nearest of them, and the collider and the ground seen
+    // through the liquid); a surface the caller passes takes their place.
     std::unique_ptr<ColliderSurface> collider;
     std::unique_ptr<LiquidSurface> liquid;
-    std::unique_ptr<SurfaceCombiner> both;
+    std::unique_ptr<GroundSurface> ground;
+    std::unique_ptr<SurfaceCombiner> opaque, all;
     if (!surface) {
         if (settings.colliders.enabled) collider = ColliderSurface::load(vdbPath, settings, grid, volume, skyUp);
         if (settings.water.enabled) liquid = LiquidSurface::load(vdbPath, settings, grid, volume, skyUp);
-        if (collider && liquid) {
-            liquid->setObstacle(collider.get());
-            both = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{collider.get(), liquid.get()});
-            surface = both.get();
-        } else if (liquid) {
-            surface = liquid.get();
+        if (settings.ground.enabled)
+            ground = std::make_unique<GroundSurface>(settings.ground, settings.lights, skyUp, grid, volume,
+                                                     collider.get());
+        const SurfaceShader* solid = collider.get();
+        if (collider && ground) {
+            opaque = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{collider.get(), ground.get()});
+            solid = opaque.get();
+        } else if (ground) {
+            solid = ground.get();
+        }
+        if (liquid && solid) {
+            liquid->setObstacle(solid);
+            all = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{solid, liquid.get()});
+            surface = all.get();
         } else {
-            surface = collider.get();
+            surface = liquid ? static_cast<const SurfaceShader*>(liquid.get()) : solid;
         }
     }
     const double loadCollider = secondsSince(t0);

@@ -198,6 +198,31 @@ void readWater(const JsonReader& r, const json& v, const std::string& ptr, Water
     });
 }
 
+void readGround(const JsonReader& r, const json& v, const std::string& ptr, GroundSettings* g)
+{
+    if (v.is_null()) {
+        g->enabled = false;
+        return;
+    }
+    const JsonObject o(r, v, ptr, {"height", "albedo", "checker", "shadow_catcher"});
+    g->enabled = true;
+    readOptional(o, "height", &g->height, [&](const json& x, const std::string& p) {
+        return r.number(x, p, "a number (m, along the sky's up)", [](double) { return true; });
+    });
+    const char* albedoPhrase = "an array of 3 numbers in [0, 1] (RGB)";
+    const auto unit = [](double x) { return x >= 0.0 && x <= 1.0; };
+    if (const json* a = o.find("albedo")) g->albedo = r.vec3(*a, o.child("albedo"), albedoPhrase, unit);
+    if (const json* c = o.find("checker"); c && !c->is_null()) {
+        const std::string cp = o.child("checker");
+        const JsonObject k(r, *c, cp, {"size_m", "albedo2"});
+        g->checkerSize = r.number(k.require("size_m"), k.child("size_m"), "a positive number (m)",
+                                  [](double d) { return d > 0.0; });
+        if (const json* a = k.find("albedo2")) g->albedo2 = r.vec3(*a, k.child("albedo2"), albedoPhrase, unit);
+    }
+    readOptional(o, "shadow_catcher", &g->shadowCatcher,
+                 [&](const json& x, const std::string& p) { return r.boolean(x, p); });
+}
+
 void readEmission(const JsonReader& r, const json& v, const std::string& ptr, EmissionSettings* em)
 {
     const JsonObject o(r, v, ptr,
@@ -250,8 +275,8 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
         throw SceneError(file + ": /render: invalid JSON (" + e.what() + ")");
     }
     const JsonObject o(r, doc, "/render",
-                       {"camera", "lights", "grids", "volume", "colliders", "water", "samples", "step", "seed",
-                        "exposure"});
+                       {"camera", "lights", "grids", "volume", "colliders", "water", "ground", "samples", "step",
+                        "seed", "exposure"});
     if (const json* c = o.find("camera")) readCamera(r, *c, o.child("camera"), &s.camera);
     if (const json* l = o.find("lights")) {
         s.lights = LightSettings{};  // a lights block lists every light: no default key or sky
@@ -262,6 +287,7 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     if (const json* v = o.find("volume")) readVolume(r, *v, o.child("volume"), &s.volume);
     if (const json* c = o.find("colliders")) readColliders(r, *c, o.child("colliders"), &s.colliders);
     if (const json* w = o.find("water")) readWater(r, *w, o.child("water"), &s.water);
+    if (const json* g = o.find("ground")) readGround(r, *g, o.child("ground"), &s.ground);
     readOptional(o, "samples", &s.samples, [&](const json& x, const std::string& p) {
         return int(r.integer(x, p, "an integer in [1, 65536] (samples per pixel)", 1, 65536));
     });

@@ -94,6 +94,18 @@ struct WaterSettings {
     float ior = 1.33f;                   // index of refraction (the air around it is 1)
 };
 
+// An infinite ground plane under the scene (render/ground_surface.h): a Lambertian surface lit by
+// the lights and the sky, receiving the smoke's and the colliders' shadows. A shadow catcher is not
+// drawn: it only darkens what is composited under the image, through the EXR's alpha.
+struct GroundSettings {
+    bool enabled = false;                // the block has a "ground" key (null turns it off)
+    float height = 0.f;                  // m, along the sky's up (render/ground_surface.h)
+    Vec3 albedo{0.5f, 0.5f, 0.5f};       // diffuse reflectance, in [0, 1] per channel
+    float checkerSize = 0.f;             // m, the side of a checker square; 0: no checker
+    Vec3 albedo2{0.25f, 0.25f, 0.25f};   // the checker's other squares
+    bool shadowCatcher = false;
+};
+
 struct RenderSettings {
     CameraSettings camera;
     LightSettings lights;
@@ -101,6 +113,7 @@ struct RenderSettings {
     VolumeSettings volume;
     ColliderSettings colliders;
     WaterSettings water;
+    GroundSettings ground;
     int samples = 4;                     // per pixel
     float stepVoxels = 0.5f;             // ray step, in voxels of the density grid
     uint32_t seed = 0;

@@ -19,6 +19,9 @@ struct SurfaceResponse {
     Vec3 radiance;               // leaving the surface towards the camera (reflection, emission)
     float transmission = 0.f;    // fraction of the light from behind that passes (0: opaque)
     Ray continuation;            // where the light from behind comes from (refraction bends it)
+    // The path ends here, with `transmission` left for the background (a shadow catcher: what is
+    // composited under the image shows through, darkened, and no volume beyond it is marched).
+    bool ends = false;
 };
 
 class SurfaceShader {

@@ -56,6 +56,7 @@ add_custom_target(render_goldens
   VERBATIM)
 # Colliders drawn as opaque diffuse surfaces among the smoke, against closed forms.
 stoke_add_test(test_render_collider SOURCES test_render_collider.cpp LIBS stoke_render OpenVDB::openvdb)
+stoke_add_test(test_render_ground SOURCES test_render_ground.cpp LIBS stoke_render OpenVDB::openvdb)
 # The liquid surface drawn as water (Fresnel, Snell, Beer-Lambert), against closed forms.
 stoke_add_test(test_render_liquid SOURCES test_render_liquid.cpp LIBS stoke_render OpenVDB::openvdb)
 # Fire on the OpenCL backend: combustion and boosted confinement parity, the campfire against the CPU.

@@ -26,6 +26,7 @@
 #include "render/render_settings.h"
 #include "render/volume_grid.h"
 #include "solver/core/errors.h"
+#include "render_test_grids.h"
 #include "test_render_support.h"
 
 namespace stoke {
@@ -44,30 +45,12 @@ constexpr float kCameraZ = 2.f;                // camera rays start on the plane
 // bisected hit are far more accurate; the camera rays' march through the slabs is within it too.
 constexpr double kRadianceTolerance = 0.005;
 
-openvdb::FloatGrid::Ptr densityGrid(const std::vector<openvdb::CoordBBox>& boxes)
-{
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.f);
-    g->setTransform(openvdb::math::Transform::createLinearTransform(kH));
-    g->setName("density");
-    g->setGridClass(openvdb::GRID_FOG_VOLUME);
-    for (const openvdb::CoordBBox& b : boxes) g->fill(b, 1.f, true);
-    g->tree().voxelizeActiveTiles();
-    return g;
-}
+using stoke_test::densityBoxes;
+using stoke_test::writeGrids;
 
 openvdb::FloatGrid::Ptr sphereLevelSet(const Vec3& centre, float radius)
 {
-    openvdb::FloatGrid::Ptr ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
-        radius, openvdb::Vec3f(centre.x, centre.y, centre.z), kH, /*halfWidth=*/3.f);
-    ls->setName("collider");
-    return ls;
-}
-
-void writeGrids(const std::string& path, const openvdb::GridPtrVec& grids)
-{
-    openvdb::io::File file(path);
-    file.write(grids);
-    file.close();
+    return stoke_test::sphereLevelSet(centre, radius, "collider");
 }
 
 class ColliderRenderTest : public ScratchTest {
@@ -79,7 +62,7 @@ protected:
                            openvdb::FloatGrid::Ptr collider)
     {
         const std::string p = path(name);
-        openvdb::GridPtrVec grids{densityGrid(boxes)};
+        openvdb::GridPtrVec grids{densityBoxes(boxes)};
         if (collider) grids.push_back(collider);
         writeGrids(p, grids);
         return p;
@@ -317,14 +300,14 @@ TEST_F(ColliderRenderTest, BadColliderGridsFailNamingTheFileAndTheGrid)
 {
     RenderSettings s;
     const Camera cam(Vec3(0.48f, 0.48f, 2.f), kCentre, kUp, 40.f, 8, 8);
-    openvdb::FloatGrid::Ptr fog = densityGrid({openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(4))});
+    openvdb::FloatGrid::Ptr fog = densityBoxes({openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(4))});
     fog->setName("collider");
     const std::string fogFile = writeFrame("fog.vdb", {}, fog);
     openvdb::Vec3SGrid::Ptr vectors = openvdb::Vec3SGrid::create();
     vectors->setName("collider");
     vectors->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.f, 0.f, 0.f));
     const std::string vecFile = path("vec.vdb");
-    writeGrids(vecFile, {densityGrid({}), vectors});
+    writeGrids(vecFile, {densityBoxes({}), vectors});
     auto message = [&](const std::string& file) {
         try {
             renderVdbFile(file, s, cam, 1);

@@ -31,6 +31,7 @@
 #include "render/surface_combiner.h"
 #include "render/volume_grid.h"
 #include "solver/core/errors.h"
+#include "render_test_grids.h"
 #include "test_render_support.h"
 
 namespace stoke {
@@ -53,52 +54,12 @@ double fresnelSinTan(double thetaI, double n)
     return 0.5 * (rs * rs + rp * rp);
 }
 
-// The exact signed distance to the box [lo, hi] (negative inside) as a narrow-band level set,
-// three voxels each side, voxel centres at i h.
+using stoke_test::densityBoxes;
+using stoke_test::sphereLevelSet;
+
 openvdb::FloatGrid::Ptr boxLevelSet(const Vec3& lo, const Vec3& hi, const std::string& name = "surface")
 {
-    const float band = 3.f * kH;
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(band);
-    g->setTransform(openvdb::math::Transform::createLinearTransform(kH));
-    g->setName(name);
-    g->setGridClass(openvdb::GRID_LEVEL_SET);
-    openvdb::FloatGrid::Accessor acc = g->getAccessor();
-    const openvdb::Coord a(int(std::floor(lo.x / kH)) - 4, int(std::floor(lo.y / kH)) - 4,
-                           int(std::floor(lo.z / kH)) - 4);
-    const openvdb::Coord b(int(std::ceil(hi.x / kH)) + 4, int(std::ceil(hi.y / kH)) + 4, int(std::ceil(hi.z / kH)) + 4);
-    for (int i = a.x(); i <= b.x(); ++i)
-        for (int j = a.y(); j <= b.y(); ++j)
-            for (int k = a.z(); k <= b.z(); ++k) {
-                const Vec3 p(float(i) * kH, float(j) * kH, float(k) * kH);
-                Vec3 q;
-                for (int c = 0; c < 3; ++c) q[c] = std::fabs(p[c] - 0.5f * (lo[c] + hi[c])) - 0.5f * (hi[c] - lo[c]);
-                const Vec3 qp(std::max(q.x, 0.f), std::max(q.y, 0.f), std::max(q.z, 0.f));
-                const float sd = length(qp) + std::min(0.f, std::max(q.x, std::max(q.y, q.z)));
-                if (std::fabs(sd) < band)
-                    acc.setValueOn(openvdb::Coord(i, j, k), sd);
-                else if (sd < 0.f)
-                    acc.setValueOff(openvdb::Coord(i, j, k), -band);
-            }
-    return g;
-}
-
-openvdb::FloatGrid::Ptr sphereLevelSet(const Vec3& centre, float radius, const std::string& name)
-{
-    openvdb::FloatGrid::Ptr ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
-        radius, openvdb::Vec3f(centre.x, centre.y, centre.z), kH, /*halfWidth=*/3.f);
-    ls->setName(name);
-    return ls;
-}
-
-openvdb::FloatGrid::Ptr densityGrid(const std::vector<openvdb::CoordBBox>& boxes)
-{
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.f);
-    g->setTransform(openvdb::math::Transform::createLinearTransform(kH));
-    g->setName("density");
-    g->setGridClass(openvdb::GRID_FOG_VOLUME);
-    for (const openvdb::CoordBBox& b : boxes) g->fill(b, 1.f, true);
-    g->tree().voxelizeActiveTiles();
-    return g;
+    return stoke_test::boxLevelSet(lo, hi, name);
 }
 
 // A sky of one colour at the zenith and another at the horizon and below, no other lights.
@@ -160,7 +121,7 @@ protected:
     {
         const std::string p = path(name);
         openvdb::GridPtrVec all = grids;
-        if (withDensity) all.insert(all.begin(), densityGrid(smoke));
+        if (withDensity) all.insert(all.begin(), densityBoxes(smoke));
         openvdb::io::File file(p);
         file.write(all);
         file.close();
