@@ -14,6 +14,7 @@ RenderSettings sceneRenderSettings(const Scene& scene)
         em.intensity = kFireEmissionIntensity;
     }
     if (scene.liquid.enabled && !settings.lightsGiven) settings.lights.environment = liquidSceneEnvironment();
+    settings.motionBlur.frameSeconds = 1.0 / double(scene.time.fps);
     return settings;
 }
 

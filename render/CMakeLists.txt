@@ -12,6 +12,7 @@ add_library(stoke_render STATIC
   level_set_tracer.cpp
   lighting.cpp
   liquid_surface.cpp
+  points_surface.cpp
   raymarcher.cpp
   render_bench.cpp
   render_job.cpp

@@ -50,9 +50,10 @@ void writeImage(const std::string& path, const char* format, const ImageSpec& sp
 
 void writeFrameExr(const std::string& path, const Film& film, const Camera& camera, const ExrMetadata& meta)
 {
-    ImageSpec spec(film.width(), film.height(), Film::kExrChannels, TypeDesc::HALF);
+    ImageSpec spec(film.width(), film.height(), film.exrChannelCount(), TypeDesc::HALF);
     spec.channelnames = {"R", "G", "B", "A", "Z", "emission.R", "emission.G", "emission.B",
                          "scatter.R", "scatter.G", "scatter.B"};
+    if (film.hasPoints()) spec.channelnames.insert(spec.channelnames.end(), {"points.R", "points.G", "points.B"});
     spec.alpha_channel = 3;
     spec.z_channel = 4;
     spec.attribute("compression", "zip");

@@ -8,12 +8,14 @@ namespace stoke {
 
 std::vector<float> Film::exrChannels(float s) const
 {
-    std::vector<float> out(mPixels.size() * kExrChannels);
+    const size_t count = size_t(exrChannelCount());
+    std::vector<float> out(mPixels.size() * count);
     for (size_t n = 0; n < mPixels.size(); ++n) {
         const PixelValue& p = mPixels[n];
-        const Vec3 b = p.beauty() * s, e = p.emission * s, c = p.scatter * s;
-        const float v[kExrChannels] = {b.x, b.y, b.z, p.alpha, p.depth, e.x, e.y, e.z, c.x, c.y, c.z};
-        std::copy(v, v + kExrChannels, out.begin() + std::ptrdiff_t(n * kExrChannels));
+        const Vec3 b = p.beauty() * s, e = p.emission * s, c = p.scatter * s, q = p.points * s;
+        const float v[kExrChannels + 3] = {b.x, b.y, b.z, p.alpha, p.depth, e.x, e.y,
+                                           e.z, c.x, c.y, c.z,     q.x,     q.y, q.z};
+        std::copy(v, v + count, out.begin() + std::ptrdiff_t(n * count));
     }
     return out;
 }

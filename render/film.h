@@ -14,10 +14,11 @@ namespace stoke {
 
 struct PixelValue {
     Vec3 emission, scatter;     // premultiplied radiance parts
+    Vec3 points;                // the points' (embers', foam's) part: their emission and scattered light
     float alpha = 0.f;
     float depth = std::numeric_limits<float>::infinity();
     Vec3 background;            // environment radiance behind the pixel
-    Vec3 beauty() const { return emission + scatter; }
+    Vec3 beauty() const { return emission + scatter + points; }
 };
 
 class Film {
@@ -28,9 +29,14 @@ public:
     PixelValue& at(int x, int y) { return mPixels[size_t(x) + size_t(mWidth) * size_t(y)]; }
     const PixelValue& at(int x, int y) const { return mPixels[size_t(x) + size_t(mWidth) * size_t(y)]; }
 
-    // Interleaved float channels in the EXR's order (R G B A Z emission.RGB scatter.RGB), scaled
-    // by `exposureScale` (alpha and depth are not).
+    // Whether the frame drew points: its EXR then has their layer (points.RGB) too.
+    bool hasPoints() const { return mHasPoints; }
+    void setHasPoints(bool has) { mHasPoints = has; }
+
+    // Interleaved float channels in the EXR's order (R G B A Z emission.RGB scatter.RGB, then
+    // points.RGB when hasPoints), scaled by `exposureScale` (alpha and depth are not).
     static constexpr int kExrChannels = 11;
+    int exrChannelCount() const { return mHasPoints ? kExrChannels + 3 : kExrChannels; }
     std::vector<float> exrChannels(float exposureScale) const;
     // 8-bit sRGB of the image composited over its background (alpha 1), 3 channels.
     std::vector<unsigned char> previewSrgb(float exposureScale) const;
@@ -38,6 +44,7 @@ public:
 private:
     int mWidth, mHeight;
     std::vector<PixelValue> mPixels;
+    bool mHasPoints = false;
 };
 
 // The sRGB transfer function of IEC 61966-2-1 on a linear value clipped to [0, 1].

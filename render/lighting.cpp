@@ -239,6 +239,13 @@ ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& s
         out[emissionChannel + 1] = le.y;
         out[emissionChannel + 2] = le.z;
     });
+    if (grid.hasVelocity()) {
+        sv.velocity = grid.buildBlocks(3, {0.f, 0.f, 0.f}, [](const RoleValues& v, float* out) {
+            out[0] = v.velocity.x;
+            out[1] = v.velocity.y;
+            out[2] = v.velocity.z;
+        });
+    }
     if (sv.ambientChannel >= 0) bakeSky(&sv.blocks, grid, env, skyUp, sv.ambientChannel);
     for (const ShadingLight& l : sv.lights) {
         if (l.kind == ShadingLight::Kind::Directional) {

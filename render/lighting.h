@@ -32,6 +32,10 @@ struct ShadingVolume {
     std::vector<ShadingLight> lights;
     Vec3 albedo;
     float anisotropy = 0.f;
+    // Motion blur: the velocity (voxels per second, 3 channels) on the same blocks; 0 channels when
+    // the frame is not blurred.
+    VoxelBlocks velocity;
+    bool blurred() const { return velocity.channels == 3; }
 };
 
 // Builds every channel of the frame's volume. `skyUp` orients the sky gradient (world space).

@@ -21,7 +21,7 @@ Vec3 mul(const Vec3& a, const Vec3& b) { return Vec3(a.x * b.x, a.y * b.y, a.z *
 // What a camera ray has gathered so far.
 struct RayState {
     float transmittance = 1.f;
-    Vec3 emission, scatter;
+    Vec3 emission, scatter, points;
     float depth = std::numeric_limits<float>::infinity();
     bool done() const { return transmittance < Raymarcher::kMinTransmittance; }
 };
@@ -47,7 +47,7 @@ namespace {
 
 // Marches one ray segment [0, tMaxWorld) through the volume (world ray, unit direction).
 void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ray, float tMaxWorld, float jitter,
-                 float stepVoxels, const Vec3& cameraForward, bool recordDepth,
+                 float stepVoxels, const Vec3& cameraForward, bool recordDepth, float time,
                  VolumeGrid::SpanMarcher* marcher, RayState* st)
 {
     const Vec3 rawDir = grid.worldToIndexDirection(ray.dir);
@@ -59,6 +59,7 @@ void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ra
     const float dtMetres = stepVoxels / indexPerMetre;
     const VoxelBlocks& blocks = vol.blocks;
     const int em = vol.emissionChannel, amb = vol.ambientChannel;
+    const bool blurred = vol.blurred() && time != 0.f;
 
     // A directional light's phase term is the same all along the ray.
     float dirPhase[kMaxChannels];
@@ -81,7 +82,14 @@ void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ra
             const double t = anchor + (k + double(jitter)) * dt;
             if (t > t1) break;
             const Vec3 p = o + d * float(t);
-            blocks.sample(p, ch);
+            if (blurred) {
+                // What is at p at `time` was at p - v time at the frame's time (to first order).
+                float v[3];
+                vol.velocity.sample(p, v);
+                blocks.sample(p - Vec3(v[0], v[1], v[2]) * time, ch);
+            } else {
+                blocks.sample(p, ch);
+            }
             const float sigma = ch[ShadingVolume::kSigma];
             const bool emits = em >= 0 && (ch[em] > 0.f || ch[em + 1] > 0.f || ch[em + 2] > 0.f);
             if (!(sigma > 0.f) && !emits) continue;
@@ -121,7 +129,7 @@ void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ra
 
 }  // namespace
 
-PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMarcher* marcher) const
+PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMarcher* marcher, float time) const
 {
     RayState st;
     Ray cur = ray;
@@ -131,11 +139,11 @@ PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMa
             mSurface && hit < kMaxSurfaceHits &&
             mSurface->intersect(cur, std::numeric_limits<float>::infinity(), &surface);
         const float tMax = hitSurface ? surface.t : std::numeric_limits<float>::infinity();
-        marchVolume(mGrid, mVolume, cur, tMax, jitter, mSettings.stepVoxels, mCamera.forward(), hit == 0, marcher,
-                    &st);
+        marchVolume(mGrid, mVolume, cur, tMax, jitter, mSettings.stepVoxels, mCamera.forward(), hit == 0, time,
+                    marcher, &st);
         if (!hitSurface || st.done()) break;
         const SurfaceResponse r = mSurface->shade(cur, surface);
-        st.scatter += r.radiance * st.transmittance;
+        (r.pointsLayer ? st.points : st.scatter) += r.radiance * st.transmittance;
         if (hit == 0 && std::isinf(st.depth)) st.depth = surface.t * dot(cur.dir, mCamera.forward());
         st.transmittance *= r.transmission;
         cur = r.continuation;
@@ -144,6 +152,7 @@ PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMa
     PixelValue px;
     px.emission = st.emission;
     px.scatter = st.scatter;
+    px.points = st.points;
     px.alpha = 1.f - st.transmittance;
     px.depth = st.depth;
     px.background = mEnvironment.radiance(cur.dir, mSettings.skyUp);
@@ -163,9 +172,15 @@ void Raymarcher::renderTile(int tile, Film* film, VolumeGrid::SpanMarcher* march
             Vec3 firstBackground, backgroundOffsets;
             for (int s = 0; s < mSettings.samples; ++s) {
                 const float sx = rng.uniform(), sy = rng.uniform(), jitter = rng.uniform();
-                const PixelValue v = traceRay(mCamera.ray(float(x) + sx, float(y) + sy), jitter, marcher);
+                // Drawn only under motion blur (so that unblurred images keep their samples), one
+                // stratum of the shutter per sample.
+                const float time = mSettings.shutterSeconds > 0.f
+                                       ? ((float(s) + rng.uniform()) * inv - 0.5f) * mSettings.shutterSeconds
+                                       : 0.f;
+                const PixelValue v = traceRay(mCamera.ray(float(x) + sx, float(y) + sy), jitter, marcher, time);
                 sum.emission += v.emission;
                 sum.scatter += v.scatter;
+                sum.points += v.points;
                 sum.alpha += v.alpha;
                 // The background's mean as the first sample plus the mean offset from it, so that a
                 // constant sky comes out exactly that colour at any sample count.
@@ -176,6 +191,7 @@ void Raymarcher::renderTile(int tile, Film* film, VolumeGrid::SpanMarcher* march
             PixelValue& out = film->at(x, y);
             out.emission = sum.emission * inv;
             out.scatter = sum.scatter * inv;
+            out.points = sum.points * inv;
             out.alpha = sum.alpha * inv;
             out.background = firstBackground + backgroundOffsets * inv;
             out.depth = sum.depth;

@@ -25,6 +25,10 @@ struct MarchSettings {
     uint32_t seed = 0;
     int frame = 0;               // part of each pixel's seed, so noise changes from frame to frame
     Vec3 skyUp{0.f, 1.f, 0.f};
+    // Motion blur: each camera sample is at a time drawn over a shutter of this many seconds
+    // centred on the frame, and the volume's fields are looked up displaced back along their
+    // velocity by that time (Eulerian blur). 0: no blur (and no time is drawn).
+    float shutterSeconds = 0.f;
 };
 
 class Raymarcher {
@@ -39,8 +43,9 @@ public:
     // tile from the thread that rendered it.
     void render(Film* film, const std::function<void(int done, int total)>& onTile = {}) const;
 
-    // One camera ray's result, for tests: the pixel value of that ray alone.
-    PixelValue traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMarcher* marcher) const;
+    // One camera ray's result, for tests: the pixel value of that ray alone, at `time` seconds from
+    // the frame's (motion blur).
+    PixelValue traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMarcher* marcher, float time = 0.f) const;
 
     // Rays stop once the transmittance falls below this.
     static constexpr float kMinTransmittance = 1e-3f;

@@ -24,6 +24,7 @@
 #include "render/level_set_tracer.h"
 #include "render/lighting.h"
 #include "render/liquid_surface.h"
+#include "render/points_surface.h"
 #include "render/raymarcher.h"
 #include "render/surface_combiner.h"
 #include "render/volume_grid.h"
@@ -52,6 +53,7 @@ VolumeGrid::Request gridRequest(const RenderSettings& s)
     r.temperature = em.needsTemperature();
     r.flame = em.needsFlame();
     r.temperatureTopology = em.enabled && em.field == EmissionField::Temperature;
+    r.halfShutterSeconds = 0.5 * s.motionBlur.seconds();
     return r;
 }
 
@@ -67,6 +69,7 @@ VolumeGrid::Request frameRequest(const std::string& vdbPath, const RenderSetting
         LevelSetTracer::fileHasGrid(vdbPath, s.grids.surface)) {
         r.names.density = s.grids.surface;
         r.temperature = r.flame = r.temperatureTopology = false;
+        r.halfShutterSeconds = 0.0;  // the stand-in volume is empty: nothing to blur
         volumeSettings->volume.densityScale = 0.f;
         volumeSettings->volume.emission = EmissionSettings{};
     }
@@ -119,13 +122,20 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     std::unique_ptr<ColliderSurface> collider;
     std::unique_ptr<LiquidSurface> liquid;
     std::unique_ptr<GroundSurface> ground;
+    std::vector<std::unique_ptr<PointsSurface>> points;
     std::unique_ptr<SurfaceCombiner> opaque, all;
+    bool hasPoints = false;
     if (!surface) {
         if (settings.colliders.enabled) collider = ColliderSurface::load(vdbPath, settings, grid, volume, skyUp);
         if (settings.water.enabled) liquid = LiquidSurface::load(vdbPath, settings, grid, volume, skyUp);
         if (settings.ground.enabled)
             ground = std::make_unique<GroundSurface>(settings.ground, settings.lights, skyUp, grid, volume,
                                                      collider.get());
+        for (const PointsSettings& p : settings.points)
+            if (p.enabled)
+                if (auto s = PointsSurface::load(vdbPath, p, settings, grid, volume, skyUp))
+                    points.push_back(std::move(s));
+        hasPoints = !points.empty();
         const SurfaceShader* solid = collider.get();
         if (collider && ground) {
             opaque = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{collider.get(), ground.get()});
@@ -133,12 +143,15 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
         } else if (ground) {
             solid = ground.get();
         }
-        if (liquid && solid) {
-            liquid->setObstacle(solid);
-            all = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{solid, liquid.get()});
+        if (liquid && solid) liquid->setObstacle(solid);
+        std::vector<const SurfaceShader*> shaders{solid, liquid.get()};
+        for (const auto& p : points) shaders.push_back(p.get());
+        shaders.erase(std::remove(shaders.begin(), shaders.end(), nullptr), shaders.end());
+        if (shaders.size() > 1) {
+            all = std::make_unique<SurfaceCombiner>(shaders);
             surface = all.get();
-        } else {
-            surface = liquid ? static_cast<const SurfaceShader*>(liquid.get()) : solid;
+        } else if (!shaders.empty()) {
+            surface = shaders.front();
         }
     }
     const double loadCollider = secondsSince(t0);
@@ -149,8 +162,10 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     march.seed = settings.seed;
     march.frame = frame;
     march.skyUp = skyUp;
+    march.shutterSeconds = float(settings.motionBlur.seconds());
     const Raymarcher marcher(grid, volume, settings.lights.environment, camera, march, surface);
     Film film(camera.width(), camera.height());
+    film.setHasPoints(hasPoints);
     marcher.render(&film, onTile);
     if (times) *times = {load + loadCollider, bake, secondsSince(t0)};
     return film;

@@ -167,13 +167,14 @@ void readLights(const JsonReader& r, const json& v, const std::string& ptr, Ligh
 
 void readGrids(const JsonReader& r, const json& v, const std::string& ptr, GridNames* names)
 {
-    const JsonObject o(r, v, ptr, {"density", "temperature", "flame", "collider", "surface"});
+    const JsonObject o(r, v, ptr, {"density", "temperature", "flame", "collider", "surface", "velocity"});
     auto name = [&](const json& x, const std::string& p) { return readGridName(r, x, p); };
     readOptional(o, "density", &names->density, name);
     readOptional(o, "temperature", &names->temperature, name);
     readOptional(o, "flame", &names->flame, name);
     readOptional(o, "collider", &names->collider, name);
     readOptional(o, "surface", &names->surface, name);
+    readOptional(o, "velocity", &names->velocity, name);
 }
 
 void readColliders(const JsonReader& r, const json& v, const std::string& ptr, ColliderSettings* c)
@@ -221,6 +222,49 @@ void readGround(const JsonReader& r, const json& v, const std::string& ptr, Grou
     }
     readOptional(o, "shadow_catcher", &g->shadowCatcher,
                  [&](const json& x, const std::string& p) { return r.boolean(x, p); });
+}
+
+// "points": {"<grid>": {...}, ...}: each grid's settings; "embers" keeps its defaults unless given.
+void readPoints(const JsonReader& r, const json& v, const std::string& ptr, std::vector<PointsSettings>* all)
+{
+    if (!v.is_object()) r.expected(ptr, "an object of points grids' settings by grid name", v);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+        const std::string gp = childPointer(ptr, it.key());
+        if (it.key().empty()) r.fail(gp, "a points grid's name must not be empty");
+        auto found =
+            std::find_if(all->begin(), all->end(), [&](const PointsSettings& p) { return p.grid == it.key(); });
+        if (found == all->end()) {
+            all->push_back(PointsSettings{});
+            all->back().grid = it.key();
+            found = all->end() - 1;
+        }
+        PointsSettings& p = *found;
+        const JsonObject o(r, it.value(), gp, {"enabled", "radius_m", "intensity", "blackbody", "color", "scatter"});
+        readOptional(o, "enabled", &p.enabled, [&](const json& x, const std::string& q) { return r.boolean(x, q); });
+        readOptional(o, "radius_m", &p.radius, [&](const json& x, const std::string& q) {
+            return r.number(x, q, "a positive number (m)", [](double d) { return d > 0.0; });
+        });
+        readOptional(o, "intensity", &p.intensity, [&](const json& x, const std::string& q) {
+            return r.number(x, q, "a number >= 0", [](double d) { return d >= 0.0; });
+        });
+        readOptional(o, "blackbody", &p.blackbody,
+                     [&](const json& x, const std::string& q) { return r.boolean(x, q); });
+        if (const json* c = o.find("color")) p.color = readColor(r, *c, o.child("color"));
+        if (const json* c = o.find("scatter"); c && !c->is_null())
+            p.scatter = r.vec3(*c, o.child("scatter"), "an array of 3 numbers in [0, 1] (an albedo) or null",
+                               [](double x) { return x >= 0.0 && x <= 1.0; });
+    }
+}
+
+void readMotionBlur(const JsonReader& r, const json& v, const std::string& ptr, MotionBlurSettings* m)
+{
+    if (v.is_null()) {
+        m->shutter = 0.f;
+        return;
+    }
+    const JsonObject o(r, v, ptr, {"shutter"});
+    m->shutter = float(r.number(o.require("shutter"), o.child("shutter"), "a number in [0, 2] (frames)",
+                                [](double d) { return d >= 0.0 && d <= 2.0; }));
 }
 
 void readEmission(const JsonReader& r, const json& v, const std::string& ptr, EmissionSettings* em)
@@ -275,8 +319,8 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
         throw SceneError(file + ": /render: invalid JSON (" + e.what() + ")");
     }
     const JsonObject o(r, doc, "/render",
-                       {"camera", "lights", "grids", "volume", "colliders", "water", "ground", "samples", "step",
-                        "seed", "exposure"});
+                       {"camera", "lights", "grids", "volume", "colliders", "water", "ground", "points",
+                        "motion_blur", "samples", "step", "seed", "exposure"});
     if (const json* c = o.find("camera")) readCamera(r, *c, o.child("camera"), &s.camera);
     if (const json* l = o.find("lights")) {
         s.lights = LightSettings{};  // a lights block lists every light: no default key or sky
@@ -288,6 +332,8 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     if (const json* c = o.find("colliders")) readColliders(r, *c, o.child("colliders"), &s.colliders);
     if (const json* w = o.find("water")) readWater(r, *w, o.child("water"), &s.water);
     if (const json* g = o.find("ground")) readGround(r, *g, o.child("ground"), &s.ground);
+    if (const json* p = o.find("points")) readPoints(r, *p, o.child("points"), &s.points);
+    if (const json* m = o.find("motion_blur")) readMotionBlur(r, *m, o.child("motion_blur"), &s.motionBlur);
     readOptional(o, "samples", &s.samples, [&](const json& x, const std::string& p) {
         return int(r.integer(x, p, "an integer in [1, 65536] (samples per pixel)", 1, 65536));
     });

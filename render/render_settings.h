@@ -53,6 +53,7 @@ struct GridNames {
     std::string density = "density", temperature = "temperature", flame = "flame";
     std::string collider = "collider";   // a level set (signed distance, m, negative inside)
     std::string surface = "surface";     // the liquid's level set (signed distance, m, negative inside)
+    std::string velocity = "vel";        // m/s, read for the volume's motion blur
 };
 
 enum class EmissionField { Flame, Temperature };
@@ -106,6 +107,27 @@ struct GroundSettings {
     bool shadowCatcher = false;
 };
 
+// A points grid of the frame (the embers, or foam and spray) drawn as small spheres
+// (render/points_surface.h): emitting (blackbody at their temperature, or a colour) and, with a
+// scatter albedo, lit by the lights and the sky.
+struct PointsSettings {
+    std::string grid = "embers";         // the PointDataGrid's name
+    bool enabled = true;
+    float radius = 0.004f;               // m
+    float intensity = 1.f;               // emitted radiance where w = 1 (as the volume's emission)
+    bool blackbody = true;               // colour and brightness from the "temperature" attribute
+    Vec3 color{1.f, 0.45f, 0.12f};       // when blackbody is false
+    std::optional<Vec3> scatter;         // diffuse albedo lit by the lights and the sky; none: not lit
+};
+
+// Motion blur over a shutter centred on the frame's time (render/points_surface.h for points,
+// render/raymarcher.h for the volume).
+struct MotionBlurSettings {
+    float shutter = 0.f;                 // the shutter's length, a fraction of a frame; 0: off
+    double frameSeconds = 1.0 / 24.0;    // one frame's length, s: set from the scene's fps
+    double seconds() const { return double(shutter) * frameSeconds; }
+};
+
 struct RenderSettings {
     CameraSettings camera;
     LightSettings lights;
@@ -114,6 +136,9 @@ struct RenderSettings {
     ColliderSettings colliders;
     WaterSettings water;
     GroundSettings ground;
+    // Drawn where the frame has them; "embers" is listed by default.
+    std::vector<PointsSettings> points{PointsSettings{}};
+    MotionBlurSettings motionBlur;
     int samples = 4;                     // per pixel
     float stepVoxels = 0.5f;             // ray step, in voxels of the density grid
     uint32_t seed = 0;

@@ -5,6 +5,8 @@
 // transmission. With no shader the raymarcher renders the volume alone.
 #pragma once
 
+#include <cstdint>
+
 #include "render/camera.h"
 
 namespace stoke {
@@ -13,6 +15,7 @@ struct SurfaceHit {
     float t = 0.f;      // distance along the ray, m
     Vec3 position;      // world, m
     Vec3 normal;        // unit, facing the ray's origin
+    uint32_t primitive = 0;  // the shader's own index of what was hit (a point's), for shade()
 };
 
 struct SurfaceResponse {
@@ -22,6 +25,7 @@ struct SurfaceResponse {
     // The path ends here, with `transmission` left for the background (a shadow catcher: what is
     // composited under the image shows through, darkened, and no volume beyond it is marched).
     bool ends = false;
+    bool pointsLayer = false;    // the radiance is the points' (their EXR layer), not the surfaces'
 };
 
 class SurfaceShader {

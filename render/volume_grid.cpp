@@ -38,6 +38,7 @@ std::string roleKey(const char* role) { return std::string("grids.") + role; }
 
 struct VolumeGrid::Impl {
     openvdb::FloatGrid::Ptr density, temperature, flame;
+    openvdb::Vec3SGrid::Ptr velocity;           // in the density grid's index space, voxels per second
     openvdb::BoolGrid::Ptr topology;
     std::unique_ptr<Intersector> intersector;  // null when the topology is empty
     openvdb::CoordBBox activeBox;               // union of the role grids' active voxels
@@ -98,7 +99,7 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
             available += (available.empty() ? "" : ", ") + it.gridName();
     } catch (const std::exception&) {
     }
-    auto readRole = [&](const char* role, const std::string& name) {
+    auto readBase = [&](const char* role, const std::string& name) {
         if (!file.hasGrid(name))
             throw IoError(path + ": no grid named '" + name + "' for the " + role + " role (render block " +
                           roleKey(role) + "); the file has: " + (available.empty() ? "no grids" : available));
@@ -113,18 +114,29 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
             throw IoError(path + ": could not read grid '" + name + "' (" + printableMessage(e.what()) +
                           "); the file may be truncated");
         }
+        if (!base->transform().isLinear() || !base->hasUniformVoxels())
+            throw IoError(path + ": grid '" + name + "' has a non-linear or non-uniform transform; the renderer "
+                                 "needs cubic voxels");
+        return base;
+    };
+    auto readRole = [&](const char* role, const std::string& name) {
+        const openvdb::GridBase::Ptr base = readBase(role, name);
         openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
         if (!grid)
             throw IoError(path + ": grid '" + name + "' holds " + base->valueType() + " values; the " + role +
                           " role needs a float grid");
-        if (!grid->transform().isLinear() || !grid->hasUniformVoxels())
-            throw IoError(path + ": grid '" + name + "' has a non-linear or non-uniform transform; the renderer "
-                                 "needs cubic voxels");
         return grid;
     };
     mImpl->density = readRole("density", request.names.density);
     if (request.temperature) mImpl->temperature = readRole("temperature", request.names.temperature);
     if (request.flame) mImpl->flame = readRole("flame", request.names.flame);
+    if (request.halfShutterSeconds > 0.0) {
+        const openvdb::GridBase::Ptr base = readBase("velocity", request.names.velocity);
+        mImpl->velocity = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base);
+        if (!mImpl->velocity)
+            throw IoError(path + ": grid '" + request.names.velocity + "' holds " + base->valueType() +
+                          " values; the velocity role (motion blur) needs a vec3s grid");
+    }
     file.close();
 
     // The density grid's index space is the renderer's; other grids are resampled onto it.
@@ -150,6 +162,7 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
         mWorldToIndex[r][3] = inv(3, r);
     }
     mVoxelSize = mImpl->density->voxelSize()[0];
+    if (mImpl->velocity) readVelocity(request.halfShutterSeconds);
 
     openvdb::BoolGrid::Ptr topo = openvdb::BoolGrid::create(false);
     topo->setTransform(xform.copy());
@@ -158,7 +171,7 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
     if (mImpl->temperature && request.temperatureTopology) topo->tree().topologyUnion(mImpl->temperature->tree());
     mImpl->activeBox = topo->evalActiveVoxelBoundingBox();
     if (!topo->empty()) {
-        openvdb::tools::dilateActiveValues(topo->tree(), 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
+        openvdb::tools::dilateActiveValues(topo->tree(), mDilation, openvdb::tools::NN_FACE_EDGE_VERTEX,
                                            openvdb::tools::EXPAND_TILES);
         topo->tree().voxelizeActiveTiles();
         mImpl->intersector = std::make_unique<Intersector>(*topo);
@@ -167,6 +180,34 @@ VolumeGrid::VolumeGrid(const std::string& path, const Request& request) : mImpl(
 }
 
 bool VolumeGrid::empty() const { return !mImpl->intersector; }
+
+bool VolumeGrid::hasVelocity() const { return mImpl->velocity != nullptr; }
+
+void VolumeGrid::readVelocity(double halfShutterSeconds)
+{
+    // Onto the density grid's voxels, turned into the solver's Y-up world (a Z-up cache's vectors
+    // are turned too, solver/io/vdb_up_axis.h) and then into voxels per second.
+    openvdb::Vec3SGrid::Ptr& vel = mImpl->velocity;
+    const openvdb::Metadata::ConstPtr up = (*vel)["up_axis"];
+    const bool zUp = up && up->str() == "z";
+    if (vel->transform() != mImpl->density->transform()) {
+        openvdb::Vec3SGrid::Ptr out = openvdb::Vec3SGrid::create(vel->background());
+        out->setTransform(mImpl->density->transform().copy());
+        openvdb::tools::resampleToMatch<openvdb::tools::BoxSampler>(*vel, *out);
+        vel = out;
+    }
+    float fastest = 0.f;
+    for (auto it = vel->tree().beginValueOn(); it; ++it) {
+        const openvdb::Vec3s w = *it;
+        const Vec3 world = zUp ? Vec3(w[0], w[2], -w[1]) : Vec3(w[0], w[1], w[2]);
+        const Vec3 index = worldToIndexDirection(world);
+        it.setValue(openvdb::Vec3s(index.x, index.y, index.z));
+        fastest = std::max(fastest, length(index));
+    }
+    // Every voxel's lookups reach |v| x half the shutter away; beyond 16 voxels the blur is cut
+    // short at the blocks' edge (docs/render.md).
+    mDilation = 1 + std::min(kMaxBlurVoxels, int(std::ceil(double(fastest) * halfShutterSeconds)));
+}
 
 Vec3 VolumeGrid::indexToWorld(const Vec3& p) const
 {
@@ -269,6 +310,9 @@ VoxelBlocks VolumeGrid::buildBlocks(int channels, const std::vector<float>& outs
         std::unique_ptr<Acc> temperature, flame;
         if (impl.temperature) temperature = std::make_unique<Acc>(impl.temperature->getConstAccessor());
         if (impl.flame) flame = std::make_unique<Acc>(impl.flame->getConstAccessor());
+        std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> velocity;
+        if (impl.velocity)
+            velocity = std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(impl.velocity->getConstAccessor());
         const float bgT = impl.temperature ? impl.temperature->background() : 0.f;
         const float bgD = impl.density->background(), bgF = impl.flame ? impl.flame->background() : 0.f;
         const auto& o = blocks.origins[size_t(b)];
@@ -282,6 +326,8 @@ VoxelBlocks VolumeGrid::buildBlocks(int channels, const std::vector<float>& outs
                     if (!density.probeValue(c, v.density)) v.density = bgD;
                     if (temperature && !temperature->probeValue(c, v.temperature)) v.temperature = bgT;
                     if (flame && !flame->probeValue(c, v.flame)) v.flame = bgF;
+                    openvdb::Vec3s w;
+                    if (velocity && velocity->probeValue(c, w)) v.velocity = Vec3(w[0], w[1], w[2]);
                     fill(v, out + size_t(VoxelBlocks::voxelOffset(i, j, k)) * size_t(channels));
                 }
     });

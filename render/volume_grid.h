@@ -111,6 +111,7 @@ struct VoxelBlocks {
 // A voxel's values of the three roles (a role not read holds 0).
 struct RoleValues {
     float density = 0.f, temperature = 0.f, flame = 0.f;
+    Vec3 velocity;  // index units (voxels) per second; read only for motion blur
 };
 
 class VolumeGrid {
@@ -120,6 +121,9 @@ public:
         bool temperature = false;          // read the temperature role (fails if it is missing)
         bool flame = false;                // read the flame role (fails if it is missing)
         bool temperatureTopology = false;  // the temperature grid's active voxels can glow
+        // Motion blur: read the velocity role (fails if it is missing) and widen the blocks by the
+        // farthest any voxel moves in this many seconds, so that the displaced lookups find it.
+        double halfShutterSeconds = 0.0;
     };
 
     // Opens `path` and reads the role grids. Throws IoError naming the file, and the grid and its
@@ -140,6 +144,10 @@ public:
     Vec3 indexToWorldDirection(const Vec3& d) const;
     // World-space box around the active voxels (voxel cells, not centres); false when empty.
     bool worldBounds(Vec3* lo, Vec3* hi) const;
+    // Whether the velocity role was read (motion blur).
+    bool hasVelocity() const;
+    // The blocks' dilation around the active voxels, in voxels (1, more under motion blur).
+    int dilation() const { return mDilation; }
     // File-level metadata as text.
     const std::map<std::string, std::string>& metadata() const { return mMetadata; }
 
@@ -169,11 +177,17 @@ public:
     };
     SpanMarcher spanMarcher() const;
 
+    // The farthest a lookup is displaced under motion blur, in voxels.
+    static constexpr int kMaxBlurVoxels = 16;
+
 private:
+    void readVelocity(double halfShutterSeconds);
+
     struct Impl;
     std::unique_ptr<Impl> mImpl;
     std::string mPath;
     double mVoxelSize = 0.0;
+    int mDilation = 1;
     double mIndexToWorld[3][4] = {};  // world = A index + b
     double mWorldToIndex[3][4] = {};
     std::map<std::string, std::string> mMetadata;

@@ -57,6 +57,9 @@ add_custom_target(render_goldens
 # Colliders drawn as opaque diffuse surfaces among the smoke, against closed forms.
 stoke_add_test(test_render_collider SOURCES test_render_collider.cpp LIBS stoke_render OpenVDB::openvdb)
 stoke_add_test(test_render_ground SOURCES test_render_ground.cpp LIBS stoke_render OpenVDB::openvdb)
+# Points (embers, foam) as small spheres with analytic motion blur; the volume's motion blur.
+stoke_add_test(test_render_points SOURCES test_render_points.cpp test_render_motion_blur.cpp
+  LIBS stoke_render stoke_io OpenVDB::openvdb OpenImageIO::OpenImageIO)
 # The liquid surface drawn as water (Fresnel, Snell, Beer-Lambert), against closed forms.
 stoke_add_test(test_render_liquid SOURCES test_render_liquid.cpp LIBS stoke_render OpenVDB::openvdb)
 # Fire on the OpenCL backend: combustion and boosted confinement parity, the campfire against the CPU.
