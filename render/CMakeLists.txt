@@ -7,6 +7,7 @@ add_library(stoke_render STATIC
   collider_surface.cpp
   exr_output.cpp
   film.cpp
+  fire_light.cpp
   ground_surface.cpp
   image_compare.cpp
   level_set_tracer.cpp

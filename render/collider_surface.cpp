@@ -22,6 +22,7 @@ struct ColliderSurface::Impl {
     std::unique_ptr<LevelSetTracer> tracer;
 
     std::unique_ptr<SmokeTransmittance> smoke;
+    const FireLights* fire = nullptr;
     LightSettings lights;
     Vec3 skyUp, albedo;
 
@@ -55,6 +56,7 @@ std::unique_ptr<ColliderSurface> ColliderSurface::load(const std::string& path, 
     auto impl = std::make_unique<Impl>();
     impl->tracer = std::move(tracer);
     impl->smoke = std::make_unique<SmokeTransmittance>(grid, volume);
+    impl->fire = &volume.fire;
     impl->lights = settings.lights;
     impl->skyUp = normalize(skyUp);
     impl->albedo = settings.colliders.albedo;
@@ -98,6 +100,7 @@ SurfaceResponse ColliderSurface::shade(const Ray& ray, const SurfaceHit& hit) co
     }
     const EnvironmentSettings& env = m.lights.environment;
     if (!env.isBlack()) irradiance += skyIrradiance(env, n, m.skyUp) * m.smokeTransmittance(p, n, inf);
+    irradiance += m.fire->irradiance(p, n);
 
     SurfaceResponse out;
     out.radiance = mul(m.albedo, irradiance) * (1.f / kPi);

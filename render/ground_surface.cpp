@@ -19,8 +19,8 @@ float luminance(const Vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f 
 
 GroundSurface::GroundSurface(const GroundSettings& settings, const LightSettings& lights, const Vec3& up,
                              const VolumeGrid& grid, const ShadingVolume& volume, const SurfaceShader* occluder)
-    : mSettings(settings), mLights(lights), mUp(normalize(up)), mSmoke(grid, volume), mOccluder(occluder),
-      mLiftM(float(grid.voxelSize()))
+    : mSettings(settings), mLights(lights), mUp(normalize(up)), mSmoke(grid, volume), mFire(volume.fire),
+      mOccluder(occluder), mLiftM(float(grid.voxelSize()))
 {
     // The checker's axes: the world axis least aligned with up, made perpendicular to it, and the
     // third; for up = +y (or +z) they are world axes, so the squares line up with the scene.
@@ -86,7 +86,7 @@ Vec3 GroundSurface::irradiance(const Vec3& p, bool shadowed) const
     const EnvironmentSettings& env = mLights.environment;
     if (!env.isBlack())
         e += ColliderSurface::skyIrradiance(env, mUp, mUp) * (shadowed ? mSmoke.along(p, mUp, inf) : 1.f);
-    return e;
+    return e + mFire.irradiance(p, mUp);
 }
 
 SurfaceResponse GroundSurface::shade(const Ray& ray, const SurfaceHit& hit) const

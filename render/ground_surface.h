@@ -1,11 +1,11 @@
 // The ground: an infinite plane {x : dot(x, up) = height} under the scene, seen from above (a ray
 // from below passes it), shaded as a Lambertian reflector like the colliders
 // (render/collider_surface.h): L = albedo / pi x (sum over lights of E cos(theta) T_smoke V + E_sky
-// T_smoke(up)), where the smoke's transmittance towards each light is a march through the frame's
-// extinction (render/smoke_transmittance.h) and V is 0 where an occluder (the collider) hides the
-// light. So the smoke and the colliders cast their shadows on it. The albedo may alternate in a
-// checker of squares aligned with the world axes most perpendicular to up (a pattern a viewer sees
-// refracted through water).
+// T_smoke(up) + E_fire), where the smoke's transmittance towards each light is a march through the
+// frame's extinction (render/smoke_transmittance.h), V is 0 where an occluder (the collider) hides
+// the light and E_fire is the fire's unshadowed light (render/fire_light.h). So the smoke and the
+// colliders cast their shadows on it. The albedo may alternate in a checker of squares aligned with
+// the world axes most perpendicular to up (a pattern a viewer sees refracted through water).
 //
 // As a shadow catcher (the compositor's term) it is not drawn: its radiance is 0 and it passes the
 // fraction of the light it would receive with the shadows over the light it would receive without
@@ -44,6 +44,7 @@ private:
     const LightSettings& mLights;
     Vec3 mUp, mTangent, mBitangent;
     SmokeTransmittance mSmoke;
+    const FireLights& mFire;
     const SurfaceShader* mOccluder;
     float mLiftM;  // shadow rays leave this far above the plane: one voxel of the density grid
 };

@@ -200,7 +200,8 @@ ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& s
         channels += 3;
     }
     const EnvironmentSettings& env = settings.lights.environment;
-    if (!env.isBlack()) {
+    const bool fireLight = settings.fireLight.enabled && sv.emissionChannel >= 0 && settings.fireLight.scale > 0.f;
+    if (!env.isBlack() || fireLight) {
         sv.ambientChannel = channels;
         channels += 3;
     }
@@ -246,7 +247,12 @@ ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& s
             out[2] = v.velocity.z;
         });
     }
-    if (sv.ambientChannel >= 0) bakeSky(&sv.blocks, grid, env, skyUp, sv.ambientChannel);
+    if (!env.isBlack()) bakeSky(&sv.blocks, grid, env, skyUp, sv.ambientChannel);
+    if (fireLight) {
+        sv.fire = gatherFireLights(sv.blocks, sv.emissionChannel, grid, settings.fireLight.scale,
+                                   settings.fireLight.maxLights);
+        bakeFireLight(&sv.blocks, sv.fire, grid, sv.ambientChannel);
+    }
     for (const ShadingLight& l : sv.lights) {
         if (l.kind == ShadingLight::Kind::Directional) {
             const Vec3 toLight = normalize(grid.worldToIndexDirection(-l.travelWorld));

@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "render/fire_light.h"
 #include "render/render_settings.h"
 #include "render/volume_grid.h"
 
@@ -28,7 +29,9 @@ struct ShadingVolume {
     VoxelBlocks blocks;
     static constexpr int kSigma = 0;  // extinction sigma_t, 1/m
     int emissionChannel = -1;         // 3 channels: emitted radiance per metre (linear Rec.709), or -1
-    int ambientChannel = -1;          // 3 channels: the sky's radiance times its transmittance, or -1
+    // 3 channels: the sky's radiance times its transmittance, plus the fire's in-scattered light
+    // (render/fire_light.h), or -1
+    int ambientChannel = -1;
     std::vector<ShadingLight> lights;
     Vec3 albedo;
     float anisotropy = 0.f;
@@ -36,6 +39,8 @@ struct ShadingVolume {
     // the frame is not blurred.
     VoxelBlocks velocity;
     bool blurred() const { return velocity.channels == 3; }
+    // The emission's virtual lights, for the surfaces' shading (empty without fire light).
+    FireLights fire;
 };
 
 // Builds every channel of the frame's volume. `skyUp` orients the sky gradient (world space).

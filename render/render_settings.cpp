@@ -267,6 +267,22 @@ void readMotionBlur(const JsonReader& r, const json& v, const std::string& ptr, 
                                 [](double d) { return d >= 0.0 && d <= 2.0; }));
 }
 
+void readFireLight(const JsonReader& r, const json& v, const std::string& ptr, FireLightSettings* f)
+{
+    if (v.is_null()) {
+        f->enabled = false;
+        return;
+    }
+    const JsonObject o(r, v, ptr, {"enabled", "scale", "max_lights"});
+    readOptional(o, "enabled", &f->enabled, [&](const json& x, const std::string& p) { return r.boolean(x, p); });
+    readOptional(o, "scale", &f->scale, [&](const json& x, const std::string& p) {
+        return r.number(x, p, "a number >= 0", [](double d) { return d >= 0.0; });
+    });
+    readOptional(o, "max_lights", &f->maxLights, [&](const json& x, const std::string& p) {
+        return int(r.integer(x, p, "an integer in [1, 4096]", 1, 4096));
+    });
+}
+
 void readEmission(const JsonReader& r, const json& v, const std::string& ptr, EmissionSettings* em)
 {
     const JsonObject o(r, v, ptr,
@@ -320,7 +336,7 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     }
     const JsonObject o(r, doc, "/render",
                        {"camera", "lights", "grids", "volume", "colliders", "water", "ground", "points",
-                        "motion_blur", "samples", "step", "seed", "exposure"});
+                        "motion_blur", "fire_light", "samples", "step", "seed", "exposure"});
     if (const json* c = o.find("camera")) readCamera(r, *c, o.child("camera"), &s.camera);
     if (const json* l = o.find("lights")) {
         s.lights = LightSettings{};  // a lights block lists every light: no default key or sky
@@ -334,6 +350,7 @@ RenderSettings parseRenderSettings(const std::string& jsonText, const std::strin
     if (const json* g = o.find("ground")) readGround(r, *g, o.child("ground"), &s.ground);
     if (const json* p = o.find("points")) readPoints(r, *p, o.child("points"), &s.points);
     if (const json* m = o.find("motion_blur")) readMotionBlur(r, *m, o.child("motion_blur"), &s.motionBlur);
+    if (const json* f = o.find("fire_light")) readFireLight(r, *f, o.child("fire_light"), &s.fireLight);
     readOptional(o, "samples", &s.samples, [&](const json& x, const std::string& p) {
         return int(r.integer(x, p, "an integer in [1, 65536] (samples per pixel)", 1, 65536));
     });

@@ -128,6 +128,13 @@ struct MotionBlurSettings {
     double seconds() const { return double(shutter) * frameSeconds; }
 };
 
+// The volume's emission lighting its smoke and the surfaces (render/fire_light.h).
+struct FireLightSettings {
+    bool enabled = true;                 // when the volume emits
+    float scale = 1.f;                   // multiplies the gathered lights' intensity
+    int maxLights = 256;
+};
+
 struct RenderSettings {
     CameraSettings camera;
     LightSettings lights;
@@ -139,6 +146,7 @@ struct RenderSettings {
     // Drawn where the frame has them; "embers" is listed by default.
     std::vector<PointsSettings> points{PointsSettings{}};
     MotionBlurSettings motionBlur;
+    FireLightSettings fireLight;
     int samples = 4;                     // per pixel
     float stepVoxels = 0.5f;             // ray step, in voxels of the density grid
     uint32_t seed = 0;

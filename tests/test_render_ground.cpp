@@ -16,6 +16,7 @@
 #include "render/render_settings.h"
 #include "solver/core/errors.h"
 #include "render_test_grids.h"
+#include "render_test_calls.h"
 #include "test_render_support.h"
 
 namespace stoke {
@@ -64,15 +65,9 @@ protected:
         return p;
     }
 
-    // The one pixel of a camera at `eye` looking at `at`.
     static PixelValue look(const std::string& file, const RenderSettings& s, const Vec3& eye, const Vec3& at)
     {
-        const Vec3 up = std::fabs(normalize(at - eye).y) > 0.9f ? Vec3(0.f, 0.f, -1.f) : kUp;
-        RenderSettings settings = s;
-        settings.camera.up = up;
-        settings.lights.environment.up = kUp;
-        const Camera camera(eye, at, up, 0.001f, 1, 1);
-        return renderVdbFile(file, settings, camera, 1).at(0, 0);
+        return stoke_test::lookOnePixel(file, s, eye, at);
     }
 };
 
@@ -198,14 +193,7 @@ TEST_F(GroundRenderTest, WithoutAGroundAFrameRendersAsBefore)
 
 TEST_F(GroundRenderTest, GroundKeysAreValidated)
 {
-    auto error = [](const std::string& ground) {
-        try {
-            parseRenderSettings("{\"ground\": " + ground + "}", "s.json");
-        } catch (const SceneError& e) {
-            return std::string(e.what());
-        }
-        return std::string("no error");
-    };
+    auto error = [](const std::string& g) { return stoke_test::renderBlockError("{\"ground\": " + g + "}"); };
     EXPECT_EQ("s.json: /render/ground/hieght: unknown key (expected one of: albedo, checker, height, shadow_catcher)",
               error("{\"hieght\": 1}"));
     EXPECT_EQ("s.json: /render/ground/checker/size_m: expected a positive number (m), got 0",

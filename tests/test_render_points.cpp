@@ -28,6 +28,7 @@
 #include "solver/io/frame_fields.h"
 #include "solver/io/vdb_cache.h"
 #include "render_test_grids.h"
+#include "render_test_calls.h"
 #include "test_render_support.h"
 
 namespace stoke {
@@ -280,14 +281,7 @@ TEST_F(PointsRenderTest, BadPointsGridsAndKeysAreNamed)
                          "(an OpenVDB PointDataGrid)",
                   std::string(err.what()));
     }
-    auto error = [](const std::string& block) {
-        try {
-            parseRenderSettings(block, "s.json");
-        } catch (const SceneError& e) {
-            return std::string(e.what());
-        }
-        return std::string("no error");
-    };
+    const auto error = stoke_test::renderBlockError;
     EXPECT_EQ("s.json: /render/points/embers/radius_m: expected a positive number (m), got -1",
               error("{\"points\": {\"embers\": {\"radius_m\": -1}}}"));
     EXPECT_EQ("s.json: /render/points/foam/glow: unknown key (expected one of: blackbody, color, enabled, intensity, "
