@@ -78,9 +78,9 @@ case "$cmd" in
     # The campfire: simulated, then rendered (stoke run).
     "$BUILD_DIR/stoke" run "$ROOT/scenes/campfire.json" --out "$ROOT/out/campfire"
     echo "stoke.sh: the campfire is in $ROOT/out/campfire/:"
-    echo "  cache/campfire.0001.vdb ...    OpenVDB caches (density, temperature, vel, fuel, flame, embers);"
+    echo "  cache/campfire.0001.vdb ...    OpenVDB caches (density, temperature, vel, fuel, flame, embers, collider);"
     echo "                                 Blender: Add > Volume > Import OpenVDB; Houdini: a File SOP"
-    echo "  render/campfire.0001.exr ...   EXR frames (half RGBA, emission, scatter, Z)"
+    echo "  render/campfire.0001.exr ...   EXR frames (half RGBA, emission, scatter, points, Z)"
     echo "  preview/campfire.0001.png ...  sRGB previews, and preview/campfire.mp4 (the flipbook)"
     ;;
   test)

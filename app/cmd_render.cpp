@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
@@ -210,9 +211,35 @@ int cmdCompare(const CompareArgs& a)
 
 struct RenderBenchArgs {
     RenderBenchOptions options;
-    std::string resolution = "1280x720";
+    std::string resolution;  // default 1280x720; with --scene, the render block's
     int threads = 0;
+    std::string scene, cache;  // --scene: time the scene's cache frame and each feature's cost
+    int frame = -1, samples = 0;
 };
+
+// `stoke render-bench --scene SCENE.json`: the frame with every feature of its render block, and
+// each feature's cost (the time it saves when it alone is off).
+int cmdSceneRenderBench(const RenderBenchArgs& a)
+{
+    const Scene scene = loadScene(a.scene);
+    SceneBenchOptions o;
+    o.cacheDir = a.cache;
+    o.frame = a.frame;
+    o.samples = a.samples;
+    o.repeats = a.options.repeats;
+    o.quiet = a.options.quiet;
+    if (!a.resolution.empty()) std::tie(o.width, o.height) = parseResolution(a.resolution);
+    const SceneBenchResult r = runSceneRenderBench(sceneRenderRequest(scene), o);
+    std::printf("render benchmark: %s frame %d (%s), %dx%d, %d spp\n", a.scene.c_str(), r.frame, r.file.c_str(),
+                r.width, r.height, r.samples);
+    std::printf("  every feature %8.3f s  (read %.3f s, bake %.3f s, march %.3f s; best of %d)\n", r.seconds,
+                r.loadSeconds, r.bakeSeconds, r.marchSeconds, o.repeats);
+    for (const FeatureCost& f : r.features)
+        std::printf("  %-13s %+8.3f s  (%.1f%% of the frame; %.3f s without it)\n", f.name.c_str(),
+                    r.seconds - f.withoutSeconds, 100.0 * (r.seconds - f.withoutSeconds) / r.seconds,
+                    f.withoutSeconds);
+    return 0;
+}
 
 int cmdRenderBench(RenderBenchArgs a)
 {
@@ -220,7 +247,8 @@ int cmdRenderBench(RenderBenchArgs a)
     if (a.threads > 0)
         threads =
             std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(a.threads));
-    const auto [w, h] = parseResolution(a.resolution);
+    if (!a.scene.empty()) return cmdSceneRenderBench(a);
+    const auto [w, h] = parseResolution(a.resolution.empty() ? "1280x720" : a.resolution);
     a.options.width = w;
     a.options.height = h;
     const RenderBenchResult r = runRenderBench(a.options);
@@ -288,7 +316,16 @@ std::vector<Command> addRenderCommands(CLI::App& parent)
     b->add_option("--vdb", bench->options.vdbPath, "Render this VDB file (default: a synthetic fire frame)");
     b->add_option("--size", bench->options.syntheticResolution, "Resolution n of the synthetic n^3 fire frame")
         ->capture_default_str()->check(CLI::Range(8, 1024));
-    b->add_option("--resolution", bench->resolution, "Image size WxH in pixels")->capture_default_str();
+    b->add_option("--resolution", bench->resolution, "Image size WxH in pixels (default 1280x720; with --scene the "
+                                                     "render block's)");
+    b->add_option("--scene", bench->scene,
+                  "Time this scene's cache frame with its render block, and each feature's cost (the time it "
+                  "saves when it alone is off)");
+    b->add_option("--cache", bench->cache, "With --scene: the folder `stoke sim --out` wrote (default: output.dir)");
+    b->add_option("--frame", bench->frame, "With --scene: the frame (default: the last cache frame)")
+        ->check(CLI::NonNegativeNumber);
+    b->add_option("--spp", bench->samples, "With --scene: samples per pixel (default: the render block's)")
+        ->check(CLI::Range(1, 65536));
     b->add_option("--step", bench->options.stepVoxels, "Primary ray step in voxels (both renderers)")
         ->capture_default_str()->check(CLI::Range(0.05, 16.0));
     b->add_option("--repeats", bench->options.repeats, "Timed runs of each renderer (the best is reported)")

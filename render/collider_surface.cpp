@@ -100,7 +100,18 @@ SurfaceResponse ColliderSurface::shade(const Ray& ray, const SurfaceHit& hit) co
     }
     const EnvironmentSettings& env = m.lights.environment;
     if (!env.isBlack()) irradiance += skyIrradiance(env, n, m.skyUp) * m.smokeTransmittance(p, n, inf);
-    irradiance += m.fire->irradiance(p, n);
+    // The fire's light, hidden where the collider itself stands between (a log's underside).
+    struct Context {
+        const Impl* m;
+        Vec3 n;
+    } context{&m, n};
+    const auto hidden = [](const void* c, const Vec3& from, const Vec3& to) {
+        const Context& x = *static_cast<const Context*>(c);
+        const Vec3 d = to - from;
+        const float r = length(d);
+        return r > 0.f && x.m->occluded(from, x.n, d / r, r);
+    };
+    irradiance += m.fire->irradiance(p, n, hidden, &context);
 
     SurfaceResponse out;
     out.radiance = mul(m.albedo, irradiance) * (1.f / kPi);

@@ -3,7 +3,7 @@
 // "Sphere tracing", The Visual Computer 12(10), 1996; render/level_set_tracer.h) with trilinear
 // samples, its zero crossing refined by bisection, and shaded as a Lambertian reflector:
 // L = albedo / pi x (sum over lights of E cos(theta) T_smoke V_collider + E_sky(n) T_smoke(n) + E_fire(n)),
-// E_fire the fire's unshadowed light (render/fire_light.h).
+// E_fire the fire's light (render/fire_light.h), hidden by the collider itself.
 // The lights' transmittance through the smoke is a ray march through the shading volume's
 // extinction (the same sigma the camera rays see), so smoke shadows the character; the collider
 // shadows itself by a traced shadow ray. The sky's irradiance on a normal n is the closed form of

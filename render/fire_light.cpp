@@ -6,6 +6,7 @@
 #include <map>
 #include <tuple>
 
+#include "render/surface_shader.h"
 #include "solver/core/parallel.h"
 
 namespace stoke {
@@ -24,11 +25,15 @@ struct Cluster {
 
 }  // namespace
 
-Vec3 FireLights::irradiance(const Vec3& p, const Vec3& n) const
+Vec3 FireLights::irradiance(const Vec3& p, const Vec3& n, Occluded occluded, const void* context) const
 {
     Vec3 e;
+    if (lights.empty()) return e;
+    bool visible[kGroups];
+    for (int g = 0; g < kGroups; ++g) visible[g] = groupUsed[g] && !(occluded && occluded(context, p, groupCentre[g]));
     const float r2min = minDistanceM * minDistanceM;
     for (const FireLight& l : lights) {
+        if (!visible[l.group]) continue;
         const Vec3 d = l.positionWorld - p;
         const float r2 = dot(d, d);
         const float c = dot(n, d) / std::sqrt(std::max(r2, 1e-30f));
@@ -80,6 +85,8 @@ FireLights gatherFireLights(const VoxelBlocks& blocks, int em, const VolumeGrid&
         }
         if (int(clusters.size()) > maxLights && level < 16) continue;
         out.minDistanceM = float(0.5 * h * double(VoxelBlocks::kDim << level));
+        Vec3 centre;
+        double total = 0.0;
         for (const auto& entry : clusters) {
             const Cluster& c = entry.second;
             FireLight l;
@@ -87,12 +94,29 @@ FireLights gatherFireLights(const VoxelBlocks& blocks, int em, const VolumeGrid&
             l.positionWorld = grid.indexToWorld(l.positionIndex);
             l.intensity = c.intensity * float(dv * double(scale));
             out.lights.push_back(l);
+            centre += l.positionWorld * float(c.weight);
+            total += c.weight;
+        }
+        centre = centre * float(1.0 / total);
+        // The shadow groups: the four sides of the fire's centre in x and z.
+        Vec3 sum[FireLights::kGroups];
+        float weight[FireLights::kGroups] = {0.f, 0.f, 0.f, 0.f};
+        for (FireLight& l : out.lights) {
+            l.group = (l.positionWorld.x >= centre.x ? 1 : 0) + (l.positionWorld.z >= centre.z ? 2 : 0);
+            const float w = luminance(l.intensity);
+            sum[l.group] += l.positionWorld * w;
+            weight[l.group] += w;
+        }
+        for (int g = 0; g < FireLights::kGroups; ++g) {
+            out.groupUsed[g] = weight[g] > 0.f;
+            if (out.groupUsed[g]) out.groupCentre[g] = sum[g] * (1.f / weight[g]);
         }
         return out;
     }
 }
 
-void bakeFireLight(VoxelBlocks* blocks, const FireLights& fire, const VolumeGrid& grid, int channel)
+void bakeFireLight(VoxelBlocks* blocks, const FireLights& fire, const VolumeGrid& grid, int channel,
+                   const SurfaceShader* occluder)
 {
     if (fire.empty() || blocks->blockCount() == 0) return;
     const double h = grid.voxelSize();
@@ -135,8 +159,19 @@ void bakeFireLight(VoxelBlocks* blocks, const FireLights& fire, const VolumeGrid
                 const size_t at = latticeIndex(i, j, k);
                 if (!needed[at]) continue;
                 const Vec3 x(float(lo[0] + i * spacing), float(lo[1] + j * spacing), float(lo[2] + k * spacing));
+                bool visible[FireLights::kGroups];
+                const Vec3 xw = grid.indexToWorld(x);
+                for (int g = 0; g < FireLights::kGroups; ++g) {
+                    visible[g] = fire.groupUsed[g];
+                    if (!visible[g] || !occluder) continue;
+                    const Vec3 d = fire.groupCentre[g] - xw;
+                    const float r = length(d);
+                    SurfaceHit hit;
+                    visible[g] = !(r > 0.f && occluder->intersect(Ray{xw, d / r}, r, &hit));
+                }
                 Vec3 sum;
                 for (const FireLight& l : fire.lights) {
+                    if (!visible[l.group]) continue;
                     const Vec3 d = l.positionIndex - x;
                     const float r = length(d);
                     // The smoke between: midpoint steps of at most two voxels.

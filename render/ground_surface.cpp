@@ -86,7 +86,14 @@ Vec3 GroundSurface::irradiance(const Vec3& p, bool shadowed) const
     const EnvironmentSettings& env = mLights.environment;
     if (!env.isBlack())
         e += ColliderSurface::skyIrradiance(env, mUp, mUp) * (shadowed ? mSmoke.along(p, mUp, inf) : 1.f);
-    return e + mFire.irradiance(p, mUp);
+    if (!shadowed || !mOccluder) return e + mFire.irradiance(p, mUp);
+    const auto hidden = [](const void* self, const Vec3& from, const Vec3& to) {
+        const GroundSurface& g = *static_cast<const GroundSurface*>(self);
+        const Vec3 d = to - from;
+        const float r = length(d);
+        return r > 0.f && g.occluded(from, d / r, r);
+    };
+    return e + mFire.irradiance(p, mUp, hidden, this);
 }
 
 SurfaceResponse GroundSurface::shade(const Ray& ray, const SurfaceHit& hit) const

@@ -3,8 +3,8 @@
 // (render/collider_surface.h): L = albedo / pi x (sum over lights of E cos(theta) T_smoke V + E_sky
 // T_smoke(up) + E_fire), where the smoke's transmittance towards each light is a march through the
 // frame's extinction (render/smoke_transmittance.h), V is 0 where an occluder (the collider) hides
-// the light and E_fire is the fire's unshadowed light (render/fire_light.h). So the smoke and the
-// colliders cast their shadows on it. The albedo may alternate in a checker of squares aligned with
+// the light and E_fire is the fire's light (render/fire_light.h, hidden by the occluder too). So
+// the smoke and the colliders cast their shadows on it. The albedo may alternate in a checker of squares aligned with
 // the world axes most perpendicular to up (a pattern a viewer sees refracted through water).
 //
 // As a shadow catcher (the compositor's term) it is not drawn: its radiance is 0 and it passes the

@@ -187,7 +187,8 @@ void bakePointTransmittance(VoxelBlocks* blocks, const Vec3& lightIndex, double 
     });
 }
 
-ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& settings, const Vec3& skyUp)
+ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& settings, const Vec3& skyUp,
+                                 bool fireLightLater)
 {
     ShadingVolume sv;
     const VolumeSettings& vol = settings.volume;
@@ -251,7 +252,7 @@ ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& s
     if (fireLight) {
         sv.fire = gatherFireLights(sv.blocks, sv.emissionChannel, grid, settings.fireLight.scale,
                                    settings.fireLight.maxLights);
-        bakeFireLight(&sv.blocks, sv.fire, grid, sv.ambientChannel);
+        if (!fireLightLater) bakeFireLight(&sv.blocks, sv.fire, grid, sv.ambientChannel);
     }
     for (const ShadingLight& l : sv.lights) {
         if (l.kind == ShadingLight::Kind::Directional) {

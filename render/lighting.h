@@ -44,7 +44,10 @@ struct ShadingVolume {
 };
 
 // Builds every channel of the frame's volume. `skyUp` orients the sky gradient (world space).
-ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& settings, const Vec3& skyUp);
+// fireLightLater: gather the fire's lights but leave their bake into the smoke to the caller
+// (bakeFireLight with the frame's collider as the occluder, once it is loaded).
+ShadingVolume buildShadingVolume(const VolumeGrid& grid, const RenderSettings& settings, const Vec3& skyUp,
+                                 bool fireLightLater = false);
 
 // The transmittance of a directional light (index-space unit vector `toLight` pointing at it) into
 // channel `channel` of every voxel of the blocks, from the extinction in channel 0 (1/m).

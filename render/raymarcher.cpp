@@ -83,9 +83,11 @@ void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ra
             if (t > t1) break;
             const Vec3 p = o + d * float(t);
             if (blurred) {
-                // What is at p at `time` was at p - v time at the frame's time (to first order).
-                float v[3];
-                vol.velocity.sample(p, v);
+                // What is at p at `time` was at p - v time at the frame's time (to first order). The
+                // velocity of the nearest voxel: it moves the lookup by about a voxel, so a voxel's
+                // worth of velocity detail is below what the blur shows, at a third of a sample's cost.
+                const float* v =
+                    vol.velocity.voxel(int(std::lround(p.x)), int(std::lround(p.y)), int(std::lround(p.z)));
                 blocks.sample(p - Vec3(v[0], v[1], v[2]) * time, ch);
             } else {
                 blocks.sample(p, ch);

@@ -19,6 +19,7 @@
 
 #include "render/camera.h"
 #include "render/exr_output.h"
+#include "render/level_set_tracer.h"
 #include "render/render_job.h"
 #include "render/synthetic_volume.h"
 #include "render/volume_grid.h"
@@ -177,6 +178,91 @@ RenderBenchResult runRenderBench(const RenderBenchOptions& o)
         std::error_code ec;
         fs::remove_all(tmpDir, ec);
     }
+    return r;
+}
+
+SceneBenchResult runSceneRenderBench(const RenderRequest& request, const SceneBenchOptions& o)
+{
+    SceneBenchResult r;
+    const std::string cacheDir = o.cacheDir.empty() ? request.outputDir : o.cacheDir;
+    r.frame = o.frame;
+    if (r.frame < 0)
+        for (int f = request.endFrame; f >= request.startFrame && r.frame < 0; --f)
+            if (fs::exists(cacheFramePath(cacheDir, request.name, f))) r.frame = f;
+    if (r.frame < 0)
+        throw IoError("no cache frames of scene '" + request.name + "' in " + cacheDir +
+                      "/cache; run `stoke sim` first or pass --cache");
+    r.file = cacheFramePath(cacheDir, request.name, r.frame);
+    if (!fs::exists(r.file)) throw IoError(r.file + ": missing cache frame " + std::to_string(r.frame));
+
+    RenderSettings all = request.settings;
+    if (o.samples > 0) all.samples = o.samples;
+    if (o.width > 0) {
+        all.camera.width = o.width;
+        all.camera.height = o.height;
+    }
+    r.width = all.camera.width;
+    r.height = all.camera.height;
+    r.samples = all.samples;
+    const Camera camera = makeCamera(all.camera, request.domainMin, request.domainMax, request.sceneFile);
+
+    auto best = [&](const RenderSettings& s, const std::string& what, FrameTimes* times) {
+        double seconds = 1e30;
+        for (int rep = 0; rep < o.repeats; ++rep) {
+            FrameTimes t;
+            renderVdbFile(r.file, s, camera, r.frame, &t);
+            const double total = t.loadSeconds + t.bakeSeconds + t.marchSeconds;
+            if (!o.quiet)
+                std::fprintf(stderr, "bench render: %s, run %d/%d %.3f s\n", what.c_str(), rep + 1, o.repeats, total);
+            if (total < seconds) {
+                seconds = total;
+                if (times) *times = t;
+            }
+        }
+        return seconds;
+    };
+    FrameTimes t;
+    r.seconds = best(all, "every feature", &t);
+    r.loadSeconds = t.loadSeconds;
+    r.bakeSeconds = t.bakeSeconds;
+    r.marchSeconds = t.marchSeconds;
+
+    // Each feature the block turns on, turned off alone.
+    std::vector<std::pair<std::string, RenderSettings>> without;
+    auto has = [&](const std::string& grid) { return LevelSetTracer::fileHasGrid(r.file, grid); };
+    const bool anyPoints = std::any_of(all.points.begin(), all.points.end(),
+                                       [&](const PointsSettings& p) { return p.enabled && has(p.grid); });
+    if (anyPoints) {
+        RenderSettings s = all;
+        for (PointsSettings& p : s.points) p.enabled = false;
+        without.push_back({"points", s});
+    }
+    if (all.motionBlur.shutter > 0.f) {
+        RenderSettings s = all;
+        s.motionBlur.shutter = 0.f;
+        without.push_back({"motion blur", s});
+    }
+    if (all.ground.enabled) {
+        RenderSettings s = all;
+        s.ground.enabled = false;
+        without.push_back({"ground", s});
+    }
+    if (all.fireLight.enabled && all.volume.emission.enabled) {
+        RenderSettings s = all;
+        s.fireLight.enabled = false;
+        without.push_back({"fire light", s});
+    }
+    if (all.colliders.enabled && has(all.grids.collider)) {
+        RenderSettings s = all;
+        s.colliders.enabled = false;
+        without.push_back({"colliders", s});
+    }
+    if (all.water.enabled && has(all.grids.surface)) {
+        RenderSettings s = all;
+        s.water.enabled = false;
+        without.push_back({"water", s});
+    }
+    for (const auto& [name, s] : without) r.features.push_back({name, best(s, "without " + name, nullptr)});
     return r;
 }
 

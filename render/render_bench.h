@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace stoke {
 
@@ -29,5 +30,35 @@ struct RenderBenchResult {
 };
 
 RenderBenchResult runRenderBench(const RenderBenchOptions& options);
+
+struct RenderRequest;
+
+// `stoke render-bench --scene SCENE.json`: one cache frame of the scene rendered with its render
+// block (its lights, surfaces, points, blur), then again with each feature it turns on turned off
+// in turn, so that each feature's cost is measured in the same run.
+struct SceneBenchOptions {
+    std::string cacheDir;            // empty: the request's outputDir
+    int frame = -1;                  // -1: the last cache frame found in the scene's range
+    int samples = 0;                 // 0: the render block's
+    int width = 0, height = 0;       // 0: the render block's
+    int repeats = 3;
+    bool quiet = false;
+};
+
+struct FeatureCost {
+    std::string name;                // "points", "motion blur", "ground", "fire light", "colliders", "water"
+    double withoutSeconds = 0.0;     // best time with this feature off
+};
+
+struct SceneBenchResult {
+    std::string file;
+    int frame = 0, width = 0, height = 0, samples = 0;
+    double seconds = 0.0;            // best of the repeats with every feature on: load + bake + march
+    double loadSeconds = 0.0, bakeSeconds = 0.0, marchSeconds = 0.0;
+    std::vector<FeatureCost> features;  // the features the render block turns on
+};
+
+// Throws IoError when the frame is missing.
+SceneBenchResult runSceneRenderBench(const RenderRequest& request, const SceneBenchOptions& options);
 
 }  // namespace stoke

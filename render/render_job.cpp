@@ -113,7 +113,8 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     const double load = secondsSince(t0);
     t0 = Clock::now();
     const Vec3 skyUp = normalize(skyUpOf(settings));
-    const ShadingVolume volume = buildShadingVolume(grid, volumeSettings, skyUp);
+    // The fire's light in the smoke is baked once the collider that hides it is loaded (below).
+    ShadingVolume volume = buildShadingVolume(grid, volumeSettings, skyUp, /*fireLightLater=*/true);
     const double bake = secondsSince(t0);
     t0 = Clock::now();
     // The frame's collider and liquid surface, drawn when the settings want them and the file has
@@ -156,6 +157,10 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     }
     const double loadCollider = secondsSince(t0);
     t0 = Clock::now();
+    if (!volume.fire.empty())
+        bakeFireLight(&volume.blocks, volume.fire, grid, volume.ambientChannel, collider.get());
+    const double bakeFire = secondsSince(t0);
+    t0 = Clock::now();
     MarchSettings march;
     march.samples = settings.samples;
     march.stepVoxels = settings.stepVoxels;
@@ -167,7 +172,7 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
     Film film(camera.width(), camera.height());
     film.setHasPoints(hasPoints);
     marcher.render(&film, onTile);
-    if (times) *times = {load + loadCollider, bake, secondsSince(t0)};
+    if (times) *times = {load + loadCollider, bake + bakeFire, secondsSince(t0)};
     return film;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "solver/core/array3.h"
 #include "solver/core/parallel.h"
@@ -22,14 +23,24 @@ float smoothstep(float e0, float e1, float x)
 
 GridSpec unitCube(int n) { return GridSpec{n, n, n, 1.f / float(n), Vec3(0.f, 0.f, 0.f)}; }
 
+// The frame's velocity and embers, when it has them.
+struct Motion {
+    const Array3<Vec3>* velocity = nullptr;
+    PointsField embers;
+};
+
 void writeFields(const std::string& path, const GridSpec& g, int frame, const char* scene, Array3f* density,
-                 Array3f* temperature, Array3f* flame, bool zUp = false)
+                 Array3f* temperature, Array3f* flame, bool zUp = false, const Motion* motion = nullptr)
 {
     FrameFields fields;
     fields.grid = g;
     fields.zUp = zUp;
     fields.scalars = {{"density", density, 0.f, 0.f}, {"temperature", temperature, kAmbientK, 0.5f}};
     if (flame) fields.scalars.push_back({"flame", flame, 0.f, 0.f});
+    if (motion) {
+        fields.vectors.push_back({"vel", motion->velocity, 0.f});
+        fields.points.push_back(motion->embers);
+    }
     fields.numberMeta = {{"frame", double(frame)}, {"ambient_temperature_K", double(kAmbientK)},
                          {"voxel_size_m", double(g.dx)}};
     fields.stringMeta = {{"scene", scene}};
@@ -38,10 +49,11 @@ void writeFields(const std::string& path, const GridSpec& g, int frame, const ch
 
 }  // namespace
 
-void writeSyntheticFireFrame(const std::string& path, int n, int frame, bool zUp)
+void writeSyntheticFireFrame(const std::string& path, int n, int frame, bool zUp, bool motion)
 {
     const GridSpec g = unitCube(n);
     Array3f density(n, n, n, 0.f), temperature(n, n, n, kAmbientK), flame(n, n, n, 0.f);
+    Array3<Vec3> velocity(motion ? n : 0, motion ? n : 0, motion ? n : 0);
     const float phase = 0.7f * float(frame);
     parallelFor(n, [&](int k) {
         for (int j = 0; j < n; ++j) {
@@ -69,10 +81,40 @@ void writeSyntheticFireFrame(const std::string& path, int n, int frame, bool zUp
                 density(i, j, k) = d > 0.003f ? d : 0.f;
                 flame(i, j, k) = f > 0.003f ? f : 0.f;
                 temperature(i, j, k) = kAmbientK + 1550.f * std::pow(f, 0.6f) + 250.f * soot;
+                // Rising fastest in the flame, with the column's sway.
+                if (motion) velocity(i, j, k) = Vec3(0.3f * dx, 0.4f + 1.6f * f + 0.8f * soot, 0.3f * dz);
             }
         }
     });
-    writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame, zUp);
+    if (!motion) {
+        writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame, zUp);
+        return;
+    }
+    // Embers on a spiral up the plume, cooling as they rise, flung outwards a little.
+    constexpr int kEmbers = 400;
+    std::vector<float> px(kEmbers), py(kEmbers), pz(kEmbers), vx(kEmbers), vy(kEmbers), vz(kEmbers), kelvin(kEmbers);
+    for (int e = 0; e < kEmbers; ++e) {
+        const float u = (float(e) + 0.5f) / float(kEmbers);
+        const float ang = 2.39996f * float(e) + 0.2f * float(frame);  // the golden angle
+        const float r = 0.05f + 0.2f * u;
+        px[size_t(e)] = 0.5f + r * std::cos(ang);
+        py[size_t(e)] = 0.2f + 0.7f * u;
+        pz[size_t(e)] = 0.5f + r * std::sin(ang);
+        vx[size_t(e)] = 0.4f * std::cos(ang);
+        vy[size_t(e)] = 1.2f + 0.8f * (1.f - u);
+        vz[size_t(e)] = 0.4f * std::sin(ang);
+        kelvin[size_t(e)] = 1500.f - 700.f * u;
+    }
+    Motion m;
+    m.velocity = &velocity;
+    m.embers.name = "embers";
+    m.embers.count = size_t(kEmbers);
+    m.embers.px = px.data();
+    m.embers.py = py.data();
+    m.embers.pz = pz.data();
+    m.embers.vec3Attributes.push_back({"v", {vx.data(), vy.data(), vz.data()}});
+    m.embers.floatAttributes.push_back({"temperature", kelvin.data()});
+    writeFields(path, g, frame, "synthetic_fire", &density, &temperature, &flame, zUp, &m);
 }
 
 void writeSyntheticSmokeFrame(const std::string& path, int n, int frame, bool zUp)

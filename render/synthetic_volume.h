@@ -10,8 +10,9 @@ namespace stoke {
 
 // An n^3 fire-like frame: a flickering flame cone (`flame`, 0..1), `temperature` in kelvin
 // (ambient 293.15 K, about 1850 K in the core) and soot `density` rising above it.
-// zUp: written Z-up (output.up_axis "z").
-void writeSyntheticFireFrame(const std::string& path, int n, int frame = 1, bool zUp = false);
+// zUp: written Z-up (output.up_axis "z"). motion: also the rising `vel` (m/s) and 400 `embers`
+// (points with `v` and `temperature`), for the renderer's motion blur and points.
+void writeSyntheticFireFrame(const std::string& path, int n, int frame = 1, bool zUp = false, bool motion = false);
 
 // An n^3 smoke frame: a puff that rises and spreads with the frame number, its surface broken by
 // travelling waves (`density`, 0..1), and `temperature` 293.15 K plus up to 150 K inside it.

@@ -58,7 +58,8 @@ add_custom_target(render_goldens
 stoke_add_test(test_render_collider SOURCES test_render_collider.cpp LIBS stoke_render OpenVDB::openvdb)
 stoke_add_test(test_render_ground SOURCES test_render_ground.cpp LIBS stoke_render OpenVDB::openvdb)
 # The fire's light on its smoke and the ground.
-stoke_add_test(test_render_fire_light SOURCES test_render_fire_light.cpp LIBS stoke_render OpenVDB::openvdb TBB::tbb)
+stoke_add_test(test_render_fire_light SOURCES test_render_fire_light.cpp
+  LIBS stoke_render OpenVDB::openvdb TBB::tbb)
 # Points (embers, foam) as small spheres with analytic motion blur; the volume's motion blur.
 stoke_add_test(test_render_points SOURCES test_render_points.cpp test_render_motion_blur.cpp
   LIBS stoke_render stoke_io OpenVDB::openvdb OpenImageIO::OpenImageIO)

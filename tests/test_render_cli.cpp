@@ -387,5 +387,26 @@ TEST_F(RenderCliTest, RenderBenchReportsStokesTimeAndVdbRendersOrWhyNot)
     EXPECT_TRUE(contains(r.output, "  vdb_render ")) << r.output;
 }
 
+TEST_F(RenderCliTest, RenderBenchOfASceneReportsEachFeaturesCost)
+{
+    fs::create_directories(mDir / "cache");
+    writeSyntheticFireFrame(cacheFramePath(mDir.string(), "render_features", 1), 24, 1, false, /*motion=*/true);
+    const CommandResult r = runStoke("render-bench --scene '" + scenePath("render_features.json") + "' --cache '" +
+                                     mDir.string() + "' --resolution 32x18 --spp 1 --repeats 1 -q");
+    ASSERT_EQ(0, r.status) << r.output;
+    EXPECT_TRUE(contains(r.output, "frame 1 (" + cacheFramePath(mDir.string(), "render_features", 1) +
+                                       "), 32x18, 1 spp"))
+        << r.output;
+    for (const char* feature : {"every feature", "points", "motion blur", "ground", "fire light"})
+        EXPECT_TRUE(contains(r.output, std::string("  ") + feature + " ")) << feature << "\n" << r.output;
+    EXPECT_FALSE(contains(r.output, "colliders")) << "the frame has none: " << r.output;
+    const CommandResult missing = runStoke("render-bench --scene '" + scenePath("render_features.json") +
+                                           "' --cache '" + path("nowhere") + "' -q");
+    EXPECT_EQ(1, missing.status);
+    EXPECT_TRUE(contains(missing.output, "no cache frames of scene 'render_features' in " + path("nowhere") +
+                                             "/cache; run `stoke sim` first or pass --cache"))
+        << missing.output;
+}
+
 }  // namespace
 }  // namespace stoke

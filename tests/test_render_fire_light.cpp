@@ -1,6 +1,7 @@
 // The fire's light (render/fire_light.h) against closed forms: an emitting cube of known emission
 // coefficient j and volume V is one light of intensity I = j V at its centroid; the ground 0.3 m
-// below it receives I / h^2 (its radiance albedo I / (pi h^2) within 1%); a thin smoke slab above
+// below it receives I / h^2 (its radiance albedo I / (pi h^2) within 1%), and nothing where a
+// collider ball stands between; a thin smoke slab above
 // it in-scatters albedo sigma I / (4 pi) times the integral of 1 / r^2 along a camera ray through
 // it (within 3%); the synthetic fire's smoke above the flame is brighter in the scatter layer with
 // the fire's light than without, and the same bytes come out of 1 and 2 threads; the block's keys
@@ -112,6 +113,19 @@ TEST_F(FireLightTest, TheGroundBelowReceivesIntensityOverDistanceSquared)
     // fire_light off: the ground is black.
     s.fireLight.enabled = false;
     EXPECT_EQ(0.f, look(file, s, below + Vec3(0.f, 0.1f, 0.5f), below).scatter.x);
+    // A collider ball between the emitter and that point hides the light from it, not from a point
+    // 0.25 m aside (which sees the emitter past the ball).
+    s.fireLight.enabled = true;
+    openvdb::FloatGrid::Ptr flame = stoke_test::densityBoxes({kEmitter});
+    flame->setName("flame");
+    const std::string shaded = path("shaded.vdb");
+    stoke_test::writeGrids(shaded, {stoke_test::densityBoxes({}), flame,
+                                    stoke_test::sphereLevelSet(kEmitterCentre - Vec3(0.f, 0.15f, 0.f), 0.06f,
+                                                               "collider")});
+    EXPECT_EQ(0.f, look(shaded, s, below + Vec3(0.f, 0.1f, 0.5f), below).scatter.x);
+    const Vec3 aside = below + Vec3(0.25f, 0.f, 0.f);
+    EXPECT_NEAR(1.0, double(look(shaded, s, aside + Vec3(0.f, 0.1f, 0.5f), aside).scatter.x) /
+                         double(look(file, s, aside + Vec3(0.f, 0.1f, 0.5f), aside).scatter.x), 1e-4);
 }
 
 TEST_F(FireLightTest, AThinSmokeSlabAboveInScattersTheLightAlongTheRay)

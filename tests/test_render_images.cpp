@@ -50,14 +50,15 @@ std::string compareArgs(const std::string& a, const std::string& b)
 
 class GoldenTest : public ScratchTest {
 protected:
-    // Writes synthetic frames first..last of `kind` into DIR/cache/<scene>.000N.vdb.
-    void writeCache(const std::string& scene, bool fire, int first, int last, int n)
+    // Writes synthetic frames first..last of `kind` into DIR/cache/<scene>.000N.vdb (a fire with
+    // `motion` has its velocity and embers).
+    void writeCache(const std::string& scene, bool fire, int first, int last, int n, bool motion = false)
     {
         fs::create_directories(mDir / "cache");
         for (int f = first; f <= last; ++f) {
             const std::string p = cacheFramePath(mDir.string(), scene, f);
             if (fire)
-                writeSyntheticFireFrame(p, n, f);
+                writeSyntheticFireFrame(p, n, f, /*zUp=*/false, motion);
             else
                 writeSyntheticSmokeFrame(p, n, f);
         }
@@ -98,6 +99,17 @@ TEST_F(GoldenTest, FireFramesMatchTheGoldens)
                                      "' -q");
     ASSERT_EQ(0, r.status) << r.output;
     for (const char* stem : {"render_fire.0001", "render_fire.0002"}) checkAgainstGolden(stem);
+}
+
+// Embers (motion-blurred points), the volume's motion blur, a checkered ground and the fire's light,
+// all in one frame.
+TEST_F(GoldenTest, FeatureFrameMatchesItsGolden)
+{
+    writeCache("render_features", true, 1, 1, 48, /*motion=*/true);
+    const CommandResult r = runStoke("render '" + scenePath("render_features.json") + "' --cache '" +
+                                     mDir.string() + "' -q");
+    ASSERT_EQ(0, r.status) << r.output;
+    checkAgainstGolden("render_features.0001");
 }
 
 TEST_F(GoldenTest, BlenderFireFrameMatchesItsGolden)
