@@ -25,6 +25,8 @@ public:
     int width() const { return mWidth; }
     int height() const { return mHeight; }
     float fovDeg() const { return mFovDeg; }
+    // The angle one pixel spans at the image's centre, radians.
+    float pixelAngle() const { return 2.f * mTanHalf / float(mHeight); }
     const Vec3& position() const { return mPosition; }
     const Vec3& forward() const { return mForward; }
     const Vec3& lookAt() const { return mLookAt; }

@@ -1,6 +1,7 @@
 // The ground plane, traced and shaded (see ground_surface.h).
 #include "render/ground_surface.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -15,12 +16,27 @@ Vec3 mul(const Vec3& a, const Vec3& b) { return Vec3(a.x * b.x, a.y * b.y, a.z *
 
 float luminance(const Vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
+// The integral from 0 to u of the square wave that is +1 on [2n, 2n + 1) and -1 on [2n + 1, 2n + 2).
+double triangle(double u)
+{
+    const double m = u - 2.0 * std::floor(0.5 * u);  // in [0, 2)
+    return 1.0 - std::fabs(m - 1.0);
+}
+
+// The square wave's mean over [u - w / 2, u + w / 2] (w in squares); the wave itself for w = 0.
+double filteredSquare(double u, double w)
+{
+    if (!(w > 1e-6)) return std::fmod(std::fabs(std::floor(u)), 2.0) < 0.5 ? 1.0 : -1.0;
+    return (triangle(u + 0.5 * w) - triangle(u - 0.5 * w)) / w;
+}
+
 }  // namespace
 
 GroundSurface::GroundSurface(const GroundSettings& settings, const LightSettings& lights, const Vec3& up,
-                             const VolumeGrid& grid, const ShadingVolume& volume, const SurfaceShader* occluder)
+                             const VolumeGrid& grid, const ShadingVolume& volume, const SurfaceShader* occluder,
+                             float pixelAngle)
     : mSettings(settings), mLights(lights), mUp(normalize(up)), mSmoke(grid, volume), mFire(volume.fire),
-      mOccluder(occluder), mLiftM(float(grid.voxelSize()))
+      mOccluder(occluder), mPixelAngle(pixelAngle), mLiftM(float(grid.voxelSize()))
 {
     // The checker's axes: the world axis least aligned with up, made perpendicular to it, and the
     // third; for up = +y (or +z) they are world axes, so the squares line up with the scene.
@@ -45,12 +61,17 @@ bool GroundSurface::intersect(const Ray& ray, float tMax, SurfaceHit* hit) const
     return true;
 }
 
-Vec3 GroundSurface::albedoAt(const Vec3& p) const
+Vec3 GroundSurface::albedoAt(const Vec3& p, float footprintU, float footprintV) const
 {
     if (!(mSettings.checkerSize > 0.f)) return mSettings.albedo;
-    const double a = std::floor(double(dot(p, mTangent)) / double(mSettings.checkerSize));
-    const double b = std::floor(double(dot(p, mBitangent)) / double(mSettings.checkerSize));
-    return std::fmod(std::fabs(a + b), 2.0) < 0.5 ? mSettings.albedo : mSettings.albedo2;
+    // The checker is (1 + s(u) s(v)) / 2 of albedo and the rest albedo2, s the square wave of the
+    // squares' parity along each axis; a box filter of a product of functions of u and of v is the
+    // product of their filtered values.
+    const double size = double(mSettings.checkerSize);
+    const double su = filteredSquare(double(dot(p, mTangent)) / size, double(footprintU) / size);
+    const double sv = filteredSquare(double(dot(p, mBitangent)) / size, double(footprintV) / size);
+    const float first = float(0.5 * (1.0 + su * sv));
+    return mSettings.albedo * first + mSettings.albedo2 * (1.f - first);
 }
 
 bool GroundSurface::occluded(const Vec3& p, const Vec3& toLight, float distance) const
@@ -108,7 +129,20 @@ SurfaceResponse GroundSurface::shade(const Ray& ray, const SurfaceHit& hit) cons
         out.ends = true;
         return out;
     }
-    out.radiance = mul(albedoAt(hit.position), lit) * (1.f / kPi);
+    // The ray's footprint on the plane: a pixel's angle times the distance, stretched by 1 / cos
+    // along the view's direction in the plane.
+    float wu = 0.f, wv = 0.f;
+    if (mPixelAngle > 0.f) {
+        const float across = hit.t * mPixelAngle;
+        const float c = std::max(0.02f, std::fabs(dot(ray.dir, mUp)));
+        Vec3 along = ray.dir - mUp * dot(ray.dir, mUp);
+        const float len = length(along);
+        along = len > 0.f ? along / len : mTangent;
+        const float au = dot(along, mTangent), av = dot(along, mBitangent);
+        wu = across * std::sqrt(au * au / (c * c) + (1.f - au * au));
+        wv = across * std::sqrt(av * av / (c * c) + (1.f - av * av));
+    }
+    out.radiance = mul(albedoAt(hit.position, wu, wv), lit) * (1.f / kPi);
     out.transmission = 0.f;
     return out;
 }

@@ -131,7 +131,7 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
         if (settings.water.enabled) liquid = LiquidSurface::load(vdbPath, settings, grid, volume, skyUp);
         if (settings.ground.enabled)
             ground = std::make_unique<GroundSurface>(settings.ground, settings.lights, skyUp, grid, volume,
-                                                     collider.get());
+                                                     collider.get(), camera.pixelAngle());
         for (const PointsSettings& p : settings.points)
             if (p.enabled)
                 if (auto s = PointsSurface::load(vdbPath, p, settings, grid, volume, skyUp))

@@ -3,8 +3,8 @@
 // directional light and a constant sky it is Lambertian, albedo (E cos(theta) / pi + L_sky); a smoke
 // slab above it shades it by exp(-sigma d); a collider sphere's shadow leaves it only the sky; as a
 // shadow catcher it passes the shadowed over the unshadowed light and draws nothing; its checker
-// alternates; seen through a water slab it is dimmed by (1 - F)^2 exp(-sigma_a d); frames without a
-// ground render as before; its keys are validated.
+// alternates, and is box filtered over a ray's footprint; seen through a water slab it is dimmed by
+// (1 - F)^2 exp(-sigma_a d); frames without a ground render as before; its keys are validated.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +12,8 @@
 
 #include "render/camera.h"
 #include "render/ground_surface.h"
+#include "render/lighting.h"
+#include "render/volume_grid.h"
 #include "render/render_job.h"
 #include "render/render_settings.h"
 #include "solver/core/errors.h"
@@ -156,6 +158,26 @@ TEST_F(GroundRenderTest, TheCheckerAlternatesAlongTheWorldAxes)
     EXPECT_NEAR(0.1f / kPi, c, 1e-5f);
     EXPECT_NEAR(0.6f / kPi, d, 1e-5f);
     EXPECT_NEAR(0.1f / kPi, e, 1e-5f);
+}
+
+TEST_F(GroundRenderTest, TheCheckerIsBoxFilteredOverTheRaysFootprint)
+{
+    const std::string file = frame("open.vdb", {stoke_test::densityBoxes({})});
+    RenderSettings s = oneLight(kUp, 1.f, Vec3());
+    s.ground.checkerSize = 0.1f;
+    s.ground.albedo2 = Vec3(0.1f, 0.1f, 0.1f);
+    const VolumeGrid grid(file, VolumeGrid::Request{s.grids, false, false, false});
+    const ShadingVolume sv = buildShadingVolume(grid, s, kUp);
+    const GroundSurface g(s.ground, s.lights, kUp, grid, sv, nullptr);
+    const Vec3 centre(0.05f, kHeight, 0.05f);  // the middle of an albedo square
+    EXPECT_FLOAT_EQ(0.6f, g.albedoAt(centre).x);
+    // A footprint inside the square changes nothing; one of two squares a side is exactly the mean,
+    // and a wide one is the mean within 1%.
+    EXPECT_NEAR(0.6f, g.albedoAt(centre, 0.05f, 0.05f).x, 1e-6f);
+    EXPECT_NEAR(0.35f, g.albedoAt(centre, 0.2f, 0.2f).x, 1e-6f);
+    EXPECT_NEAR(0.35f, g.albedoAt(centre + Vec3(0.013f, 0.f, 0.037f), 1.37f, 2.9f).x, 0.0035f);
+    // Over two squares along one axis alone it is the mean too: s(u) averages to 0 there.
+    EXPECT_NEAR(0.35f, g.albedoAt(centre, 0.2f, 0.f).x, 1e-6f);
 }
 
 TEST_F(GroundRenderTest, SeenThroughAWaterSlabItIsDimmedByFresnelAndBeerLambert)
