@@ -47,7 +47,7 @@ private:
     bool occluded(const Vec3& p, const Vec3& toLight, float distance) const;
 
     GroundSettings mSettings;
-    const LightSettings& mLights;
+    LightSettings mLights;
     Vec3 mUp, mTangent, mBitangent;
     SmokeTransmittance mSmoke;
     const FireLights& mFire;

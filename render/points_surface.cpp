@@ -131,10 +131,23 @@ PointsSurface::PointsSurface(std::vector<Vec3> positions, std::vector<Vec3> velo
     : mImpl(std::make_unique<Impl>())
 {
     Impl& m = *mImpl;
+    velocities.resize(positions.size(), Vec3());
+    kelvin.resize(positions.size(), 0.f);
+    // Non-finite points (a blown-up simulation's) are dropped: they cannot be binned or drawn.
+    auto finite = [](const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); };
+    size_t kept = 0;
+    for (size_t n = 0; n < positions.size(); ++n) {
+        if (!finite(positions[n]) || !finite(velocities[n]) || !std::isfinite(kelvin[n])) continue;
+        positions[kept] = positions[n];
+        velocities[kept] = velocities[n];
+        kelvin[kept] = kelvin[n];
+        ++kept;
+    }
+    positions.resize(kept);
+    velocities.resize(kept);
+    kelvin.resize(kept);
     m.p = std::move(positions);
     m.v = std::move(velocities);
-    if (m.v.size() != m.p.size()) m.v.assign(m.p.size(), Vec3());
-    kelvin.resize(m.p.size(), 0.f);
     m.radius = points.radius;
     m.halfShutter = float(0.5 * settings.motionBlur.seconds());
     m.scatter = points.scatter;
@@ -244,15 +257,20 @@ SurfaceResponse PointsSurface::shade(const Ray& ray, const SurfaceHit& hit) cons
 {
     const Impl& m = *mImpl;
     const uint32_t n = hit.primitive;
+    SurfaceResponse out;
+    out.pointsLayer = true;
+    out.continuation = ray;
+    out.transmission = 1.f;
+    if (n >= m.p.size()) return out;  // not one of this set's hits: let the light pass
     float depth = 0.f;
     const float f = coverage(ray, m.p[n], m.v[n], m.radius, m.halfShutter, &depth);
     Vec3 radiance = m.emitted[n];
     if (m.scatter) radiance += m.scattered(hit.position, -ray.dir);
-    SurfaceResponse out;
     out.radiance = radiance * f;
     out.transmission = 1.f - f;
-    out.continuation = Ray{hit.position + ray.dir * kPastM, ray.dir};
-    out.pointsLayer = true;
+    // Past the point by more than the rounding of its depth at this distance from the origin.
+    const float past = std::max(kPastM, 1e-6f * (length(hit.position) + length(ray.origin)));
+    out.continuation = Ray{hit.position + ray.dir * past, ray.dir};
     return out;
 }
 

@@ -14,7 +14,8 @@ namespace stoke {
 namespace {
 
 constexpr int kMaxChannels = 64;
-constexpr int kMaxSurfaceHits = 8;  // surfaces crossed by one camera ray before it gives up
+// Surfaces crossed by one camera ray before it gives up (each ember it passes is one).
+constexpr int kMaxSurfaceHits = 32;
 
 Vec3 mul(const Vec3& a, const Vec3& b) { return Vec3(a.x * b.x, a.y * b.y, a.z * b.z); }
 
@@ -46,8 +47,9 @@ int Raymarcher::tileCount() const
 namespace {
 
 // Marches one ray segment [0, tMaxWorld) through the volume (world ray, unit direction).
+// recordDepth: the segment continues the camera ray unbent, `depthOffset` metres from the camera.
 void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ray, float tMaxWorld, float jitter,
-                 float stepVoxels, const Vec3& cameraForward, bool recordDepth, float time,
+                 float stepVoxels, const Vec3& cameraForward, bool recordDepth, float depthOffset, float time,
                  VolumeGrid::SpanMarcher* marcher, RayState* st)
 {
     const Vec3 rawDir = grid.worldToIndexDirection(ray.dir);
@@ -122,7 +124,7 @@ void marchVolume(const VolumeGrid& grid, const ShadingVolume& vol, const Ray& ra
             }
             const float after = st->transmittance * segmentT;
             if (recordDepth && std::isinf(st->depth) && 1.f - after >= Raymarcher::kDepthOpacity)
-                st->depth = float(t / double(indexPerMetre)) * dot(ray.dir, cameraForward);
+                st->depth = (depthOffset + float(t / double(indexPerMetre))) * dot(ray.dir, cameraForward);
             st->transmittance = after;
             if (st->done()) return;
         }
@@ -135,19 +137,31 @@ PixelValue Raymarcher::traceRay(const Ray& ray, float jitter, VolumeGrid::SpanMa
 {
     RayState st;
     Ray cur = ray;
+    // The ray stays the camera's, unbent, across points (they only pass light on); `travelled` is
+    // how far along it the current segment starts.
+    bool unbent = true;
+    float travelled = 0.f;
     for (int hit = 0; hit <= kMaxSurfaceHits; ++hit) {
         SurfaceHit surface;
         const bool hitSurface =
             mSurface && hit < kMaxSurfaceHits &&
             mSurface->intersect(cur, std::numeric_limits<float>::infinity(), &surface);
         const float tMax = hitSurface ? surface.t : std::numeric_limits<float>::infinity();
-        marchVolume(mGrid, mVolume, cur, tMax, jitter, mSettings.stepVoxels, mCamera.forward(), hit == 0, time,
-                    marcher, &st);
+        marchVolume(mGrid, mVolume, cur, tMax, jitter, mSettings.stepVoxels, mCamera.forward(), unbent, travelled,
+                    time, marcher, &st);
         if (!hitSurface || st.done()) break;
         const SurfaceResponse r = mSurface->shade(cur, surface);
         (r.pointsLayer ? st.points : st.scatter) += r.radiance * st.transmittance;
-        if (hit == 0 && std::isinf(st.depth)) st.depth = surface.t * dot(cur.dir, mCamera.forward());
+        // A surface marks the depth; a point only where it covers the ray enough (not a faint
+        // streak's tail).
+        const bool marks = !r.pointsLayer || 1.f - r.transmission >= kDepthOpacity;
+        if (unbent && marks && std::isinf(st.depth))
+            st.depth = (travelled + surface.t) * dot(cur.dir, mCamera.forward());
         st.transmittance *= r.transmission;
+        if (r.pointsLayer)
+            travelled += length(r.continuation.origin - cur.origin);
+        else
+            unbent = false;
         cur = r.continuation;
         if (st.done() || r.ends) break;
     }

@@ -137,15 +137,20 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
                 if (auto s = PointsSurface::load(vdbPath, p, settings, grid, volume, skyUp))
                     points.push_back(std::move(s));
         hasPoints = !points.empty();
+        // What paths through the liquid can meet: the collider, and the ground unless it is a shadow
+        // catcher (which has no radiance of its own to be seen through the water).
         const SurfaceShader* solid = collider.get();
-        if (collider && ground) {
+        const GroundSurface* seenInWater = settings.ground.shadowCatcher ? nullptr : ground.get();
+        if (collider && seenInWater) {
             opaque = std::make_unique<SurfaceCombiner>(std::vector<const SurfaceShader*>{collider.get(), ground.get()});
             solid = opaque.get();
-        } else if (ground) {
-            solid = ground.get();
+        } else if (seenInWater) {
+            solid = seenInWater;
         }
         if (liquid && solid) liquid->setObstacle(solid);
-        std::vector<const SurfaceShader*> shaders{solid, liquid.get()};
+        // One flat list (a combiner marks its hits with the shader that made them, which a nested
+        // combiner would overwrite).
+        std::vector<const SurfaceShader*> shaders{collider.get(), ground.get(), liquid.get()};
         for (const auto& p : points) shaders.push_back(p.get());
         shaders.erase(std::remove(shaders.begin(), shaders.end(), nullptr), shaders.end());
         if (shaders.size() > 1) {

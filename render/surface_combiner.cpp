@@ -21,6 +21,7 @@ bool SurfaceCombiner::intersect(const Ray& ray, float tMax, SurfaceHit* hit) con
         SurfaceHit h;
         if (s->intersect(ray, limit, &h) && (!any || h.t < hit->t)) {
             *hit = h;
+            hit->shader = s;
             limit = h.t;
             any = true;
         }
@@ -30,6 +31,8 @@ bool SurfaceCombiner::intersect(const Ray& ray, float tMax, SurfaceHit* hit) con
 
 SurfaceResponse SurfaceCombiner::shade(const Ray& ray, const SurfaceHit& hit) const
 {
+    if (hit.shader && std::find(mShaders.begin(), mShaders.end(), hit.shader) != mShaders.end())
+        return hit.shader->shade(ray, hit);
     const SurfaceShader* owner = nullptr;
     float best = 0.f;
     for (const SurfaceShader* s : mShaders) {

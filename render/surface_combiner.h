@@ -1,8 +1,7 @@
-// Several surfaces in one frame (the collider and the liquid): the raymarcher takes one
-// SurfaceShader, so this one answers with the nearest hit of all of them and shades it with the
-// shader that owns it. The owner of a hit is found again in shade() by asking each shader for its
-// nearest hit up to just past the hit's distance (the hit struct has no room for it); ties go to
-// the shader listed first.
+// Several surfaces in one frame (the collider, the liquid, the ground, the points): the raymarcher
+// takes one SurfaceShader, so this one answers with the nearest hit of all of them, marked with the
+// shader that made it, and shades it with that shader. Ties go to the shader listed first. A hit
+// without the mark (made elsewhere) is given to the shader whose own nearest hit is closest to it.
 #pragma once
 
 #include <vector>

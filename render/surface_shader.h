@@ -11,11 +11,15 @@
 
 namespace stoke {
 
+class SurfaceShader;
+
 struct SurfaceHit {
     float t = 0.f;      // distance along the ray, m
     Vec3 position;      // world, m
     Vec3 normal;        // unit, facing the ray's origin
     uint32_t primitive = 0;  // the shader's own index of what was hit (a point's), for shade()
+    // The shader that made the hit, set by a combiner of several (render/surface_combiner.h).
+    const SurfaceShader* shader = nullptr;
 };
 
 struct SurfaceResponse {

@@ -2,9 +2,10 @@
 // against its closed form (a point crossing a ray at speed v covers it for 2r / (v S) of the
 // shutter), the blurred streak's radiance integrated over the image equal to the sharp sphere's
 // (within 2%), the blackbody radiance of an ember, the smoke in front attenuating it by
-// exp(-sigma d), a white sphere's scattered light (the sky's radiance under a constant sky, and
-// Lambert's sphere at full phase under a light), cache frames with embers through renderVdbFile
-// (their EXR layer, Z-up and Y-up the same image) and the errors for bad grids and keys.
+// exp(-sigma d), the smoke behind a faint streak keeping its depth, a white sphere's scattered
+// light (the sky's radiance under a constant sky, and Lambert's sphere at full phase under a
+// light), cache frames with embers through renderVdbFile (their EXR layer, Z-up and Y-up the same
+// image) and the errors for bad grids and keys.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -208,6 +209,25 @@ TEST_F(PointsRenderTest, SmokeInFrontAttenuatesAnEmberByExpOfMinusSigmaD)
     const float a = renderVdbFile(clear, s, camera, 1).at(0, 0).points.x;
     const float b = renderVdbFile(smoky, s, camera, 1).at(0, 0).points.x;
     EXPECT_NEAR(std::exp(-6.f * 0.08f), b / a, 0.005f);
+}
+
+TEST_F(PointsRenderTest, TheSmokeBehindAFaintStreakKeepsItsDepth)
+{
+    // Smoke in voxels z 8..15 behind an ember at z = 0.2 m crossing the ray at 60 m/s: the streak
+    // covers the ray for 0.008 / (60 / 48) = 0.6% of the shutter, less than the 1% that marks Z.
+    const Vec3 c(0.16f, 0.16f, 0.2f);
+    const openvdb::CoordBBox slab(openvdb::Coord(0, 0, 8), openvdb::Coord(31, 31, 15));
+    const std::string alone = frame("alone.vdb", {}, {}, {}, false, 1.f, slab);
+    const std::string streak = frame("streak.vdb", {c}, {Vec3(60.f, 0.f, 0.f)}, {1500.f}, false, 1.f, slab);
+    RenderSettings s = dark();
+    s.samples = 1;
+    s.motionBlur.shutter = 0.5f;
+    const Camera camera(Vec3(c.x, c.y, 1.f), c, kUp, 0.001f, 1, 1);
+    const PixelValue a = renderVdbFile(alone, s, camera, 1).at(0, 0), b = renderVdbFile(streak, s, camera, 1).at(0, 0);
+    ASSERT_TRUE(std::isfinite(a.depth));
+    EXPECT_GT(b.points.x, 0.f);  // the streak is there
+    // Within one march step (0.5 voxels): the march past the streak samples its own lattice.
+    EXPECT_NEAR(a.depth, b.depth, 0.005f) << "the depth is the smoke's, measured from the camera";
 }
 
 TEST_F(PointsRenderTest, AWhiteSphereScattersTheSkyAndALight)
