@@ -146,7 +146,8 @@ add_library(stoke_sim STATIC
   solver/liquid/liquid_particles.cpp
   solver/liquid/liquid_surface.cpp
   solver/liquid/particle_bins.cpp
-  solver/liquid/velocity_extrapolation.cpp)
+  solver/liquid/velocity_extrapolation.cpp
+  solver/liquid/whitewater.cpp)
 target_link_libraries(stoke_sim PUBLIC stoke_core stoke_scene stoke_anim stoke_pressure stoke_transport stoke_io
   PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(stoke_sim PRIVATE STOKE_VERSION="${PROJECT_VERSION}")

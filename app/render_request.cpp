@@ -1,6 +1,8 @@
 // Scene to RenderRequest (see render_request.h).
 #include "app/render_request.h"
 
+#include <algorithm>
+
 namespace stoke {
 
 RenderSettings sceneRenderSettings(const Scene& scene)
@@ -14,6 +16,10 @@ RenderSettings sceneRenderSettings(const Scene& scene)
         em.intensity = kFireEmissionIntensity;
     }
     if (scene.liquid.enabled && !settings.lightsGiven) settings.lights.environment = liquidSceneEnvironment();
+    // Whitewater is drawn as small white scattering points unless the render block says otherwise.
+    const bool listed = std::any_of(settings.points.begin(), settings.points.end(),
+                                    [](const PointsSettings& p) { return p.grid == "whitewater"; });
+    if (scene.liquid.whitewater.enabled && !listed) settings.points.push_back(whitewaterPointsSettings());
     settings.motionBlur.frameSeconds = 1.0 / double(scene.time.fps);
     return settings;
 }

@@ -40,6 +40,17 @@ RenderSettings defaultRenderSettings()
     return s;
 }
 
+PointsSettings whitewaterPointsSettings()
+{
+    PointsSettings p;
+    p.grid = "whitewater";
+    p.radius = 0.00125f;
+    p.intensity = 0.f;
+    p.blackbody = false;
+    p.scatter = Vec3(0.9f, 0.9f, 0.9f);
+    return p;
+}
+
 EnvironmentSettings liquidSceneEnvironment()
 {
     EnvironmentSettings env;
@@ -234,7 +245,7 @@ void readPoints(const JsonReader& r, const json& v, const std::string& ptr, std:
         auto found =
             std::find_if(all->begin(), all->end(), [&](const PointsSettings& p) { return p.grid == it.key(); });
         if (found == all->end()) {
-            all->push_back(PointsSettings{});
+            all->push_back(it.key() == "whitewater" ? whitewaterPointsSettings() : PointsSettings{});
             all->back().grid = it.key();
             found = all->end() - 1;
         }

@@ -120,6 +120,10 @@ struct PointsSettings {
     std::optional<Vec3> scatter;         // diffuse albedo lit by the lights and the sky; none: not lit
 };
 
+// The whitewater's defaults (a liquid scene with liquid.whitewater): white points 2.5 mm across
+// that only scatter.
+PointsSettings whitewaterPointsSettings();
+
 // Motion blur over a shutter centred on the frame's time (render/points_surface.h for points,
 // render/raymarcher.h for the volume).
 struct MotionBlurSettings {

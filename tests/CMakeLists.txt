@@ -106,6 +106,8 @@ add_test(NAME farm_slurm COMMAND test_farm_slurm)
 set_tests_properties(farm_slurm PROPERTIES LABELS farm TIMEOUT 300 RESOURCE_LOCK slurm)
 # The FLIP liquid: transfers, a still pool, volume, solids, determinism and resume.
 stoke_add_test(test_liquid SOURCES test_liquid.cpp LIBS stoke_sim stoke_io)
+# Spray, foam and bubbles on the liquid.
+stoke_add_test(test_whitewater SOURCES test_whitewater.cpp LIBS stoke_sim stoke_io)
 stoke_add_test(test_dam_break_experiment SOURCES test_dam_break_experiment.cpp LIBS stoke_sim)
 stoke_add_test(test_collider_liquid SOURCES test_collider_liquid.cpp LIBS stoke_sim stoke_io)
 # The fuzz targets: short replays of their seeds here, libFuzzer under ./stoke.sh fuzz.

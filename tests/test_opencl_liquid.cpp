@@ -21,6 +21,7 @@
 #include "solver/core/errors.h"
 #include "solver/io/vdb_cache.h"
 #include "solver/liquid/liquid_solver.h"
+#include "solver/liquid/whitewater.h"
 #include "solver/sim/scene_loader.h"
 #include "solver/sim/simulation.h"
 #include "tests/test_opencl_common.h"
@@ -184,6 +185,37 @@ TEST(ClLiquid, DamBreakMatchesTheCpu)
     STOKE_REQUIRE_OPENCL();
     const Scene sc = tank(kDam);
     expectParity(runBoth(sc, 12, 1.f / 96.f), sc);
+}
+
+// Whitewater runs on the host from the device's velocity, flags and level set read back: the same
+// particles as the CPU's from fields that agree to 1e-4 of a cell (a draw can flip where a cell's
+// mean count sits on a rounding edge: the counts within 2%, most positions within 1e-3 of a cell).
+TEST(ClLiquid, DamBreakWhitewaterMatchesTheCpu)
+{
+    STOKE_REQUIRE_OPENCL();
+    Scene sc = tank(kDam);
+    sc.liquid.whitewater.enabled = true;
+    LiquidSolver cpu(sc);
+    ClLiquidSolver cl(sc);
+    const float dt = 1.f / 96.f;
+    double t = 0.0;
+    for (int s = 0; s < 16; ++s) {
+        t += dt;
+        cpu.step(dt, t, 1 + int(t * 24 - 1e-9));
+        cl.step(dt, t, 1 + int(t * 24 - 1e-9));
+    }
+    ASSERT_TRUE(cpu.whitewater() && cl.whitewater());
+    const WhitewaterParticles& a = cpu.whitewater()->particles();
+    const WhitewaterParticles& b = cl.whitewater()->particles();
+    std::printf("whitewater cpu %zu opencl %zu\n", a.size(), b.size());
+    ASSERT_GT(a.size(), 20u) << "the collapsing dam makes whitewater";
+    EXPECT_NEAR(double(a.size()), double(b.size()), 0.02 * double(a.size()));
+    if (a.size() == b.size()) {
+        size_t close = 0;
+        for (size_t n = 0; n < a.size(); ++n)
+            close += std::fabs(a.px[n] - b.px[n]) + std::fabs(a.py[n] - b.py[n]) < 1e-3f * sc.grid.dx ? 1 : 0;
+        EXPECT_GT(double(close), 0.9 * double(a.size()));
+    }
 }
 
 TEST(ClLiquid, ApicDamBreakMatchesTheCpu)

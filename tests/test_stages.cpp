@@ -89,7 +89,7 @@ TEST(StageLists, EachKindReportsItsOwnStageNamesOnce)
     for (StageId id : sceneStages(liquid)) names.push_back(stageName(id));
     // The extrapolation runs twice a step and is reported once, summed.
     EXPECT_EQ((std::vector<std::string>{"sources", "p2g", "classify", "extrapolate", "gravity", "surface", "project",
-                                        "g2p", "advect_particles", "reseed"}),
+                                        "g2p", "advect_particles", "reseed", "whitewater"}),
               names);
 }
 

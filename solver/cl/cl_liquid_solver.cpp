@@ -54,6 +54,7 @@ const Shape* primitiveShape(const Collider& c, RigidPose* pose)
 ClLiquidSolver::ClLiquidSolver(const Scene& scene, int deviceIndex) : mScene(scene)
 {
     if (!scene.liquid.enabled) throw SimulationError("ClLiquidSolver runs liquid scenes only (\"" + scene.path + "\")");
+    if (scene.liquid.whitewater.enabled) mWhitewater = std::make_unique<Whitewater>(scene.liquid.whitewater);
     const GridSpec& g = scene.grid;
     mColliders = makeColliders(scene);
     // Primitives, static or keyframed, are measured exactly on the device (their local shape and
@@ -541,6 +542,16 @@ void ClLiquidSolver::restore(const SolverState& state, const EmberSystem*)
 }
 
 // The CPU solver's checkpoint layout (liquid_checkpoint.h), so either backend resumes the other's.
+void ClLiquidSolver::whitewater(const StepContext& c)
+{
+    if (!mWhitewater) return;
+    const GridSpec& g = mScene.grid;
+    mHostPhi.resize(g.nx, g.ny, g.nz);
+    mPhi.download(*mRt, mHostPhi.data());
+    mFlagsDev.download(*mRt, mFlags.data());
+    mWhitewater->step(g, mFlags, velocity(), mHostPhi, mScene.gravity, mScene.boundary, mColliders, c.dt, mStep);
+}
+
 void ClLiquidSolver::writeExtra(std::ostream& os) const
 {
     // In id order, the CPU solver's: its reseeding keeps a crowded cell's first particles by array
@@ -559,6 +570,7 @@ void ClLiquidSolver::writeExtra(std::ostream& os) const
     sorted.id.resize(p.size());
     for (size_t n = 0; n < p.size(); ++n) sorted.id[n] = p.id[order[n]];
     writeLiquidState(os, sorted, {mNextId, mVolumePerParticle, mVolumeParticles});
+    if (mWhitewater) mWhitewater->write(os);
 }
 
 void ClLiquidSolver::readExtra(std::istream& is, const std::string& path)
@@ -574,6 +586,7 @@ void ClLiquidSolver::readExtra(std::istream& is, const std::string& path)
     } catch (const cl::Error& e) {
         rethrowClError(e, "restoring the liquid particles from " + path);
     }
+    if (mWhitewater) mWhitewater->read(is, path);
     mBinsValid = false;
     invalidateHost();
 }

@@ -30,6 +30,7 @@
 #include "solver/core/cell_flags.h"
 #include "solver/liquid/liquid_particles.h"
 #include "solver/liquid/liquid_stages.h"
+#include "solver/liquid/whitewater.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/gas_solver.h"
 
@@ -70,6 +71,7 @@ public:
     const Array3f& liquidSurface() const override;
     double liquidVolume() const override;
     const FlagGrid& flags() const { return mFlags; }
+    const Whitewater* whitewater() const override { return mWhitewater.get(); }
     ClRuntime& runtime() { return *mRt; }
 
 private:
@@ -85,6 +87,9 @@ private:
     void g2p(const StepContext& ctx) override;
     void advectParticles(const StepContext& ctx) override;
     void reseed(const StepContext& ctx) override;
+    // On the host, from the device's velocity, flags and level set read back (the same algorithm as
+    // the CPU's, solver/liquid/whitewater.h).
+    void whitewater(const StepContext& ctx) override;
     void finishStage() override;
     void checkWrites(int frame, StageId stage, unsigned writes) const override;
     void emitSources(int frame);
@@ -131,6 +136,8 @@ private:
     mutable Array3f mHostPressure, mSurface, mHostTarget;
     mutable bool mHostParticlesValid = false, mHostVelValid = false, mHostPressureValid = false, mSurfaceValid = false;
     Array3f mEmpty;
+    std::unique_ptr<Whitewater> mWhitewater;  // null without liquid.whitewater
+    Array3f mHostPhi;                          // the level set read back for it
 };
 
 }  // namespace stoke

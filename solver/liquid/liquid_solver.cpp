@@ -34,6 +34,13 @@ LiquidSolver::LiquidSolver(const Scene& scene)
     // Liquid that only emitters bring: its first few scattered particles would measure a volume
     // per particle many times too large.
     if (mParticles.empty()) mVolumePerParticle = liquidNominalVolumePerParticle(scene);
+    if (scene.liquid.whitewater.enabled) mWhitewater = std::make_unique<Whitewater>(scene.liquid.whitewater);
+}
+
+void LiquidSolver::whitewater(const StepContext& c)
+{
+    if (!mWhitewater) return;
+    mWhitewater->step(mScene.grid, mFlags, mVel, mPhi, mScene.gravity, mScene.boundary, mColliders, c.dt, mStep);
 }
 
 float LiquidSolver::speedBound(int frame) const
@@ -351,6 +358,7 @@ void LiquidSolver::restore(const SolverState& state, const EmberSystem*)
 void LiquidSolver::writeExtra(std::ostream& os) const
 {
     writeLiquidState(os, mParticles, {mNextId, mVolumePerParticle, mVolumeParticles});
+    if (mWhitewater) mWhitewater->write(os);
 }
 
 void LiquidSolver::readExtra(std::istream& is, const std::string& path)
@@ -360,6 +368,7 @@ void LiquidSolver::readExtra(std::istream& is, const std::string& path)
     mNextId = c.nextId;
     mVolumePerParticle = c.volumePerParticle;
     mVolumeParticles = c.volumeParticles;
+    if (mWhitewater) mWhitewater->read(is, path);
     mSurfaceValid = false;
 }
 

@@ -18,6 +18,7 @@
 #include "solver/liquid/liquid_particles.h"
 #include "solver/liquid/particle_bins.h"
 #include "solver/liquid/liquid_stages.h"
+#include "solver/liquid/whitewater.h"
 #include "solver/sim/collider.h"
 #include "solver/sim/gas_solver.h"
 #include "solver/step/pressure.h"
@@ -73,6 +74,7 @@ public:
     const Array3f& liquidSurface() const override;
     double liquidVolume() const override;
     const FlagGrid& flags() const { return mFlags; }
+    const Whitewater* whitewater() const override { return mWhitewater.get(); }
 
 private:
     // The liquid stages (liquid_stages.h).
@@ -88,6 +90,7 @@ private:
     void advectParticles(const StepContext& ctx) override;
     // Keeps each cell's particle count within [ppc / 2, 2 ppc] in the liquid's interior.
     void reseed(const StepContext& ctx) override;
+    void whitewater(const StepContext& ctx) override;
     void checkWrites(int frame, StageId stage, unsigned writes) const override;
     void emitSources(int frame);
 
@@ -112,6 +115,7 @@ private:
     float mVolumeDivergence = 0.f;   // 1/s, prescribed in every liquid cell this substep
     Array3f mTargetDivergence;
     Array3f mPhi;  // the level set the pressure solve places the surface by
+    std::unique_ptr<Whitewater> mWhitewater;  // null without liquid.whitewater
 };
 
 }  // namespace stoke

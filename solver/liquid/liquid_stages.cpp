@@ -41,6 +41,11 @@ double advectCell(const Scene&, int) { return 12; }
 double reseedParticle(const Scene&) { return 12 + 8 + 4; }
 double reseedCell(const Scene&, int) { return 4 + 4 + 1; }
 
+// Only in scenes with whitewater: the flags and the velocity read (potentials), the level set read
+// (classification).
+bool whitewaterOn(const Scene& s) { return s.liquid.whitewater.enabled; }
+double whitewaterCell(const Scene&, int) { return 1 + 12 + 4; }
+
 }  // namespace
 
 const std::array<Stage<LiquidStageOps>, kLiquidStageCount>& liquidStages()
@@ -58,6 +63,7 @@ const std::array<Stage<LiquidStageOps>, kLiquidStageCount>& liquidStages()
         {StageId::G2p, kWritesParticles, &L::g2p, nullptr, g2pCell, g2pParticle},
         {StageId::AdvectParticles, kWritesParticles, &L::advectParticles, nullptr, advectCell, advectParticle},
         {StageId::Reseed, kWritesParticles, &L::reseed, nullptr, reseedCell, reseedParticle},
+        {StageId::Whitewater, 0u, &L::whitewater, whitewaterOn, whitewaterCell, nullptr},
     }};
     return stages;
 }

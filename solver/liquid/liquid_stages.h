@@ -1,7 +1,7 @@
 // The FLIP/APIC liquid step as one stage list (solver/sim/stage.h): particles emitted, splatted to
 // the MAC grid, cells classified liquid or air, the velocity extrapolated into the air and kept for
 // FLIP, gravity, the level set and volume control, the ghost-fluid projection, the extrapolation
-// again, grid to particles, the RK2 advance, the reseeding. The CPU backend (liquid_solver.h) and
+// again, grid to particles, the RK2 advance, the reseeding, the whitewater. The CPU backend (liquid_solver.h) and
 // the OpenCL backend (solver/cl/cl_liquid_solver.h) implement LiquidStageOps.
 #pragma once
 
@@ -38,12 +38,14 @@ public:
     virtual void advectParticles(const StepContext& ctx) = 0;
     // Crowded cells thinned, sparse deep cells topped up.
     virtual void reseed(const StepContext& ctx) = 0;
+    // Spray, foam and bubbles made and moved (solver/liquid/whitewater.h); nothing without them.
+    virtual void whitewater(const StepContext& ctx) = 0;
     virtual void finishStage() {}
     // The particles are scanned (kWritesParticles); a NaN in the grid reaches them in g2p.
     virtual void checkWrites(int frame, StageId stage, unsigned writes) const = 0;
 };
 
-constexpr size_t kLiquidStageCount = 11;
+constexpr size_t kLiquidStageCount = 12;
 const std::array<Stage<LiquidStageOps>, kLiquidStageCount>& liquidStages();
 
 // "frame F, stage S: liquid particle ID holds a NaN or Inf".

@@ -22,6 +22,8 @@
 
 namespace stoke {
 
+class Whitewater;
+
 class EmberSystem;
 class Collider;
 class SparseGrid;
@@ -101,6 +103,8 @@ public:
         return none;
     }
     virtual double liquidVolume() const { return 0.0; }  // m^3
+    // Spray, foam and bubbles (liquid.whitewater); null without them.
+    virtual const Whitewater* whitewater() const { return nullptr; }
     // The tiles of a sparse domain (null for a dense solver, whose host views hold the state).
     virtual const SparseFields* sparse() const { return nullptr; }
     // Device backends: the most bytes their device buffers held at once (what a GPU must hold);

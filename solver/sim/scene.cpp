@@ -17,6 +17,7 @@ const std::vector<std::string>& fireFieldNames()
 
 std::vector<std::string> sceneFieldNames(const Scene& scene)
 {
+    if (scene.liquid.enabled && scene.liquid.whitewater.enabled) return {"surface", "vel", "liquid", "whitewater"};
     if (scene.liquid.enabled) return {"surface", "vel", "liquid"};
     std::vector<std::string> names = smokeFieldNames();
     if (scene.fire.enabled) names.insert(names.end(), fireFieldNames().begin(), fireFieldNames().end());

@@ -14,6 +14,7 @@
 #include "solver/core/grid_spec.h"
 #include "solver/core/shape.h"
 #include "solver/core/vec3.h"
+#include "solver/liquid/whitewater_settings.h"
 #include "solver/io/output_settings.h"
 #include "solver/step/advection_scheme.h"
 #include "solver/step/fire_settings.h"
@@ -123,6 +124,7 @@ struct LiquidSettings {
     std::vector<LiquidSource> sources;
     float surfaceRadius = 1.f;       // particle radius for the surface, in cells
     int surfaceSmoothing = 1;        // smoothing passes of the surface level set
+    WhitewaterSettings whitewater;   // spray, foam and bubbles (solver/liquid/whitewater.h)
 };
 
 struct Scene {

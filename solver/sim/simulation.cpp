@@ -26,6 +26,7 @@
 #include "solver/sim/sparse_activity.h"
 #include "solver/sim/step_lists.h"
 #include "solver/liquid/liquid_solver.h"
+#include "solver/liquid/whitewater.h"
 #include "solver/sim/sparse_smoke_solver.h"
 
 #ifndef STOKE_VERSION
@@ -226,6 +227,11 @@ std::string frameStatsJson(const FrameStats& s)
         j["liquid_volume_m3"] = s.liquidVolume;
         j["particle_count"] = s.particleCount;
     }
+    if (s.whitewater) {
+        j["whitewater_count"] = {{"spray", s.whitewaterCount[0]}, {"foam", s.whitewaterCount[1]},
+                                 {"bubble", s.whitewaterCount[2]}};
+        j["whitewater_dropped"] = s.whitewaterDropped;
+    }
     if (s.tiles) {
         j["active_tiles"] = s.activeTiles;
         j["active_fraction"] = s.activeFraction;
@@ -372,6 +378,11 @@ void runFrames(const Scene& scene, const RunOptions& options, RunResult* resultO
             st.liquid = true;
             st.particleCount = lp->size();
             st.liquidVolume = solver.liquidVolume();
+            if (const Whitewater* ww = solver.whitewater()) {
+                st.whitewater = true;
+                st.whitewaterCount = ww->counts();
+                st.whitewaterDropped = ww->dropped();
+            }
         } else if (const SparseFields* sp = solver.sparse()) {
             st.tiles = true;
             st.activeTiles = sp->grid->cells().slotCount();
@@ -408,6 +419,7 @@ void runFrames(const Scene& scene, const RunOptions& options, RunResult* resultO
                 ff.scalars.push_back(f);
             }
             if (wants("liquid")) ff.points.push_back(liquidPointsField(*lp));
+            if (solver.whitewater() && wants("whitewater")) ff.points.push_back(solver.whitewater()->pointsField());
         }
         if (wants("collider") && !sp) {  // the sparse domain takes no colliders yet
             // A narrow band of three voxels each side, as OpenVDB's level-set tools expect.

@@ -35,6 +35,9 @@ struct FrameStats {
     std::vector<StageId> stages;             // what stage_ms reports, in step order (step_lists.h)
     double liquidVolume = 0.0;               // m^3 inside the surface at the end of the frame
     size_t particleCount = 0;                // liquid particles at the end of the frame
+    bool whitewater = false;                 // the liquid has whitewater: the counts below are written
+    std::array<size_t, 3> whitewaterCount{0, 0, 0};  // spray, foam, bubbles at the end of the frame
+    uint64_t whitewaterDropped = 0;          // not made over the run (max_particles reached)
     bool tiles = false;                      // a gas scene: the two below are written
     size_t activeTiles = 0;                  // tiles active under domain.sparse's rules at the frame's end
     double activeFraction = 0.0;             // of all the box's tiles

@@ -8,9 +8,10 @@ namespace stoke {
 
 const char* stageName(StageId id)
 {
-    static const char* names[kStageIdCount] = {
-        "sources", "advection", "combustion", "forces", "viscosity", "pressure", "particles",
-        "p2g", "classify", "extrapolate", "gravity", "surface", "project", "g2p", "advect_particles", "reseed"};
+    static const char* names[kStageIdCount] = {"sources",  "advection", "combustion", "forces",   "viscosity",
+                                               "pressure", "particles", "p2g",        "classify", "extrapolate",
+                                               "gravity",  "surface",   "project",    "g2p",      "advect_particles",
+                                               "reseed",   "whitewater"};
     return names[size_t(id)];
 }
 

@@ -38,6 +38,7 @@ enum class StageId : int {
     G2p,
     AdvectParticles,
     Reseed,
+    Whitewater,
     Count
 };
 constexpr size_t kStageIdCount = size_t(StageId::Count);
