@@ -153,17 +153,23 @@ TEST_F(GoldenTest, ThresholdsCatchASmallChangeOfTheVolumeOrTheLight)
 TEST_F(GoldenTest, OneThreadAndTwoGiveIdenticalPixels)
 {
     if (regenerating()) GTEST_SKIP() << "regenerating the goldens";
+    // The fire, and the frame with every feature (embers, motion blur's sample times, the ground,
+    // the fire's light).
     writeCache("render_fire", true, 1, 1, 48);
-    const std::string scene = scenePath("render_fire.json");
-    for (const char* threads : {"1", "2"}) {
-        const CommandResult r = runStoke("render '" + scene + "' --cache '" + mDir.string() + "' --out '" +
-                                         path(std::string("t") + threads) + "' --threads " + threads + " -q");
-        ASSERT_EQ(0, r.status) << r.output;
+    writeCache("render_features", true, 1, 1, 48, /*motion=*/true);
+    for (const char* name : {"render_fire", "render_features"}) {
+        const std::string scene = scenePath(std::string(name) + ".json");
+        for (const char* threads : {"1", "2"}) {
+            const CommandResult r = runStoke("render '" + scene + "' --cache '" + mDir.string() + "' --out '" +
+                                             path(std::string("t") + threads) + "' --threads " + threads + " -q");
+            ASSERT_EQ(0, r.status) << r.output;
+        }
+        const std::string exr = std::string("/render/") + name + ".0001.exr";
+        const CommandResult c = runStoke("compare '" + path("t1") + exr + "' '" + path("t2") + exr +
+                                         "' --fail 0 --warn 0");
+        EXPECT_EQ(0, c.status) << name << ": " << c.output;
+        EXPECT_NE(std::string::npos, c.output.find("max error 0 ")) << name << ": " << c.output;
     }
-    const CommandResult c = runStoke("compare '" + path("t1/render/render_fire.0001.exr") + "' '" +
-                                     path("t2/render/render_fire.0001.exr") + "' --fail 0 --warn 0");
-    EXPECT_EQ(0, c.status) << c.output;
-    EXPECT_NE(std::string::npos, c.output.find("max error 0 ")) << c.output;
 }
 
 }  // namespace
