@@ -76,6 +76,13 @@ VolumeGrid::Request frameRequest(const std::string& vdbPath, const RenderSetting
     return r;
 }
 
+// The angle the ground's checker is filtered over: a pixel's, scaled as pbrt-v4 scales its ray
+// differentials, by max(1/8, 1/sqrt(samples)), since the pixel's samples filter it too.
+float checkerFootprintAngle(const Camera& camera, int samples)
+{
+    return camera.pixelAngle() * std::max(0.125f, 1.f / std::sqrt(float(std::max(1, samples))));
+}
+
 Vec3 skyUpOf(const RenderSettings& s)
 {
     return s.lights.environment.up ? *s.lights.environment.up : s.camera.up;
@@ -131,7 +138,7 @@ Film renderVdbFile(const std::string& vdbPath, const RenderSettings& settings, c
         if (settings.water.enabled) liquid = LiquidSurface::load(vdbPath, settings, grid, volume, skyUp);
         if (settings.ground.enabled)
             ground = std::make_unique<GroundSurface>(settings.ground, settings.lights, skyUp, grid, volume,
-                                                     collider.get(), camera.pixelAngle());
+                                                     collider.get(), checkerFootprintAngle(camera, settings.samples));
         for (const PointsSettings& p : settings.points)
             if (p.enabled)
                 if (auto s = PointsSurface::load(vdbPath, p, settings, grid, volume, skyUp))
