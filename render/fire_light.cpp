@@ -32,13 +32,23 @@ Vec3 FireLights::irradiance(const Vec3& p, const Vec3& n, Occluded occluded, con
     bool visible[kGroups];
     for (int g = 0; g < kGroups; ++g) visible[g] = groupUsed[g] && !(occluded && occluded(context, p, groupCentre[g]));
     const float r2min = minDistanceM * minDistanceM;
-    for (const FireLight& l : lights) {
-        if (!visible[l.group]) continue;
-        const Vec3 d = l.positionWorld - p;
-        const float r2 = dot(d, d);
-        const float c = dot(n, d) / std::sqrt(std::max(r2, 1e-30f));
-        if (!(c > 0.f)) continue;
-        e += l.intensity * (c / std::max(r2, r2min));
+    for (int g = 0; g < kGroups; ++g) {
+        if (!visible[g]) continue;
+        const Vec3 d = groupCentre[g] - p;
+        const float r2 = dot(d, d), far = kFarRadii * groupRadius[g] + minDistanceM;
+        if (r2 > far * far) {
+            const float c = dot(n, d) / std::sqrt(r2);
+            if (c > 0.f) e += groupIntensity[g] * (c / r2);
+            continue;
+        }
+        for (int index : groupLights[g]) {
+            const FireLight& l = lights[size_t(index)];
+            const Vec3 dl = l.positionWorld - p;
+            const float rl2 = dot(dl, dl);
+            const float c = dot(n, dl) / std::sqrt(std::max(rl2, 1e-30f));
+            if (!(c > 0.f)) continue;
+            e += l.intensity * (c / std::max(rl2, r2min));
+        }
     }
     return e;
 }
@@ -110,6 +120,13 @@ FireLights gatherFireLights(const VoxelBlocks& blocks, int em, const VolumeGrid&
         for (int g = 0; g < FireLights::kGroups; ++g) {
             out.groupUsed[g] = weight[g] > 0.f;
             if (out.groupUsed[g]) out.groupCentre[g] = sum[g] * (1.f / weight[g]);
+        }
+        for (size_t k = 0; k < out.lights.size(); ++k) {
+            const FireLight& l = out.lights[k];
+            out.groupLights[l.group].push_back(int(k));
+            out.groupIntensity[l.group] += l.intensity;
+            out.groupRadius[l.group] =
+                std::max(out.groupRadius[l.group], length(l.positionWorld - out.groupCentre[l.group]));
         }
         return out;
     }

@@ -15,7 +15,8 @@
 // sit in the flames, and what lies between a flame and the ground is mostly that flame) but hidden
 // by the colliders: the lights fall into four groups by their side of the fire's centre (x and z),
 // and one shadow ray per group, towards its centroid, gives V for all of its lights (so a log
-// shadows the ground under it at four rays a point rather than one per light).
+// shadows the ground under it at four rays a point rather than one per light). A point far from a
+// group (beyond kFarRadii of its radius) takes the group as one light at its centre.
 #pragma once
 
 #include <vector>
@@ -35,6 +36,12 @@ struct FireLights {
     std::vector<FireLight> lights;
     Vec3 groupCentre[kGroups];  // world: where each group's shadow ray aims (intensity-weighted)
     bool groupUsed[kGroups] = {false, false, false, false};
+    Vec3 groupIntensity[kGroups];           // the sum of the group's lights
+    float groupRadius[kGroups] = {0.f, 0.f, 0.f, 0.f};  // m: its farthest light from its centre
+    std::vector<int> groupLights[kGroups];  // the group's lights, by index
+    // Beyond this many group radii a group is lit as one light at its centre (the error of that
+    // is of order (radius / distance)^2, under 3%).
+    static constexpr float kFarRadii = 6.f;
     float minDistanceM = 0.f;  // distances are clamped to this
 
     // Whether something hides world point `to` from world point `from` (the surface's occluder).
