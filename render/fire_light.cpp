@@ -29,6 +29,15 @@ Vec3 FireLights::irradiance(const Vec3& p, const Vec3& n, Occluded occluded, con
 {
     Vec3 e;
     if (lights.empty()) return e;
+    {
+        const Vec3 d = centre - p;
+        const float r2 = dot(d, d), far = kFarRadii * radius + minDistanceM;
+        if (r2 > far * far) {
+            const float c = dot(n, d) / std::sqrt(r2);
+            if (!(c > 0.f) || (occluded && occluded(context, p, centre))) return e;
+            return intensity * (c / r2);
+        }
+    }
     bool visible[kGroups];
     for (int g = 0; g < kGroups; ++g) visible[g] = groupUsed[g] && !(occluded && occluded(context, p, groupCentre[g]));
     const float r2min = minDistanceM * minDistanceM;
@@ -121,8 +130,17 @@ FireLights gatherFireLights(const VoxelBlocks& blocks, int em, const VolumeGrid&
             out.groupUsed[g] = weight[g] > 0.f;
             if (out.groupUsed[g]) out.groupCentre[g] = sum[g] * (1.f / weight[g]);
         }
+        out.centre = Vec3();
+        float all = 0.f;
+        for (int g = 0; g < FireLights::kGroups; ++g) {
+            out.centre += sum[g];
+            all += weight[g];
+        }
+        out.centre = all > 0.f ? out.centre * (1.f / all) : centre;
         for (size_t k = 0; k < out.lights.size(); ++k) {
             const FireLight& l = out.lights[k];
+            out.intensity += l.intensity;
+            out.radius = std::max(out.radius, length(l.positionWorld - out.centre));
             out.groupLights[l.group].push_back(int(k));
             out.groupIntensity[l.group] += l.intensity;
             out.groupRadius[l.group] =

@@ -16,7 +16,8 @@
 // by the colliders: the lights fall into four groups by their side of the fire's centre (x and z),
 // and one shadow ray per group, towards its centroid, gives V for all of its lights (so a log
 // shadows the ground under it at four rays a point rather than one per light). A point far from a
-// group (beyond kFarRadii of its radius) takes the group as one light at its centre.
+// group (beyond kFarRadii of its radius) takes the group as one light at its centre, and a point
+// that far from the whole fire takes it as one light behind one shadow ray.
 #pragma once
 
 #include <vector>
@@ -39,6 +40,8 @@ struct FireLights {
     Vec3 groupIntensity[kGroups];           // the sum of the group's lights
     float groupRadius[kGroups] = {0.f, 0.f, 0.f, 0.f};  // m: its farthest light from its centre
     std::vector<int> groupLights[kGroups];  // the group's lights, by index
+    Vec3 centre, intensity;                 // the whole fire's (intensity-weighted) centre and sum
+    float radius = 0.f;                     // m: its farthest light from that centre
     // Beyond this many group radii a group is lit as one light at its centre (the error of that
     // is of order (radius / distance)^2, under 3%).
     static constexpr float kFarRadii = 6.f;
