@@ -155,9 +155,8 @@ void Whitewater::step(const GridSpec& g, const FlagGrid& flags, const MacVelocit
         total += take;
     }
     WhitewaterParticles& w = mParticles;
-    for (std::vector<float>* a : {&w.px, &w.py, &w.pz, &w.vx, &w.vy, &w.vz, &w.age}) a->resize(total, 0.f);
+    for (std::vector<float>* a : w.floatArrays()) a->resize(total, 0.f);
     w.kind.resize(total, uint32_t(WhitewaterKind::Foam));
-    mFoamTime.resize(total, 0.f);
     parallelFor(nz, [&](int k) {
         for (int j = 0; j < ny; ++j)
             for (int i = 0; i < nx; ++i) {
@@ -195,7 +194,7 @@ void Whitewater::step(const GridSpec& g, const FlagGrid& flags, const MacVelocit
                 v = (v + gravity * dt) * sprayKeep;
             } else if (kind == WhitewaterKind::Foam) {
                 v = sampleMac(g, vel, x);
-                mFoamTime[n] += dt;
+                w.foamTime[n] += dt;
             } else {
                 const Vec3 u = sampleMac(g, vel, x);
                 v = v - gravity * (s.bubbleBuoyancy * dt);
@@ -203,7 +202,7 @@ void Whitewater::step(const GridSpec& g, const FlagGrid& flags, const MacVelocit
             }
             x = x + v * dt;
             w.age[n] += dt;
-            bool gone = kind == WhitewaterKind::Foam && mFoamTime[n] > s.foamLifetime;
+            bool gone = kind == WhitewaterKind::Foam && w.foamTime[n] > s.foamLifetime;
             for (int a = 0; a < 3; ++a) {
                 const bool below = x[a] < lo[a] + eps, above = x[a] > hi[a] - eps;
                 if (!below && !above) continue;
@@ -228,15 +227,13 @@ void Whitewater::step(const GridSpec& g, const FlagGrid& flags, const MacVelocit
     for (size_t n = 0; n < total; ++n) {
         if (dead[n]) continue;
         if (kept != n) {
-            for (std::vector<float>* a : {&w.px, &w.py, &w.pz, &w.vx, &w.vy, &w.vz, &w.age}) (*a)[kept] = (*a)[n];
+            for (std::vector<float>* a : w.floatArrays()) (*a)[kept] = (*a)[n];
             w.kind[kept] = w.kind[n];
-            mFoamTime[kept] = mFoamTime[n];
         }
         ++kept;
     }
-    for (std::vector<float>* a : {&w.px, &w.py, &w.pz, &w.vx, &w.vy, &w.vz, &w.age}) a->resize(kept);
+    for (std::vector<float>* a : w.floatArrays()) a->resize(kept);
     w.kind.resize(kept);
-    mFoamTime.resize(kept);
 }
 
 PointsField Whitewater::pointsField() const
@@ -260,7 +257,7 @@ void Whitewater::write(std::ostream& os) const
     const uint64_t n = w.size();
     os.write(reinterpret_cast<const char*>(&n), sizeof n);
     os.write(reinterpret_cast<const char*>(&mDropped), sizeof mDropped);
-    for (const std::vector<float>* a : {&w.px, &w.py, &w.pz, &w.vx, &w.vy, &w.vz, &w.age, &mFoamTime})
+    for (const std::vector<float>* a : w.floatArrays())
         os.write(reinterpret_cast<const char*>(a->data()), std::streamsize(n * sizeof(float)));
     os.write(reinterpret_cast<const char*>(w.kind.data()), std::streamsize(n * sizeof(uint32_t)));
 }
@@ -273,7 +270,7 @@ void Whitewater::read(std::istream& is, const std::string& path)
     is.read(reinterpret_cast<char*>(&mDropped), sizeof mDropped);
     if (!is || n > uint64_t(mSettings.maxParticles))
         throw IoError(path + ": checkpoint is truncated or damaged (whitewater particles)");
-    for (std::vector<float>* a : {&w.px, &w.py, &w.pz, &w.vx, &w.vy, &w.vz, &w.age, &mFoamTime}) {
+    for (std::vector<float>* a : w.floatArrays()) {
         a->resize(size_t(n));
         is.read(reinterpret_cast<char*>(a->data()), std::streamsize(n * sizeof(float)));
     }

@@ -42,8 +42,15 @@ enum class WhitewaterKind : uint32_t { Spray = 0, Foam = 1, Bubble = 2 };
 
 struct WhitewaterParticles {
     std::vector<float> px, py, pz, vx, vy, vz, age;  // m, m/s, s
+    std::vector<float> foamTime;                     // s as foam (it dissolves after the lifetime)
     std::vector<uint32_t> kind;                      // WhitewaterKind
     size_t size() const { return px.size(); }
+    // Every float array, for the loops that resize, compact and checkpoint them all.
+    std::array<std::vector<float>*, 8> floatArrays() { return {&px, &py, &pz, &vx, &vy, &vz, &age, &foamTime}; }
+    std::array<const std::vector<float>*, 8> floatArrays() const
+    {
+        return {&px, &py, &pz, &vx, &vy, &vz, &age, &foamTime};
+    }
 };
 
 class Whitewater {
@@ -72,7 +79,6 @@ public:
 private:
     WhitewaterSettings mSettings;
     WhitewaterParticles mParticles;
-    std::vector<float> mFoamTime;  // s each particle has been foam (it dissolves after the lifetime)
     uint64_t mDropped = 0;
 };
 
