@@ -100,6 +100,7 @@ add_library(stoke_transport STATIC
   solver/step/tile_box.cpp
   solver/step/forces.cpp
   solver/step/viscosity.cpp
+  solver/step/curl_noise_rows.cpp
   solver/step/wavelet_noise.cpp
   solver/step/wavelet_turbulence.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)

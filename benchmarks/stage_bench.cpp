@@ -14,6 +14,7 @@
 #include "solver/step/advection.h"
 #include "solver/step/forces.h"
 #include "solver/step/pressure.h"
+#include "solver/step/wavelet_turbulence.h"
 
 namespace stoke {
 namespace {
@@ -152,6 +153,30 @@ void BM_PressureProject(benchmark::State& state)
 }
 BENCHMARK(BM_PressureProject)->Args({128, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+
+// One up-res substep at factor 2 over a coarse res^3 grid (a (2 res)^3 fine one), with smoke in
+// every fine cell so that the sweep visits them all: the stage's worst case, per fine cell; at
+// strength 1 and at strength 0 (the transport without the noise).
+void BM_UpresAdvect(benchmark::State& state)
+{
+    const GridSpec g = cube(int(state.range(0)));
+    const MacVelocity vel = swirl(g);
+    UpresSettings settings;
+    settings.enabled = true;
+    settings.factor = 2;
+    settings.strength = float(state.range(1));  // 0: the fine advection alone, without the noise
+    WaveletTurbulence wt(g, settings, false, 300.f);
+    const GridSpec& f = wt.fineGrid();
+    wt.density() = blob(f, 0.01f, 1.f);
+    wt.temperature() = blob(f, 300.f, 400.f);
+    double t = 0.0;
+    for (auto _ : state) {
+        wt.advect(vel, kDt, t += kDt);
+        benchmark::DoNotOptimize(wt.density().data());
+    }
+    setCells(state, f);
+}
+BENCHMARK(BM_UpresAdvect)->Args({64, 1})->Args({64, 0})->Args({128, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace stoke

@@ -68,6 +68,54 @@ TEST(WaveletNoise, TheTileIsBandLimitedToItsTopOctave)
     EXPECT_LT(low / total, 0.1) << "energy below the top octave";
 }
 
+TEST(WaveletNoise, TheVectorRowGivesTheScalarSamplesBits)
+{
+    // sampleRow (curl_noise_rows.cpp, 4 or 8 lanes) against sample() at points of all kinds:
+    // within lattice cells, on lattice planes, past the tile (it wraps), for two sets and two
+    // octaves with weights and per-cell amplitudes.
+    const CurlNoiseTile tile(16, 9);
+    const int n = 37;  // not a multiple of the lanes
+    const int padded = 40;
+    std::vector<float> tex[2][3], amp(padded, 0.f), out[3];
+    for (auto& set : tex)
+        for (auto& t : set) t.assign(padded, 0.f);
+    for (auto& o : out) o.assign(padded, 0.f);
+    for (int m = 0; m < n; ++m) {
+        for (int s = 0; s < 2; ++s)
+            for (int a = 0; a < 3; ++a)
+                tex[s][a][size_t(m)] =
+                    m % 5 == 0 ? float(m + a) : 0.37f * float(m) + 1.91f * float(a + 3 * s) + 40.f * s;
+        amp[size_t(m)] = 0.1f + 0.01f * float(m);
+    }
+    CurlNoiseTile::Row row;
+    row.weight[0] = 0.3f;
+    row.weight[1] = 0.7f;
+    row.octaves = 2;
+    row.frequency[0] = 2.f;
+    row.frequency[1] = 1.f;
+    row.gain[0] = 0.56f;
+    row.gain[1] = 1.f;
+    for (int s = 0; s < 2; ++s)
+        for (int a = 0; a < 3; ++a) row.tex[s][a] = tex[s][a].data();
+    row.amplitude = amp.data();
+    row.n = padded;
+    for (int a = 0; a < 3; ++a) row.out[a] = out[a].data();
+    tile.sampleRow(row);
+    for (int m = 0; m < n; ++m) {
+        float t[3] = {0.f, 0.f, 0.f};
+        for (int s = 0; s < 2; ++s)
+            for (int o = 0; o < 2; ++o) {
+                const float f = row.frequency[o];
+                const Vec3 c =
+                    tile.sample(tex[s][0][size_t(m)] * f, tex[s][1][size_t(m)] * f, tex[s][2][size_t(m)] * f);
+                const float w = row.weight[s] * row.gain[o];
+                for (int a = 0; a < 3; ++a) t[a] += w * c[a];
+            }
+        for (int a = 0; a < 3; ++a)
+            EXPECT_EQ(t[a] * amp[size_t(m)], out[a][size_t(m)]) << "cell " << m << " axis " << a;
+    }
+}
+
 TEST(WaveletNoise, TheCurlTileIsUnitAndDivergenceFree)
 {
     const CurlNoiseTile tile(32, 9);
@@ -180,7 +228,9 @@ TEST(WaveletTurbulence, StrengthZeroIsPlainFineAdvection)
     }
     std::printf("strength 0: L1 against plain fine advection %.3g of the field's\n", diff / norm);
     EXPECT_EQ(0.0, ab) << "strength 0: the noise settings change nothing";
-    EXPECT_LT(diff / norm, 1e-5) << "L1 against plain fine advection (measured 3.8e-7: rounding)";
+    // The coarse RK2 displacement interpolated to the fine cells against RK2 through the fine faces:
+    // the same for this swirl, linear in space, but for rounding.
+    EXPECT_LT(diff / norm, 1e-5) << "L1 against plain fine advection (measured 1.9e-6)";
     EXPECT_EQ(0.f, a.maxTurbulenceSpeed());
 }
 

@@ -224,6 +224,25 @@ AdvectionKernels bestAdvectionKernels()
     return AdvectionKernels::Scalar;
 }
 
+void sampleRow(AdvectionKernels kernels, const Array3f* const* fields, int count, const float* gx,
+               const float* gy, const float* gz, int n, float* const* out)
+{
+    if (count > kMaxGroup) throw std::invalid_argument("sampleRow: at most 8 fields");
+    Lattice src[kMaxGroup];
+    for (int c = 0; c < count; ++c) src[c] = Lattice(*fields[c]);
+    const Array3f& f = *fields[0];
+    const bool vector = f.nx() > 1 && f.size() < (size_t(1) << 31);
+    kernelsFor(vector && cpuHas(kernels) ? kernels : AdvectionKernels::Scalar).sample(src, count, gx, gy, gz, n, out);
+}
+
+void departureRow(AdvectionKernels kernels, const MacVelocity& vel, float s, int j, int k, int i0, int n,
+                  float* gx, float* gy, float* gz)
+{
+    const bool vector = vel.v.nx() > 1 && vel.u.size() < (size_t(1) << 31);
+    kernelsFor(vector && cpuHas(kernels) ? kernels : AdvectionKernels::Scalar)
+        .departures[0](VelocityLattice(vel), s, j, k, i0, n, gx, gy, gz);
+}
+
 float sampleCellCentred(const GridSpec& grid, const Array3f& field, const Vec3& world)
 {
     const Vec3 q = grid.worldToCellIndex(world);

@@ -27,6 +27,18 @@ enum class AdvectionKernels { Scalar, Sse2, Avx2 };
 // The widest set this CPU runs.
 AdvectionKernels bestAdvectionKernels();
 
+// out[c][m] = field c trilinearly sampled at (gx[m], gy[m], gz[m]) (index space: sample n at n),
+// for m < n and `count` <= 8 fields of one shape: the advection sweeps' row kernel, for a sweep
+// with departure points of its own (the up-res one, solver/step/wavelet_turbulence.cpp). Gives
+// sampleCellCentred's bits on any instruction set.
+void sampleRow(AdvectionKernels kernels, const Array3f* const* fields, int count, const float* gx,
+               const float* gy, const float* gz, int n, float* const* out);
+
+// The RK2 departure points (cell-index space) of cells i0 .. i0 + n - 1 of row (j, k) travelling
+// through vel for s cells per (m/s): the sweeps' own, for a caller that samples them itself.
+void departureRow(AdvectionKernels kernels, const MacVelocity& vel, float s, int j, int k, int i0, int n,
+                  float* gx, float* gy, float* gz);
+
 // Owns the scratch arrays advection needs so a step allocates nothing.
 class Advector {
 public:

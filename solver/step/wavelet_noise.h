@@ -43,22 +43,39 @@ public:
         auto at = [&](int x, int y, int z) { return &mPsi[3 * ((size_t(z) * mN + size_t(y)) * mN + size_t(x))]; };
         const float* c[8] = {at(x0, y0, z0), at(x1, y0, z0), at(x0, y1, z0), at(x1, y1, z0),
                              at(x0, y0, z1), at(x1, y0, z1), at(x0, y1, z1), at(x1, y1, z1)};
-        const float wx[2] = {1.f - tx, tx}, wy[2] = {1.f - ty, ty}, wz[2] = {1.f - tz, tz};
-        const float dw[2] = {-1.f, 1.f};
-        // d psi_a / d x_b for the six pairs a != b that the curl takes.
-        float dyPz = 0.f, dzPy = 0.f, dzPx = 0.f, dxPz = 0.f, dxPy = 0.f, dyPx = 0.f;
-        for (int n = 0; n < 8; ++n) {
-            const int a = n & 1, b = (n >> 1) & 1, d = n >> 2;
-            const float gx = dw[a] * wy[b] * wz[d], gy = wx[a] * dw[b] * wz[d], gz = wx[a] * wy[b] * dw[d];
-            dyPz += gy * c[n][2];
-            dzPy += gz * c[n][1];
-            dzPx += gz * c[n][0];
-            dxPz += gx * c[n][2];
-            dxPy += gx * c[n][1];
-            dyPx += gy * c[n][0];
-        }
-        return Vec3(dyPz - dzPy, dzPx - dxPz, dxPy - dyPx) * mScale;
+        auto lerp = [](float a, float b, float t) { return a + t * (b - a); };
+        // d psi_q / d x_b of the trilinear interpolant: the differences along b, interpolated
+        // across the other two axes (corner n = x + 2 y + 4 z). curl_noise_rows.cpp repeats these
+        // operations in this order, lane by lane.
+        auto dx = [&](int q) {
+            return lerp(lerp(c[1][q] - c[0][q], c[3][q] - c[2][q], ty), lerp(c[5][q] - c[4][q], c[7][q] - c[6][q], ty),
+                        tz);
+        };
+        auto dy = [&](int q) {
+            return lerp(lerp(c[2][q] - c[0][q], c[3][q] - c[1][q], tx), lerp(c[6][q] - c[4][q], c[7][q] - c[5][q], tx),
+                        tz);
+        };
+        auto dz = [&](int q) {
+            return lerp(lerp(c[4][q] - c[0][q], c[5][q] - c[1][q], tx), lerp(c[6][q] - c[2][q], c[7][q] - c[3][q], tx),
+                        ty);
+        };
+        return Vec3((dy(2) - dz(1)) * mScale, (dz(0) - dx(2)) * mScale, (dx(1) - dy(0)) * mScale);
     }
+
+    // The turbulence of a span of cells at once (the up-res sweep's inner loop), vectorised
+    // (curl_noise_rows.cpp): out[a][m] = amplitude[m] * (sum over sets s with weight[s] > 0, then
+    // octaves o, of weight[s] * gain[o] * sample(tex[s] * frequency[o])[a]), for m < n. The
+    // arrays hold n rounded up to 8 cells (the lanes past n are computed and ignored).
+    struct Row {
+        const float* tex[2][3] = {};  // per set, per axis
+        float weight[2] = {};
+        int octaves = 1;
+        float frequency[2] = {}, gain[2] = {};
+        const float* amplitude = nullptr;
+        int n = 0;
+        float* out[3] = {};
+    };
+    void sampleRow(const Row& row) const;
 
 private:
     int mN = 0;

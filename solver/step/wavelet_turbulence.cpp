@@ -12,6 +12,7 @@
 #include "solver/core/errors.h"
 #include "solver/core/field_scan.h"
 #include "solver/core/parallel.h"
+#include "solver/step/advection.h"
 #include "solver/step/interp_trilinear.h"
 
 namespace stoke {
@@ -32,17 +33,47 @@ int octavesFor(int factor)
     return std::max(n, 1);
 }
 constexpr int kMaxOctaves = 2;
+constexpr int kSpan = 256;  // fine cells of a row per call of the sampling kernel
 
-// x[i] = (x[i-1] + 2 x[i] + x[i+1]) / 4 along a line of n samples `stride` apart, ends clamped.
-void smoothLine(float* x, int n, size_t stride, std::vector<float>* line)
+// B(x) = x filtered by [1 2 1] / 4 along each axis (ends clamped), in place: along x row by row,
+// along y and z a whole row or slab at a time against a copy of the previous one, so that every
+// pass reads and writes contiguous memory.
+void binomialFilter(float* x, int nx, int ny, int nz)
 {
-    line->resize(size_t(n));
-    for (int i = 0; i < n; ++i) (*line)[size_t(i)] = x[size_t(i) * stride];
-    for (int i = 0; i < n; ++i) {
-        const float a = (*line)[size_t(std::max(i - 1, 0))], b = (*line)[size_t(i)];
-        const float c = (*line)[size_t(std::min(i + 1, n - 1))];
-        x[size_t(i) * stride] = 0.25f * a + 0.5f * b + 0.25f * c;
-    }
+    const size_t row = size_t(nx), slab = row * size_t(ny);
+    auto filterRun = [](float* cur, const float* prev, const float* next, size_t n) {
+        for (size_t i = 0; i < n; ++i) cur[i] = 0.25f * prev[i] + 0.5f * cur[i] + 0.25f * next[i];
+    };
+    parallelFor(nz, [&](int k) {
+        std::vector<float> line(row), prev(row);
+        for (int j = 0; j < ny; ++j) {
+            float* r = x + slab * size_t(k) + row * size_t(j);
+            std::memcpy(line.data(), r, row * sizeof(float));
+            for (int i = 0; i < nx; ++i)
+                r[i] = 0.25f * line[size_t(std::max(i - 1, 0))] + 0.5f * line[size_t(i)] +
+                       0.25f * line[size_t(std::min(i + 1, nx - 1))];
+        }
+        float* s = x + slab * size_t(k);
+        std::memcpy(prev.data(), s, row * sizeof(float));  // row -1 clamps to row 0
+        for (int j = 0; j < ny; ++j) {
+            float* r = s + row * size_t(j);
+            std::memcpy(line.data(), r, row * sizeof(float));
+            filterRun(r, prev.data(), j + 1 < ny ? r + row : line.data(), row);
+            prev.swap(line);
+        }
+    });
+    // Along z: slabs split into chunks of rows, each chunk walked through z on its own.
+    constexpr size_t kChunk = 2048;
+    parallelForChunks(slab, kChunk, [&](size_t begin, size_t end) {
+        const size_t n = end - begin;
+        std::vector<float> cur(n), prev(x + begin, x + end);
+        for (int k = 0; k < nz; ++k) {
+            float* r = x + slab * size_t(k) + begin;
+            std::memcpy(cur.data(), r, n * sizeof(float));
+            filterRun(r, prev.data(), k + 1 < nz ? r + slab : cur.data(), n);
+            prev.swap(cur);
+        }
+    });
 }
 
 // Cell-centred velocity of cell n = (i, j, k): the mean of its two faces per component.
@@ -76,9 +107,7 @@ WaveletTurbulence::WaveletTurbulence(const GridSpec& coarse, const UpresSettings
     }
     mScratch.resize(fire ? 4 : 2);
     for (Array3f& s : mScratch) s.resize(f.nx, f.ny, f.nz, 0.f);
-    for (auto& set : mTex)
-        for (Array3f& t : set) t.resize(coarse.nx, coarse.ny, coarse.nz, 0.f);
-    mAmplitude.resize(coarse.nx, coarse.ny, coarse.nz, 0.f);
+    for (Array3f& c : mChannel) c.resize(coarse.nx, coarse.ny, coarse.nz, 0.f);
     // Octave m's band has its shortest wavelength at scale * 2^m fine cells, spanned by 4 lattice
     // samples; its amplitude is 2^(-5/6) per octave below the coarse grid's top band.
     for (int m = 0; m < mOctaves && m < kMaxOctaves; ++m) {
@@ -86,6 +115,18 @@ WaveletTurbulence::WaveletTurbulence(const GridSpec& coarse, const UpresSettings
         mGain[m] = std::pow(kOctaveRatio, float(mOctaves - m));
         mGainSum += mGain[m];
     }
+    // Fine cell i's centre sits at coarse cell-index (i + 1/2) / factor - 1/2.
+    auto table = [&](int axis, std::vector<int>* lower, std::vector<float>* weight) {
+        const interp::Axis a(coarse.count(axis), 1);
+        for (int i = 0; i < f.count(axis); ++i) {
+            const interp::Bracket b = interp::bracket(a, (float(i) + 0.5f) / float(settings.factor) - 0.5f);
+            lower->push_back(b.i);
+            weight->push_back(b.t);
+        }
+    };
+    table(0, &mLowerX, &mWeightX);
+    table(1, &mLowerY, &mWeightY);
+    table(2, &mLowerZ, &mWeightZ);
 }
 
 void WaveletTurbulence::computeAmplitude(const MacVelocity& vel)
@@ -104,23 +145,9 @@ void WaveletTurbulence::computeAmplitude(const MacVelocity& vel)
                 for (int a = 0; a < 3; ++a) smooth[a][n] = u[a];
             }
     });
-    const size_t sx = 1, sy = size_t(g.nx), sz = size_t(g.nx) * size_t(g.ny);
-    for (int a = 0; a < 3; ++a) {
-        float* s = smooth[a];
-        parallelFor(g.nz, [&](int k) {
-            std::vector<float> line;
-            for (int j = 0; j < g.ny; ++j) smoothLine(s + sy * size_t(j) + sz * size_t(k), g.nx, sx, &line);
-        });
-        parallelFor(g.nz, [&](int k) {
-            std::vector<float> line;
-            for (int i = 0; i < g.nx; ++i) smoothLine(s + size_t(i) + sz * size_t(k), g.ny, sy, &line);
-        });
-        parallelFor(g.ny, [&](int j) {
-            std::vector<float> line;
-            for (int i = 0; i < g.nx; ++i) smoothLine(s + size_t(i) + sy * size_t(j), g.nz, sz, &line);
-        });
-    }
-    parallelFor(g.nz, [&](int k) {
+    for (int a = 0; a < 3; ++a) binomialFilter(smooth[a], g.nx, g.ny, g.nz);
+    mMaxAmplitude = float(parallelMax(g.nz, [&](int k) {
+        float most = 0.f;
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
                 float u[3];
@@ -128,9 +155,12 @@ void WaveletTurbulence::computeAmplitude(const MacVelocity& vel)
                 const size_t n = stoke_linear_index(i, j, k, g.nx, g.ny);
                 float e = 0.f;
                 for (int a = 0; a < 3; ++a) e += (u[a] - smooth[a][n]) * (u[a] - smooth[a][n]);
-                mAmplitude[n] = std::sqrt(e / 3.f);
+                const float amp = std::sqrt(e / 3.f);
+                mChannel[kAmp][n] = amp;
+                most = std::max(most, amp);
             }
-    });
+        return double(most);
+    }));
 }
 
 void WaveletTurbulence::regenerate(double timeMid)
@@ -150,7 +180,8 @@ void WaveletTurbulence::regenerate(double timeMid)
             for (int j = 0; j < g.ny; ++j)
                 for (int i = 0; i < g.nx; ++i) {
                     const int c[3] = {i, j, k};
-                    for (int a = 0; a < 3; ++a) mTex[s][a](i, j, k) = (float(c[a]) + 0.5f) * factor + offset[a];
+                    for (int a = 0; a < 3; ++a)
+                        mChannel[kTex + 3 * s + a](i, j, k) = (float(c[a]) + 0.5f) * factor + offset[a];
                 }
         });
     }
@@ -160,32 +191,36 @@ void WaveletTurbulence::advectTextureCoordinates(const MacVelocity& vel, float d
 {
     const GridSpec& g = mCoarse;
     const size_t cells = g.cellCount();
-    const interp::VelocityLattice v(vel);
-    const float s = dt / g.dx;  // m/s to cells
-    interp::Lattice src[6];
-    float* dst[6];
-    for (int n = 0; n < 6; ++n) {
-        src[n] = interp::Lattice(mTex[n / 3][n % 3]);
-        dst[n] = mScratch[0].data() + size_t(n) * cells;  // a fine field holds >= 8 coarse ones
-    }
-    parallelFor(g.nz, [&](int k) {
+    const float s = dt / g.dx;  // m/s to coarse cells
+    const float factor = float(mSettings.factor);
+    // The new coordinates in the first scratch field (6 coarse arrays, within a fine field's
+    // factor^3 >= 8), then copied back: the backtrace reads the old ones.
+    const Array3f* tex[6];
+    for (int c = 0; c < 6; ++c) tex[c] = &mChannel[kTex + c];
+    float* next = mScratch[0].data();
+    mMaxDisplacement = float(parallelMax(g.nz, [&](int k) {
+        float most = 0.f;
+        alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];
         for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                float ux, uy, uz;
-                interp::velocityAtCellIndex(v, float(i), float(j), float(k), &ux, &uy, &uz);
-                const float mx = float(i) - 0.5f * s * ux, my = float(j) - 0.5f * s * uy, mz = float(k) - 0.5f * s * uz;
-                interp::velocityAtCellIndex(v, mx, my, mz, &ux, &uy, &uz);
-                const interp::Bracket bx = interp::bracket(src[0].x, float(i) - s * ux);
-                const interp::Bracket by = interp::bracket(src[0].y, float(j) - s * uy);
-                const interp::Bracket bz = interp::bracket(src[0].z, float(k) - s * uz);
-                const size_t n = stoke_linear_index(i, j, k, g.nx, g.ny);
-                for (int c = 0; c < 6; ++c) dst[c][n] = interp::trilinear(src[c], bx, by, bz);
+            for (int i0 = 0; i0 < g.nx; i0 += kSpan) {
+                const int n = std::min(kSpan, g.nx - i0);
+                departureRow(mKernels, vel, s, j, k, i0, n, gx, gy, gz);
+                const size_t at = stoke_linear_index(i0, j, k, g.nx, g.ny);
+                for (int m = 0; m < n; ++m) {
+                    const float d[3] = {float(i0 + m) - gx[m], float(j) - gy[m], float(k) - gz[m]};  // coarse cells
+                    for (int a = 0; a < 3; ++a) mChannel[kDisp + a][at + size_t(m)] = d[a] * factor;
+                    most = std::max(most, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                }
+                float* out[6];
+                for (int c = 0; c < 6; ++c) out[c] = next + size_t(c) * cells + at;
+                sampleRow(mKernels, tex, 6, gx, gy, gz, n, out);
             }
-    });
-    for (int n = 0; n < 6; ++n) std::memcpy(mTex[n / 3][n % 3].data(), dst[n], cells * sizeof(float));
+        return std::sqrt(double(most));
+    }));
+    for (int c = 0; c < 6; ++c) std::memcpy(mChannel[kTex + c].data(), next + size_t(c) * cells, cells * sizeof(float));
 }
 
-void WaveletTurbulence::markReached(const MacVelocity& vel, float dt)
+void WaveletTurbulence::markReached()
 {
     const GridSpec& g = mCoarse;
     const int f = mSettings.factor;
@@ -194,31 +229,29 @@ void WaveletTurbulence::markReached(const MacVelocity& vel, float dt)
     const bool fire = burns();
     const size_t fnx = size_t(mFine.nx), fslab = fnx * size_t(mFine.ny);
     mReached.resize(g.nx, g.ny, g.nz, 0);
+    mReached.fill(0);
+    // Fine rows scanned whole (contiguous), each away-from-rest sample marking its coarse cell.
     parallelFor(g.nz, [&](int k) {
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                bool held = false;
-                for (int c = 0; c < f && !held; ++c)
-                    for (int b = 0; b < f && !held; ++b) {
-                        const size_t row = fslab * size_t(k * f + c) + fnx * size_t(j * f + b) + size_t(i * f);
-                        for (int a = 0; a < f; ++a) {
-                            const size_t n = row + size_t(a);
-                            held = held || std::fabs(mFields[0][n]) > 1e-6f ||
-                                   std::fabs(mFields[1][n] - ambient) > 1e-4f ||
-                                   (fire && (std::fabs(mFields[2][n]) > 1e-6f || std::fabs(mFields[3][n]) > 1e-6f));
-                        }
-                    }
-                mReached(i, j, k) = held ? 1 : 0;
+        for (int c = 0; c < f; ++c)
+            for (int j = 0; j < mFine.ny; ++j) {
+                const size_t row = fslab * size_t(k * f + c) + fnx * size_t(j);
+                uint8_t* mark = &mReached(0, j / f, k);
+                const float* d = mFields[0].data() + row;
+                const float* t = mFields[1].data() + row;
+                for (size_t i = 0; i < fnx; ++i) {
+                    bool held = std::fabs(d[i]) > 1e-6f || std::fabs(t[i] - ambient) > 1e-4f;
+                    if (fire)
+                        held = held || std::fabs(mFields[2][row + i]) > 1e-6f || std::fabs(mFields[3][row + i]) > 1e-6f;
+                    mark[i / size_t(f)] |= uint8_t(held);
+                }
             }
     });
-    // Grown by the largest displacement of the substep (coarse speed plus the turbulence's bound),
-    // in coarse cells, plus one for the interpolation's reach.
-    const double u = maxAbsSample(vel.u), v = maxAbsSample(vel.v), w = maxAbsSample(vel.w);
-    const double speed = std::sqrt(u * u + v * v + w * w);
-    // The sweep's normalisation by sqrt(w0^2 + w1^2) gains at most sqrt(2).
-    const double turbulence =
-        double(mSettings.strength) * maxAbsSample(mAmplitude) * mGainSum * mNoise.maxMagnitude() * 1.4143;
-    const int reach = int(std::ceil(dt * (speed + turbulence) / g.dx)) + 1;
+    // Grown by the largest displacement of the substep (the coarse RK2 displacement, which the
+    // fine cells interpolate, plus the turbulence's bound), in coarse cells, plus one for the
+    // interpolation's reach. The sweep's normalisation by sqrt(w0^2 + w1^2) gains at most sqrt(2).
+    const double turbulence = double(mSettings.strength) * double(mMaxAmplitude) * mGainSum *
+                              mNoise.maxMagnitude() * 1.4143 * double(mLastDt) / g.dx;
+    const int reach = int(std::ceil(double(mMaxDisplacement) + turbulence)) + 1;
     const size_t strides[3] = {1, size_t(g.nx), size_t(g.nx) * size_t(g.ny)};
     for (int axis = 0; axis < 3; ++axis) {
         const int n = g.count(axis);
@@ -240,82 +273,108 @@ void WaveletTurbulence::markReached(const MacVelocity& vel, float dt)
     }
 }
 
-void WaveletTurbulence::sweep(const MacVelocity& vel, float dt, const float weights[2])
+void WaveletTurbulence::sweep(const float weights[2])
 {
     const GridSpec& f = mFine;
-    const interp::VelocityLattice v(vel);
-    const float factor = float(mSettings.factor);
-    const float toFine = dt / f.dx;  // m/s to fine cells over the substep
-    const interp::Lattice amp(mAmplitude);
-    interp::Lattice tex[2][3];
-    for (int s = 0; s < 2; ++s)
-        for (int a = 0; a < 3; ++a) tex[s][a] = interp::Lattice(mTex[s][a]);
-    const float* freq = mFrequency;
-    const float* gain = mGain;
+    const GridSpec& g = mCoarse;
+    const int factor = mSettings.factor;
+    const float toFine = mLastDt / f.dx;  // m/s to fine cells over the substep
     const float norm = 1.f / std::sqrt(weights[0] * weights[0] + weights[1] * weights[1]);
     const float strength = mSettings.strength;
     const int fields = int(mScratch.size());
-    interp::Lattice src[4];
+    const Array3f* srcFields[4];
     float* dst[4];
     for (int c = 0; c < fields; ++c) {
-        src[c] = interp::Lattice(mFields[size_t(c)]);
+        srcFields[c] = &mFields[size_t(c)];
         dst[c] = mScratch[size_t(c)].data();
     }
     const size_t slab = size_t(f.nx) * size_t(f.ny);
+    const size_t cy = size_t(g.nx), cz = cy * size_t(g.ny);
+    const size_t stepY = g.ny > 1 ? cy : 0, stepZ = g.nz > 1 ? cz : 0;
+    const int stepX = g.nx > 1 ? 1 : 0;
+    const float scale = strength * norm * toFine;  // A to fine cells over the substep, per unit noise
     const double fastest = parallelMax(f.nz, [&](int k) {
         float most = 0.f;
-        const float qz = (float(k) + 0.5f) / factor - 0.5f;  // coarse cell-index coordinates
-        const interp::Bracket cz = interp::bracket(amp.z, qz);
+        CurlNoiseTile::Row noise;
+        for (int s = 0; s < 2; ++s) noise.weight[s] = weights[s];
+        noise.octaves = mOctaves;
+        for (int o = 0; o < mOctaves; ++o) {
+            noise.frequency[o] = mFrequency[o];
+            noise.gain[o] = mGain[o];
+        }
+        // A fine row's channels: the coarse row's, interpolated in y and z to the fine row, so
+        // that each fine cell interpolates in x only.
+        std::vector<float> row(size_t(g.nx) * kChannels);
+        const float tz = mWeightZ[size_t(k)];
         for (int j = 0; j < f.ny; ++j) {
-            const float qy = (float(j) + 0.5f) / factor - 0.5f;
-            const interp::Bracket cy = interp::bracket(amp.y, qy);
-            const uint8_t* reached = &mReached(0, j / mSettings.factor, k / mSettings.factor);
-            for (int i = 0; i < f.nx; ++i) {
-                const size_t n = slab * size_t(k) + size_t(f.nx) * size_t(j) + size_t(i);
-                if (!reached[i / mSettings.factor]) {
-                    for (int c = 0; c < fields; ++c) dst[c][n] = src[c].data[n];
-                    continue;
+            const size_t out = slab * size_t(k) + size_t(f.nx) * size_t(j);
+            const uint8_t* reached = &mReached(0, j / factor, k / factor);
+            if (std::find(reached, reached + g.nx, uint8_t(1)) == reached + g.nx) {
+                for (int c = 0; c < fields; ++c)
+                    std::memcpy(dst[c] + out, srcFields[c]->data() + out, size_t(f.nx) * sizeof(float));
+                continue;
+            }
+            const float ty = mWeightY[size_t(j)];
+            const size_t base = cz * size_t(mLowerZ[size_t(k)]) + cy * size_t(mLowerY[size_t(j)]);
+            for (int c = 0; c < kChannels; ++c) {
+                const float* p = mChannel[c].data() + base;
+                float* r = row.data() + size_t(c) * size_t(g.nx);
+                for (int x = 0; x < g.nx; ++x)
+                    r[x] = interp::lerp(interp::lerp(p[x], p[x + stepY], ty),
+                                        interp::lerp(p[x + stepZ], p[x + stepZ + stepY], ty), tz);
+            }
+            // Span by span: the records interpolated in x, the turbulence (vectorised, wavelet_noise.h),
+            // the departure points, and the fields sampled there by the advection's row kernel.
+            for (int i0 = 0; i0 < f.nx; i0 += kSpan) {
+                const int n = std::min(kSpan, f.nx - i0);
+                // The span's records, one array per entry (A already times strength and the
+                // weights' normalisation, in fine cells per substep per unit noise).
+                alignas(32) float rec[kChannels][kSpan];
+                const int padded = (n + 7) / 8 * 8;
+                const int* lower = mLowerX.data() + i0;
+                const float* wx = mWeightX.data() + i0;
+                for (int c = 0; c < kChannels; ++c) {
+                    const float* r = row.data() + size_t(c) * size_t(g.nx);
+                    float* out = rec[c];
+                    for (int m = 0; m < n; ++m) out[m] = interp::lerp(r[lower[m]], r[lower[m] + stepX], wx[m]);
+                    for (int m = n; m < padded; ++m) out[m] = 0.f;
                 }
-                const float qx = (float(i) + 0.5f) / factor - 0.5f;
-                const interp::Bracket cx = interp::bracket(amp.x, qx);
-                float tu = 0.f, tv = 0.f, tw = 0.f;
-                const float a = strength * interp::trilinear(amp, cx, cy, cz);
-                if (a > 0.f) {
-                    for (int s = 0; s < 2; ++s) {
-                        if (weights[s] <= 0.f) continue;
-                        const float px = interp::trilinear(tex[s][0], cx, cy, cz);
-                        const float py = interp::trilinear(tex[s][1], cx, cy, cz);
-                        const float pz = interp::trilinear(tex[s][2], cx, cy, cz);
-                        for (int m = 0; m < mOctaves; ++m) {
-                            const Vec3 c = mNoise.sample(px * freq[m], py * freq[m], pz * freq[m]);
-                            const float w = weights[s] * gain[m];
-                            tu += w * c.x;
-                            tv += w * c.y;
-                            tw += w * c.z;
-                        }
-                    }
-                    const float scale = a * norm;
-                    tu *= scale;
-                    tv *= scale;
-                    tw *= scale;
-                    most = std::max(most, std::sqrt(tu * tu + tv * tv + tw * tw));
+                // A cell nothing can reach departs from itself: no displacement, no turbulence.
+                for (int m = 0; m < n; ++m) {
+                    const float keep = reached[(i0 + m) / factor] ? 1.f : 0.f;
+                    for (int c = kAmp; c < kDisp + 3; ++c) rec[c][m] *= keep;
                 }
-                // RK2 on the coarse velocity; the turbulence, band-limited below the fine grid's
-                // Nyquist, is held over the substep.
-                float ux, uy, uz;
-                interp::velocityAtCellIndex(v, qx, qy, qz, &ux, &uy, &uz);
-                const float mx = float(i) - 0.5f * toFine * (ux + tu);
-                const float my = float(j) - 0.5f * toFine * (uy + tv);
-                const float mz = float(k) - 0.5f * toFine * (uz + tw);
-                interp::velocityAtCellIndex(v, (mx + 0.5f) / factor - 0.5f, (my + 0.5f) / factor - 0.5f,
-                                            (mz + 0.5f) / factor - 0.5f, &ux, &uy, &uz);
-                const interp::Bracket bx = interp::bracket(src[0].x, float(i) - toFine * (ux + tu));
-                const interp::Bracket by = interp::bracket(src[0].y, float(j) - toFine * (uy + tv));
-                const interp::Bracket bz = interp::bracket(src[0].z, float(k) - toFine * (uz + tw));
-                for (int c = 0; c < fields; ++c) dst[c][n] = interp::trilinear(src[c], bx, by, bz);
+                for (int m = 0; m < padded; ++m) rec[kAmp][m] *= scale;
+                alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];  // the turbulence first
+                if (scale > 0.f) {
+                    noise.amplitude = rec[kAmp];
+                    noise.n = padded;
+                    for (int set = 0; set < 2; ++set)
+                        for (int c = 0; c < 3; ++c) noise.tex[set][c] = rec[kTex + 3 * set + c];
+                    noise.out[0] = gx;
+                    noise.out[1] = gy;
+                    noise.out[2] = gz;
+                    mNoise.sampleRow(noise);
+                } else {
+                    std::fill(gx, gx + padded, 0.f);
+                    std::fill(gy, gy + padded, 0.f);
+                    std::fill(gz, gz + padded, 0.f);
+                }
+                // The coarse RK2 displacement plus the turbulence, held over the substep. A cell
+                // nothing can reach departs from itself (its displacement and A are 0): t = 0
+                // reads its own value back exactly.
+                for (int m = 0; m < n; ++m) {
+                    most = std::max(most, gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m]);
+                    gx[m] = float(i0 + m) - (rec[kDisp][m] + gx[m]);
+                    gy[m] = float(j) - (rec[kDisp + 1][m] + gy[m]);
+                    gz[m] = float(k) - (rec[kDisp + 2][m] + gz[m]);
+                }
+                float* o[4];
+                for (int c = 0; c < fields; ++c) o[c] = dst[c] + out + size_t(i0);
+                sampleRow(mKernels, srcFields, fields, gx, gy, gz, n, o);
             }
         }
-        return double(most);
+        return std::sqrt(double(most)) / double(toFine);
     });
     mMaxTurbulence = float(fastest);
     for (int c = 0; c < fields; ++c) mFields[size_t(c)].swap(mScratch[size_t(c)]);
@@ -324,24 +383,24 @@ void WaveletTurbulence::sweep(const MacVelocity& vel, float dt, const float weig
 void WaveletTurbulence::advect(const MacVelocity& vel, float dt, double timeEnd)
 {
     const double timeMid = timeEnd - 0.5 * double(dt);
+    mLastDt = dt;
     computeAmplitude(vel);
     regenerate(timeMid);
     advectTextureCoordinates(vel, dt);
-    markReached(vel, dt);
+    markReached();
     float weights[2];
     for (int s = 0; s < 2; ++s) {
         const double phase = timeMid / period() + 0.5 * s;
         const double w = std::sin(3.14159265358979 * (phase - std::floor(phase)));
         weights[s] = float(w * w);
     }
-    sweep(vel, dt, weights);
+    sweep(weights);
 }
 
 void WaveletTurbulence::write(std::ostream& os) const
 {
     for (const Array3f& a : mFields) binary::putArray(os, a);
-    for (const auto& set : mTex)
-        for (const Array3f& a : set) binary::putArray(os, a);
+    for (int c = 0; c < 6; ++c) binary::putArray(os, mChannel[kTex + c]);  // set by set, axis by axis
     put(os, mGeneration[0]);
     put(os, mGeneration[1]);
 }
@@ -349,8 +408,7 @@ void WaveletTurbulence::write(std::ostream& os) const
 void WaveletTurbulence::read(std::istream& is, const std::string& path)
 {
     for (Array3f& a : mFields) binary::getArray(is, path, &a);
-    for (auto& set : mTex)
-        for (Array3f& a : set) binary::getArray(is, path, &a);
+    for (int c = 0; c < 6; ++c) binary::getArray(is, path, &mChannel[kTex + c]);
     get(is, &mGeneration[0]);
     get(is, &mGeneration[1]);
     if (!is) throw IoError(path + ": checkpoint is truncated (the up-res fields)");
@@ -360,9 +418,8 @@ size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSetti
 {
     const size_t fine = upresGrid(coarse, settings.factor).cellCount();
     const size_t tile = size_t(8 * kNoiseTile * kNoiseTile * kNoiseTile) * 3 * sizeof(float);
-    // Fields and their scratch (fine), one byte of flags (fine), texture coordinates and amplitude
-    // (coarse), the noise tile.
-    return fine * ((fire ? 8 : 4) * sizeof(float) + 1) + coarse.cellCount() * 7 * sizeof(float) + tile;
+    // Fields and their scratch (fine), one byte of flags (fine), the channels (coarse), the noise tile.
+    return fine * ((fire ? 8 : 4) * sizeof(float) + 1) + coarse.cellCount() * kChannels * sizeof(float) + tile;
 }
 
 }  // namespace stoke

@@ -12,10 +12,15 @@
 //    lattice every timeScale seconds, the two half a period apart and cross-faded by sin^2 weights
 //    that vanish at a set's reset (the paper's regeneration, on a fixed schedule instead of its
 //    Jacobian test), so the noise never stretches far and never pops.
-// 3. Each fine cell's velocity is the coarse one (MAC-interpolated) plus strength * A * the sum
-//    over the added octaves of the curl noise (wavelet_noise.h) at the texture coordinates, each
-//    octave 2^(-5/6) weaker than the next coarser (the paper's Kolmogorov -5/3 energy scaling); the
-//    fine fields are carried back along it (RK2 on the coarse part) with trilinear sampling.
+// 3. Each fine cell's velocity is the coarse one plus strength * A * the sum over the added
+//    octaves of the curl noise (wavelet_noise.h) at the texture coordinates, each octave 2^(-5/6)
+//    weaker than the next coarser (the paper's Kolmogorov -5/3 energy scaling); the fine fields are
+//    carried back along it with trilinear sampling. The coarse part of the backtrace is the coarse
+//    grid's own RK2 displacement, taken once per coarse cell centre (where the texture coordinates
+//    use it too) and interpolated trilinearly to the fine cells with A and the coordinates: exact
+//    for a velocity that varies linearly over a coarse cell, second order otherwise, and it costs
+//    one interpolation of a per-cell record per fine cell where an RK2 backtrace through the MAC
+//    faces would cost six (the stage's cost is the fine sweep's).
 //    Fine cells of coarse cells that nothing away from rest can reach within the substep (their
 //    own and their neighbours' fine samples all at rest, out to the substep's largest
 //    displacement) are left as they are: the sweep's cost follows the smoke, not the box.
@@ -29,6 +34,7 @@
 #include "solver/core/array3.h"
 #include "solver/core/grid_spec.h"
 #include "solver/core/mac_grid.h"
+#include "solver/step/advection.h"
 #include "solver/step/upres_settings.h"
 #include "solver/step/wavelet_noise.h"
 
@@ -72,8 +78,9 @@ private:
     void computeAmplitude(const MacVelocity& vel);
     void regenerate(double timeMid);
     void advectTextureCoordinates(const MacVelocity& vel, float dt);
-    void markReached(const MacVelocity& vel, float dt);
-    void sweep(const MacVelocity& vel, float dt, const float weights[2]);
+    void markReached();
+    void sweep(const float weights[2]);
+
     double period() const { return double(mSettings.timeScale); }  // s, > 0 (the loader's range)
 
     GridSpec mCoarse, mFine;
@@ -85,11 +92,20 @@ private:
     float mAmbient = 0.f;           // K
     std::vector<Array3f> mFields;   // density, temperature, fuel, flame (fine; the last two empty without fire)
     std::vector<Array3f> mScratch;  // one per stored field (fine)
-    Array3f mTex[2][3];             // texture coordinates, fine-cell units (coarse)
+    // What the sweep interpolates from the coarse cell centres: A (m/s), the substep's RK2
+    // displacement (fine cells) and the two sets of texture coordinates (fine-cell units).
+    static constexpr int kChannels = 10, kAmp = 0, kDisp = 1, kTex = 4;
+    Array3f mChannel[kChannels];
     int64_t mGeneration[2] = {-1, -1};
-    Array3f mAmplitude;             // m/s (coarse)
+    float mMaxAmplitude = 0.f;      // m/s, this substep's
+    float mMaxDisplacement = 0.f;   // coarse cells, this substep's
+    float mLastDt = 0.f;            // s, this substep's
+    // Per fine index along each axis: the coarse cell-centre bracket it interpolates from.
+    std::vector<int> mLowerX, mLowerY, mLowerZ;
+    std::vector<float> mWeightX, mWeightY, mWeightZ;
     Array3<uint8_t> mReached;       // coarse cells whose fine cells the sweep must visit
     CurlNoiseTile mNoise;
+    AdvectionKernels mKernels = bestAdvectionKernels();
     float mMaxTurbulence = 0.f;
 };
 
