@@ -180,6 +180,8 @@ add_executable(stoke
   app/bench.cpp
   app/bench_collider.cpp
   app/bench_sparse.cpp
+  app/bench_timing.cpp
+  app/bench_upres.cpp
   app/cmd_farm.cpp
   ${STOKE_FARM_SOURCES})
 target_link_libraries(stoke PRIVATE stoke_core stoke_anim stoke_io stoke_scene stoke_sim stoke_render CLI11::CLI11

@@ -7,6 +7,7 @@
 #include "app/backend.h"
 #include "app/bench_collider.h"
 #include "app/bench_sparse.h"
+#include "app/bench_upres.h"
 
 #include <algorithm>
 #include <chrono>
@@ -167,6 +168,7 @@ double median(std::vector<double> v)
 int runBench(const BenchOptions& o)
 {
     if (o.sparse) return runSparseBench(o);
+    if (o.upres) return runUpresBench(o);
     Json runs = Json::array();
     Json triads = Json::object();
     Json skipped = Json::array();

@@ -27,6 +27,10 @@ struct BenchOptions {
     bool sparse = false;
     double sparseFraction = 0.10;  // grow the sparse case until this fraction of its tiles is active,
     int sparseMaxFrames = 200;     // or for this many frames at most
+    // --upres: the up-res case (bench_upres.h) instead. Without --res, one resolution: 128.
+    bool upres = false;
+    int upresFactor = 2;
+    int upresFrames = 24;  // frames the case grows before it is timed
 };
 
 // A scene file's step resampled so that its longest axis has `res` cells (its sparse block kept).

@@ -20,6 +20,7 @@
 
 #include "app/backend.h"
 #include "app/bench.h"
+#include "app/bench_timing.h"
 #include "solver/core/errors.h"
 #include "solver/io/atomic_file.h"
 #include "solver/core/process_memory.h"
@@ -37,8 +38,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
 double activeFraction(const SparseSmokeSolver& s)
 {
     const TileIndex& cells = s.sparseGrid().cells();
@@ -55,42 +54,6 @@ Scene sparseCaseScene(const BenchOptions& o, int res)
     return s;
 }
 
-// `steps` steps of dt (s) after `warmup` untimed ones, from time t during `frame`: the step's
-// wall time, each stage's, the CG iterations and, for the sparse solver, its active cells after
-// each step (the tiles a step ran over are those its sources stage switched on).
-struct TimedSteps {
-    std::vector<double> stepMs, iterations, activeCells, activeTiles;
-    std::vector<std::vector<double>> stageMs = std::vector<std::vector<double>>(kStageIdCount);
-};
-
-TimedSteps timeSteps(GasSolver* solver, const std::vector<StageId>& stages, float dt, double t, int frame, int warmup,
-                     int steps, const std::string& what, bool quiet)
-{
-    for (int s = 0; s < warmup; ++s) solver->step(dt, t += dt, frame);
-    TimedSteps r;
-    for (int s = 0; s < steps; ++s) {
-        const auto t0 = Clock::now();
-        const SubstepReport rep = solver->step(dt, t += dt, frame);
-        r.stepMs.push_back(msSince(t0));
-        for (StageId id : stages) r.stageMs[size_t(id)].push_back(rep.ms[id]);
-        r.iterations.push_back(rep.pressure.iterations);
-        if (const SparseFields* sp = solver->sparse()) {
-            r.activeCells.push_back(double(sp->grid->activeCells()));
-            r.activeTiles.push_back(double(sp->grid->cells().slotCount()));
-        }
-        if (!quiet) std::fprintf(stderr, "\rbench %s: step %d/%d", what.c_str(), s + 1, steps);
-    }
-    if (!quiet) std::fprintf(stderr, "\n");
-    return r;
-}
-
-Json stageMedians(const TimedSteps& r, const std::vector<StageId>& stages)
-{
-    Json out = Json::object();
-    for (StageId id : stages) out[stageName(id)] = median(r.stageMs[size_t(id)]);
-    return out;
-}
-
 // The sparse case on the CPU: growth, the sparse timing, the dense timing from the growth's end.
 Json sparseRun(const Scene& scene, const std::string& label, const BenchOptions& o, double baselineRss)
 {
@@ -101,27 +64,23 @@ Json sparseRun(const Scene& scene, const std::string& label, const BenchOptions&
 
     // Growth: frame by frame with the frame loop's substeps, until enough tiles are active.
     auto sparse = std::make_unique<SparseSmokeSolver>(scene);
-    const double fps = scene.time.fps;
-    int frame = scene.time.startFrame, frames = 0, substeps = 0;
-    double t = double(frame - 1) / fps, fraction = 0.0;
-    const auto g0 = Clock::now();
-    for (; frames < o.sparseMaxFrames && fraction < o.sparseFraction; ++frames, ++frame) {
-        const double tEnd = double(frame) / fps;
-        for (int n = 0; t < tEnd; ++n, ++substeps) {
-            const double tNext = nextSubstepEnd(scene, t, tEnd, sparse->speedBound(frame), scene.time.maxSubsteps - n);
-            sparse->step(float(tNext - t), tNext, frame);
-            t = tNext;
-        }
-        fraction = activeFraction(*sparse);
-        if (!o.quiet)
-            std::fprintf(stderr, "\rbench %s: growing, frame %d, %.1f%% of the tiles active", what.c_str(), frame,
-                         100.0 * fraction);
-    }
-    const double growthSeconds = msSince(g0) / 1000.0;
+    double fraction = 0.0;
+    const Growth grown = growState(
+        sparse.get(), scene, o.sparseMaxFrames,
+        [&] {
+            fraction = activeFraction(*sparse);
+            return fraction >= o.sparseFraction;
+        },
+        [&](const Growth& gr) {
+            if (!o.quiet)
+                std::fprintf(stderr, "\rbench %s: growing, frame %d, %.1f%% of the tiles active", what.c_str(),
+                             gr.frame - 1, 100.0 * activeFraction(*sparse));
+        });
+    const int frames = grown.frames, substeps = grown.substeps, frame = grown.frame;
+    const double t = grown.t, growthSeconds = grown.seconds;
     if (!o.quiet) std::fprintf(stderr, "\n");
     // The timed steps all take the planner's first substep of the next frame, the same for both.
-    const float dt =
-        float(nextSubstepEnd(scene, t, t + 1.0 / fps, sparse->speedBound(frame), scene.time.maxSubsteps) - t);
+    const float dt = plannedDt(*sparse, scene, grown);
 
     const std::string ckpt =
         (std::filesystem::temp_directory_path() / ("stoke_bench_sparse_" + std::to_string(::getpid()) + ".ckpt"))

@@ -64,9 +64,11 @@ Command addBenchCommand(CLI::App& parent)
     auto a = std::make_shared<BenchArgs>();
     CLI::App* c = parent.add_subcommand(
         "bench", "Time the standard smoke, fire and liquid steps per stage beside a STREAM triad");
-    CLI::Option* res = c->add_option("--res", a->resolutions,
-                                     "Cubic resolutions, comma-separated (--sparse: the plume's width, default 128)")
-                           ->capture_default_str();
+    CLI::Option* res =
+        c->add_option(
+             "--res", a->resolutions,
+             "Cubic resolutions, comma-separated (--sparse: the plume's width; --sparse and --upres default to 128)")
+            ->capture_default_str();
     c->add_option("--backend", a->backends,
                   "Backends, comma-separated, from: " + commaList(availableBackends()) +
                       " (with cpu and another, their ratio also comes from paired steps, one of each in turn)")
@@ -99,9 +101,19 @@ Command addBenchCommand(CLI::App& parent)
     c->add_option("--sparse-frames", a->options.sparseMaxFrames, "The most frames --sparse grows for")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    c->add_flag("--upres", a->options.upres,
+                "Time the up-res stage instead: the standard smoke step with gas.upres, grown --upres-frames frames, "
+                "against its coarse step and the dense smoke step at the fine resolution, in the same run");
+    c->add_option("--upres-factor", a->options.upresFactor, "The up-res factor of --upres")
+        ->capture_default_str()
+        ->check(CLI::Range(2, 4));
+    c->add_option("--upres-frames", a->options.upresFrames, "Frames --upres grows its state for before timing")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     c->add_flag("-q,--quiet", a->options.quiet, "No progress output");
     return {c, [a, res] {
-                if (a->options.sparse && res->count() == 0) a->resolutions = "128";
+                if ((a->options.sparse || a->options.upres) && res->count() == 0) a->resolutions = "128";
+                if (a->options.sparse && a->options.upres) throw UsageError("--sparse and --upres: one case a run");
                 a->options.resolutions = parseIntList(a->resolutions, "--res");
                 a->options.backends = parseList(a->backends, "--backend", availableBackends());
                 a->options.kinds = parseList(a->kinds, "--kind", {"smoke", "fire", "liquid"});

@@ -99,7 +99,7 @@ TEST_F(CliTest, VersionAndHelpListEveryFlag)
     const Result bench = run("bench --help");
     for (const char* flag :
          {"--res", "--backend", "--device", "--steps", "--warmup", "--kind", "--particles", "--scene", "--json",
-          "--sparse", "--sparse-fraction", "--sparse-frames"})
+          "--sparse", "--sparse-fraction", "--sparse-frames", "--upres", "--upres-factor", "--upres-frames"})
         EXPECT_NE(std::string::npos, bench.output.find(flag)) << flag;
     EXPECT_EQ(0, run("info --help").status);
     EXPECT_NE(0, run("").status) << "a subcommand is required";
@@ -300,6 +300,33 @@ TEST_F(CliTest, BenchTimesTheSparseDomainAgainstTheDenseGrid)
     doc = nlohmann::json::parse(std::ifstream(json));
     ASSERT_EQ(1u, doc["skipped"].size());
     EXPECT_NE(std::string::npos, doc["skipped"][0]["reason"].get<std::string>().find("cpu backend only"));
+}
+
+// `stoke bench --upres` on a small grid (16^3 coarse, 32^3 fine): the stage against the coarse step
+// and the dense fine step of the same run, its share of the fine cells and its memory in the JSON.
+TEST_F(CliTest, BenchTimesTheUpresStageAgainstTheCoarseAndTheDenseFineSteps)
+{
+    const std::string json = (mDir / "upres.json").string();
+    Result r = run("bench --upres --res 16 --upres-frames 4 --steps 2 --warmup 0 --quiet --json " + json);
+    ASSERT_EQ(0, r.status) << r.output;
+    EXPECT_NE(std::string::npos,
+              r.output.find("up-res case: standard smoke step 16^3 at factor 2 (fine 32^3), cpu, grown 4 frames"))
+        << r.output;
+    const nlohmann::json doc = nlohmann::json::parse(std::ifstream(json));
+    ASSERT_EQ(1u, doc["upres"].size());
+    const nlohmann::json& c = doc["upres"][0];
+    EXPECT_EQ((std::vector<int>{32, 32, 32}), c["fine_resolution"].get<std::vector<int>>());
+    EXPECT_GT(c["upres_ms_median"].get<double>(), 0.0);
+    EXPECT_NEAR(c["step_ms_median"].get<double>(),
+                c["coarse_step_ms_median"].get<double>() + c["upres_ms_median"].get<double>(),
+                0.5 * c["step_ms_median"].get<double>())
+        << "medians of sums against sums of medians";
+    EXPECT_GT(c["swept_fraction"].get<double>(), 0.0);
+    EXPECT_LE(c["swept_fraction"].get<double>(), 1.0);
+    EXPECT_GT(c["dense_fine_step_ms_median"].get<double>(), 0.0);
+    EXPECT_GT(c["upres_fine_fields"].get<double>(), 2.0) << "density, temperature and more";
+    r = run("bench --upres --sparse --res 16");
+    EXPECT_EQ("stoke: error: --sparse and --upres: one case a run\n", r.output);
 }
 
 TEST_F(CliTest, BadFramesAndBackendAreRefused)

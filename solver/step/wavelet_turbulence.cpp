@@ -271,6 +271,11 @@ void WaveletTurbulence::markReached()
             }
         });
     }
+    const double swept = deterministicSum(g.nz, [&](int k) {
+        const uint8_t* p = &mReached(0, 0, k);
+        return double(std::count(p, p + size_t(g.nx) * size_t(g.ny), uint8_t(1)));
+    });
+    mSwept = swept / double(g.cellCount());
 }
 
 void WaveletTurbulence::sweep(const float weights[2])

@@ -64,6 +64,9 @@ public:
 
     // The largest synthetic speed of the last substep (m/s), for the stage's reports.
     float maxTurbulenceSpeed() const { return mMaxTurbulence; }
+    // The fraction of the fine cells the last substep's sweep visited (the rest, out of reach of
+    // anything away from rest, were left as they were): what the stage's cost follows.
+    double sweptFraction() const { return mSwept; }
 
     // The state a checkpoint keeps: fine fields, texture coordinates and their generations. read()
     // throws IoError naming `path` for a file of another shape.
@@ -107,6 +110,7 @@ private:
     CurlNoiseTile mNoise;
     AdvectionKernels mKernels = bestAdvectionKernels();
     float mMaxTurbulence = 0.f;
+    double mSwept = 0.0;
 };
 
 }  // namespace stoke
