@@ -2,9 +2,13 @@
 // run: the detail it adds (spectrum), the mass it keeps, strength 0, determinism and resume.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numeric>
+
+#include <tbb/global_control.h>
 
 #include "solver/core/volume_integral.h"
 #include "solver/sim/gas_upres.h"
@@ -270,6 +274,26 @@ double logSlope(const std::vector<double>& e, size_t b0, size_t b1)
         ++m;
     }
     return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+TEST(Upres, SameBytesForAnyThreadCount)
+{
+    // The in-place sweeps commit slabs in parallel with later ones' sweeps (slab_ring.h): the
+    // fine fields must not depend on how the slabs fall to threads.
+    auto run = [](int threads) {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        SmokeSolver s(coarsePlumeUpres());
+        runFrames(&s, 6, [](int) {});
+        const WaveletTurbulence& w = s.upres()->fields();
+        std::vector<float> out(w.density().data(), w.density().data() + w.density().size());
+        out.insert(out.end(), w.temperature().data(), w.temperature().data() + w.temperature().size());
+        return out;
+    };
+    const std::vector<float> one = run(1), two = run(2), three = run(3);
+    ASSERT_EQ(one.size(), two.size());
+    EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float))) << "1 and 2 threads";
+    EXPECT_EQ(0, std::memcmp(one.data(), three.data(), one.size() * sizeof(float))) << "1 and 3 threads";
+    EXPECT_GT(*std::max_element(one.begin(), one.begin() + std::ptrdiff_t(one.size() / 2)), 0.1f) << "smoke to compare";
 }
 
 TEST(Upres, AddsEnergyAboveTheCoarseNyquistAndKeepsTheRest)

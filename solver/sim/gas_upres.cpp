@@ -19,6 +19,8 @@ namespace stoke {
 GasUpres::GasUpres(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders)
     : mFields(scene.grid, scene.gas.upres, scene.fire.enabled, scene.gas.ambientTemperature)
 {
+    // Fine flags only with colliders (without, every cell is fluid and the stages take none).
+    if (colliders.empty()) return;
     const GridSpec& f = mFields.fineGrid();
     mFlags.resize(f.nx, f.ny, f.nz, kCellFluid);
     voxelizeColliders(f, colliders, &mFlags);
@@ -59,8 +61,8 @@ void GasUpres::step(const Scene& scene, const std::vector<std::unique_ptr<Collid
     dissipate(f, mFlags, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
               gas.ambientTemperature, &w.density(), &w.temperature(), fuel, fire ? &w.flame() : nullptr);
     if (fire) {
-        Array3f& burned = w.scratch();
-        burnFuel(f, mFlags, scene.fire, c.dt, &w.fuel(), &w.flame(), &w.density(), &w.temperature(), &burned);
+        // The fine grid does not expand (the coarse projection owns the motion): no burned field.
+        burnFuel(f, mFlags, scene.fire, c.dt, &w.fuel(), &w.flame(), &w.density(), &w.temperature(), nullptr);
         coolGas(f, scene.fire, gas.ambientTemperature, c.dt, &w.temperature());
     }
 }

@@ -50,7 +50,7 @@ public:
 
 private:
     WaveletTurbulence mFields;
-    FlagGrid mFlags;           // the colliders' solid cells at the fine resolution
+    FlagGrid mFlags;           // the colliders' solid cells at the fine resolution; empty without colliders
     bool mCollidersMove = false;
 };
 

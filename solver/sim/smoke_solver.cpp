@@ -225,7 +225,9 @@ size_t estimateSmokeSolverBytes(const Scene& scene)
 size_t estimateUpresBytes(const Scene& scene)
 {
     if (!scene.gas.upres.enabled) return 0;
-    return WaveletTurbulence::estimateBytes(scene.grid, scene.gas.upres, scene.fire.enabled);
+    // With colliders the stage keeps their solid cells at the fine resolution too (a byte a cell).
+    const size_t flags = scene.colliders.empty() ? 0 : upresGrid(scene.grid, scene.gas.upres.factor).cellCount();
+    return WaveletTurbulence::estimateBytes(scene.grid, scene.gas.upres, scene.fire.enabled) + flags;
 }
 
 }  // namespace stoke

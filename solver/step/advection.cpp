@@ -24,6 +24,7 @@
 
 #include "solver/core/parallel.h"
 #include "solver/step/interp_trilinear.h"
+#include "solver/step/slab_ring.h"
 #include "solver/step/transport_faces.h"
 
 // The AVX2 kernels are compiled with a target pragma and chosen at run time, so the build stays
@@ -352,7 +353,7 @@ void Advector::semiLagrangianGroup(const Group& grp)
     // In place: slab k's results wait in a ring until no later slab reads its sources, i.e. until
     // the sweep has passed k + D.
     const int reach = grp.reach, batch = 8;
-    const int slots = 2 * batch + reach;
+    const int slots = ringSlots(g.nz, reach, batch);
     ScratchPool pool{{mForward.data(), mBackward.data()}, {mForward.size(), mBackward.size()}};
     float* ring[kMaxGroup];
     bool fits = reach >= 0;
@@ -369,28 +370,17 @@ void Advector::semiLagrangianGroup(const Group& grp)
         fallbackField(grp, 0);
         return;
     }
-    const int nz = g.nz;
-    int a = 0, done = 0;  // slabs swept, slabs committed
-    while (done < nz) {
-        const int aNew = std::min(nz, a + batch);
-        const int doneNew = a == nz ? nz : std::max(done, a - reach);
-        const int sweeps = aNew - a;
-        parallelFor(sweeps + doneNew - done, [&](int t) {
-            if (t < sweeps) {
-                const int k = a + t;
-                float* base[kMaxGroup];
-                for (int c = 0; c < grp.count; ++c) base[c] = ring[c] + slab * size_t(k % slots);
-                sweepSlab(k, base);
-            } else {
-                const int k = done + t - sweeps;
-                for (int c = 0; c < grp.count; ++c)
-                    std::memcpy(grp.dst[c] + slab * size_t(k), ring[c] + slab * size_t(k % slots),
-                                slab * sizeof(float));
-            }
+    ringSweep(
+        g.nz, reach, batch,
+        [&](int k, int slot) {
+            float* base[kMaxGroup];
+            for (int c = 0; c < grp.count; ++c) base[c] = ring[c] + slab * size_t(slot);
+            sweepSlab(k, base);
+        },
+        [&](int k, int slot) {
+            for (int c = 0; c < grp.count; ++c)
+                std::memcpy(grp.dst[c] + slab * size_t(k), ring[c] + slab * size_t(slot), slab * sizeof(float));
         });
-        a = aNew;
-        done = doneNew;
-    }
 }
 
 void Advector::macCormackGroup(const Group& grp)

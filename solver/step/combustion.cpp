@@ -35,7 +35,7 @@ void burnSpan(const FireSettings& fire, float dt, size_t count, const uint8_t* f
             sum += b;
             ++burning;
         }
-        burned[n] = b;
+        if (burned) burned[n] = b;
     }
     *fuelBurned += sum;
     *burningCells += burning;
@@ -49,8 +49,9 @@ CombustionReport burnFuel(const GridSpec& g, const FlagGrid& flags, const FireSe
     const double fuelBurned = deterministicSum(g.nz, [&](int k) {
         const size_t o = slab * size_t(k);
         double sum = 0.0;
-        burnSpan(fire, dt, slab, flags.data() + o, fuel->data() + o, flame->data() + o, density->data() + o,
-                 temperatureK->data() + o, burned->data() + o, &sum, &burning[size_t(k)]);
+        burnSpan(fire, dt, slab, flags.size() ? flags.data() + o : nullptr, fuel->data() + o, flame->data() + o,
+                 density->data() + o, temperatureK->data() + o, burned ? burned->data() + o : nullptr, &sum,
+                 &burning[size_t(k)]);
         return sum;
     });
     CombustionReport r;

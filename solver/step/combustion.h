@@ -18,7 +18,8 @@ struct CombustionReport {
 };
 
 // One substep of burning. On return burned(i,j,k) holds the fuel burned in the cell during dt
-// (fuel units): fuel * (1 - exp(-burnRate dt)) where T > ignition, else 0.
+// (fuel units): fuel * (1 - exp(-burnRate dt)) where T > ignition, else 0. burned may be null
+// (the up-res grid does not expand); flags may be empty (no solid cells).
 CombustionReport burnFuel(const GridSpec& grid, const FlagGrid& flags, const FireSettings& fire, float dt,
                           Array3f* fuel, Array3f* flame, Array3f* density, Array3f* temperatureK, Array3f* burned);
 
@@ -31,7 +32,7 @@ void coolGas(const GridSpec& grid, const FireSettings& fire, float ambientK, flo
 void expansionDivergence(const GridSpec& grid, const FireSettings& fire, float dt, Array3f* burnedToDivergence);
 
 // The cell updates above over n consecutive samples of plain arrays: the dense grid's slabs, or a
-// tile of the sparse domain's pool (flags null: no solid cells). burnSpan adds to *fuelBurned
+// tile of the sparse domain's pool (flags null: no solid cells; burned null: not kept). burnSpan adds to *fuelBurned
 // (fuel units, not yet times the cell volume) and *burningCells.
 void burnSpan(const FireSettings& fire, float dt, size_t n, const uint8_t* flags, float* fuel, float* flame,
               float* density, float* temperatureK, float* burned, double* fuelBurned, size_t* burningCells);

@@ -23,8 +23,9 @@ void dissipate(const GridSpec& g, const FlagGrid& flags, float keepDensity, floa
     const bool fire = fuel && flame;
     parallelFor(g.nz, [&](int k) {
         const size_t o = slab * size_t(k);
-        dissipateSpan(slab, flags.data() + o, keepDensity, keepHeat, ambient, density->data() + o,
-                      temperature->data() + o, fire ? fuel->data() + o : nullptr, fire ? flame->data() + o : nullptr);
+        dissipateSpan(slab, flags.size() ? flags.data() + o : nullptr, keepDensity, keepHeat, ambient,
+                      density->data() + o, temperature->data() + o, fire ? fuel->data() + o : nullptr,
+                      fire ? flame->data() + o : nullptr);
     });
 }
 

@@ -10,7 +10,8 @@
 namespace stoke {
 
 // keepDensity = exp(-rate_density dt), keepHeat = exp(-rate_temperature dt); temperature decays
-// towards ambientK. fuel and flame (null without fire) are only cleared inside solids.
+// towards ambientK. fuel and flame (null without fire) are only cleared inside solids; flags may
+// be empty (no solid cells).
 void dissipate(const GridSpec& grid, const FlagGrid& flags, float keepDensity, float keepHeat, float ambientK,
                Array3f* density, Array3f* temperatureK, Array3f* fuel, Array3f* flame);
 

@@ -14,6 +14,7 @@
 #include "solver/core/parallel.h"
 #include "solver/step/advection.h"
 #include "solver/step/interp_trilinear.h"
+#include "solver/step/slab_ring.h"
 
 namespace stoke {
 namespace {
@@ -34,6 +35,7 @@ int octavesFor(int factor)
 }
 constexpr int kMaxOctaves = 2;
 constexpr int kSpan = 256;  // fine cells of a row per call of the sampling kernel
+constexpr int kRingBatch = 8;  // slabs swept at once (in parallel) through a ring
 
 // B(x) = x filtered by [1 2 1] / 4 along each axis (ends clamped), in place: along x row by row,
 // along y and z a whole row or slab at a time against a copy of the previous one, so that every
@@ -105,8 +107,6 @@ WaveletTurbulence::WaveletTurbulence(const GridSpec& coarse, const UpresSettings
         mFields[2].resize(f.nx, f.ny, f.nz, 0.f);
         mFields[3].resize(f.nx, f.ny, f.nz, 0.f);
     }
-    mScratch.resize(fire ? 4 : 2);
-    for (Array3f& s : mScratch) s.resize(f.nx, f.ny, f.nz, 0.f);
     for (Array3f& c : mChannel) c.resize(coarse.nx, coarse.ny, coarse.nz, 0.f);
     // Octave m's band has its shortest wavelength at scale * 2^m fine cells, spanned by 4 lattice
     // samples; its amplitude is 2^(-5/6) per octave below the coarse grid's top band.
@@ -132,10 +132,8 @@ WaveletTurbulence::WaveletTurbulence(const GridSpec& coarse, const UpresSettings
 void WaveletTurbulence::computeAmplitude(const MacVelocity& vel)
 {
     const GridSpec& g = mCoarse;
-    const size_t cells = g.cellCount();
-    // B(u) in the first scratch field, which the sweep overwrites later (a fine field holds
-    // factor^3 >= 8 coarse ones).
-    float* smooth[3] = {mScratch[0].data(), mScratch[0].data() + cells, mScratch[0].data() + 2 * cells};
+    // B(u) in the displacement's channels, which the texture coordinates' advection fills next.
+    float* smooth[3] = {mChannel[kDisp].data(), mChannel[kDisp + 1].data(), mChannel[kDisp + 2].data()};
     parallelFor(g.nz, [&](int k) {
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
@@ -190,16 +188,11 @@ void WaveletTurbulence::regenerate(double timeMid)
 void WaveletTurbulence::advectTextureCoordinates(const MacVelocity& vel, float dt)
 {
     const GridSpec& g = mCoarse;
-    const size_t cells = g.cellCount();
     const float s = dt / g.dx;  // m/s to coarse cells
-    const float factor = float(mSettings.factor);
-    // The new coordinates in the first scratch field (6 coarse arrays, within a fine field's
-    // factor^3 >= 8), then copied back: the backtrace reads the old ones.
-    const Array3f* tex[6];
-    for (int c = 0; c < 6; ++c) tex[c] = &mChannel[kTex + c];
-    float* next = mScratch[0].data();
-    mMaxDisplacement = float(parallelMax(g.nz, [&](int k) {
-        float most = 0.f;
+    // The RK2 displacement of every coarse cell centre (coarse cells), then the coordinates
+    // carried back along it in place, through a ring of slabs (slab_ring.h).
+    std::vector<float> most(size_t(g.nz), 0.f), mostZ(size_t(g.nz), 0.f);
+    parallelFor(g.nz, [&](int k) {
         alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];
         for (int j = 0; j < g.ny; ++j)
             for (int i0 = 0; i0 < g.nx; i0 += kSpan) {
@@ -207,17 +200,45 @@ void WaveletTurbulence::advectTextureCoordinates(const MacVelocity& vel, float d
                 departureRow(mKernels, vel, s, j, k, i0, n, gx, gy, gz);
                 const size_t at = stoke_linear_index(i0, j, k, g.nx, g.ny);
                 for (int m = 0; m < n; ++m) {
-                    const float d[3] = {float(i0 + m) - gx[m], float(j) - gy[m], float(k) - gz[m]};  // coarse cells
-                    for (int a = 0; a < 3; ++a) mChannel[kDisp + a][at + size_t(m)] = d[a] * factor;
-                    most = std::max(most, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    const float d[3] = {float(i0 + m) - gx[m], float(j) - gy[m], float(k) - gz[m]};
+                    for (int c = 0; c < 3; ++c) mChannel[kDisp + c][at + size_t(m)] = d[c];
+                    most[size_t(k)] = std::max(most[size_t(k)], d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    mostZ[size_t(k)] = std::max(mostZ[size_t(k)], std::fabs(d[2]));
                 }
-                float* out[6];
-                for (int c = 0; c < 6; ++c) out[c] = next + size_t(c) * cells + at;
-                sampleRow(mKernels, tex, 6, gx, gy, gz, n, out);
             }
-        return std::sqrt(double(most));
-    }));
-    for (int c = 0; c < 6; ++c) std::memcpy(mChannel[kTex + c].data(), next + size_t(c) * cells, cells * sizeof(float));
+    });
+    mMaxDisplacement = std::sqrt(*std::max_element(most.begin(), most.end()));
+    const int reach = int(std::ceil(*std::max_element(mostZ.begin(), mostZ.end()))) + 1;
+    const size_t slab = size_t(g.nx) * size_t(g.ny);
+    const int slots = ringSlots(g.nz, reach, kRingBatch);
+    mRing.resize(std::max(mRing.size(), size_t(6 * slots) * slab));
+    const Array3f* tex[6];
+    for (int c = 0; c < 6; ++c) tex[c] = &mChannel[kTex + c];
+    ringSweep(
+        g.nz, reach, kRingBatch,
+        [&](int k, int slot) {
+            alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];
+            for (int j = 0; j < g.ny; ++j)
+                for (int i0 = 0; i0 < g.nx; i0 += kSpan) {
+                    const int n = std::min(kSpan, g.nx - i0);
+                    const size_t at = stoke_linear_index(i0, j, k, g.nx, g.ny);
+                    for (int m = 0; m < n; ++m) {
+                        gx[m] = float(i0 + m) - mChannel[kDisp][at + size_t(m)];
+                        gy[m] = float(j) - mChannel[kDisp + 1][at + size_t(m)];
+                        gz[m] = float(k) - mChannel[kDisp + 2][at + size_t(m)];
+                    }
+                    float* out[6];
+                    for (int c = 0; c < 6; ++c)
+                        out[c] =
+                            mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab + (at - slab * size_t(k));
+                    sampleRow(mKernels, tex, 6, gx, gy, gz, n, out);
+                }
+        },
+        [&](int k, int slot) {
+            for (int c = 0; c < 6; ++c)
+                std::memcpy(mChannel[kTex + c].data() + slab * size_t(k),
+                            mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab, slab * sizeof(float));
+        });
 }
 
 void WaveletTurbulence::markReached()
@@ -238,11 +259,16 @@ void WaveletTurbulence::markReached()
                 uint8_t* mark = &mReached(0, j / f, k);
                 const float* d = mFields[0].data() + row;
                 const float* t = mFields[1].data() + row;
-                for (size_t i = 0; i < fnx; ++i) {
-                    bool held = std::fabs(d[i]) > 1e-6f || std::fabs(t[i] - ambient) > 1e-4f;
-                    if (fire)
-                        held = held || std::fabs(mFields[2][row + i]) > 1e-6f || std::fabs(mFields[3][row + i]) > 1e-6f;
-                    mark[i / size_t(f)] |= uint8_t(held);
+                const float* fu = fire ? mFields[2].data() + row : nullptr;
+                const float* fl = fire ? mFields[3].data() + row : nullptr;
+                for (int x = 0; x < g.nx; ++x) {
+                    if (mark[x]) continue;  // an earlier fine row of the cell found it
+                    bool held = false;
+                    for (size_t i = size_t(x) * size_t(f), e = i + size_t(f); i < e; ++i) {
+                        held = held || std::fabs(d[i]) > 1e-6f || std::fabs(t[i] - ambient) > 1e-4f;
+                        if (fire) held = held || std::fabs(fu[i]) > 1e-6f || std::fabs(fl[i]) > 1e-6f;
+                    }
+                    mark[x] = uint8_t(held);
                 }
             }
     });
@@ -285,104 +311,122 @@ void WaveletTurbulence::sweep(const float weights[2])
     const int factor = mSettings.factor;
     const float toFine = mLastDt / f.dx;  // m/s to fine cells over the substep
     const float norm = 1.f / std::sqrt(weights[0] * weights[0] + weights[1] * weights[1]);
-    const float strength = mSettings.strength;
-    const int fields = int(mScratch.size());
-    const Array3f* srcFields[4];
-    float* dst[4];
-    for (int c = 0; c < fields; ++c) {
-        srcFields[c] = &mFields[size_t(c)];
-        dst[c] = mScratch[size_t(c)].data();
-    }
+    const int fields = int(mFields[2].size() != 0 ? 4 : 2);
+    const Array3f* src[4];
+    for (int c = 0; c < fields; ++c) src[c] = &mFields[size_t(c)];
     const size_t slab = size_t(f.nx) * size_t(f.ny);
     const size_t cy = size_t(g.nx), cz = cy * size_t(g.ny);
     const size_t stepY = g.ny > 1 ? cy : 0, stepZ = g.nz > 1 ? cz : 0;
     const int stepX = g.nx > 1 ? 1 : 0;
-    const float scale = strength * norm * toFine;  // A to fine cells over the substep, per unit noise
-    const double fastest = parallelMax(f.nz, [&](int k) {
-        float most = 0.f;
-        CurlNoiseTile::Row noise;
-        for (int s = 0; s < 2; ++s) noise.weight[s] = weights[s];
-        noise.octaves = mOctaves;
-        for (int o = 0; o < mOctaves; ++o) {
-            noise.frequency[o] = mFrequency[o];
-            noise.gain[o] = mGain[o];
-        }
-        // A fine row's channels: the coarse row's, interpolated in y and z to the fine row, so
-        // that each fine cell interpolates in x only.
-        std::vector<float> row(size_t(g.nx) * kChannels);
-        const float tz = mWeightZ[size_t(k)];
-        for (int j = 0; j < f.ny; ++j) {
-            const size_t out = slab * size_t(k) + size_t(f.nx) * size_t(j);
-            const uint8_t* reached = &mReached(0, j / factor, k / factor);
-            if (std::find(reached, reached + g.nx, uint8_t(1)) == reached + g.nx) {
-                for (int c = 0; c < fields; ++c)
-                    std::memcpy(dst[c] + out, srcFields[c]->data() + out, size_t(f.nx) * sizeof(float));
-                continue;
+    const float scale = mSettings.strength * norm * toFine;  // A to fine cells over the substep, per unit noise
+    const float toFineCells = float(factor);                  // the displacement's channels hold coarse cells
+    // The farthest a departure point lies from its cell along z (fine cells): the coarse
+    // displacement's largest plus the turbulence's bound, plus the interpolation's cell.
+    const double turbulence = double(scale) * double(mMaxAmplitude) * mGainSum * mNoise.maxMagnitude();
+    const int reach = int(std::ceil(double(mMaxDisplacement) * factor + turbulence)) + 1;
+    const int slots = ringSlots(f.nz, reach, kRingBatch);
+    mRing.resize(std::max(mRing.size(), size_t(fields) * size_t(slots) * slab));
+    // A fine row is swept where its coarse row holds a reached cell; the others keep their values
+    // (nothing away from rest reaches them), in place, and are neither swept nor committed.
+    auto rowSwept = [&](int j, int k) {
+        const uint8_t* r = &mReached(0, j / factor, k / factor);
+        return std::find(r, r + g.nx, uint8_t(1)) != r + g.nx;
+    };
+    std::vector<float> fastest(size_t(f.nz), 0.f);
+    ringSweep(
+        f.nz, reach, kRingBatch,
+        [&](int k, int slot) {
+            float most = 0.f;
+            CurlNoiseTile::Row noise;
+            for (int s = 0; s < 2; ++s) noise.weight[s] = weights[s];
+            noise.octaves = mOctaves;
+            for (int o = 0; o < mOctaves; ++o) {
+                noise.frequency[o] = mFrequency[o];
+                noise.gain[o] = mGain[o];
             }
-            const float ty = mWeightY[size_t(j)];
-            const size_t base = cz * size_t(mLowerZ[size_t(k)]) + cy * size_t(mLowerY[size_t(j)]);
-            for (int c = 0; c < kChannels; ++c) {
-                const float* p = mChannel[c].data() + base;
-                float* r = row.data() + size_t(c) * size_t(g.nx);
-                for (int x = 0; x < g.nx; ++x)
-                    r[x] = interp::lerp(interp::lerp(p[x], p[x + stepY], ty),
-                                        interp::lerp(p[x + stepZ], p[x + stepZ + stepY], ty), tz);
-            }
-            // Span by span: the records interpolated in x, the turbulence (vectorised, wavelet_noise.h),
-            // the departure points, and the fields sampled there by the advection's row kernel.
-            for (int i0 = 0; i0 < f.nx; i0 += kSpan) {
-                const int n = std::min(kSpan, f.nx - i0);
-                // The span's records, one array per entry (A already times strength and the
-                // weights' normalisation, in fine cells per substep per unit noise).
-                alignas(32) float rec[kChannels][kSpan];
-                const int padded = (n + 7) / 8 * 8;
-                const int* lower = mLowerX.data() + i0;
-                const float* wx = mWeightX.data() + i0;
+            // A fine row's channels: the coarse row's, interpolated in y and z to the fine row, so
+            // that each fine cell interpolates in x only.
+            std::vector<float> row(size_t(g.nx) * kChannels);
+            const float tz = mWeightZ[size_t(k)];
+            for (int j = 0; j < f.ny; ++j) {
+                if (!rowSwept(j, k)) continue;
+                const uint8_t* reached = &mReached(0, j / factor, k / factor);
+                const float ty = mWeightY[size_t(j)];
+                const size_t base = cz * size_t(mLowerZ[size_t(k)]) + cy * size_t(mLowerY[size_t(j)]);
                 for (int c = 0; c < kChannels; ++c) {
-                    const float* r = row.data() + size_t(c) * size_t(g.nx);
-                    float* out = rec[c];
-                    for (int m = 0; m < n; ++m) out[m] = interp::lerp(r[lower[m]], r[lower[m] + stepX], wx[m]);
-                    for (int m = n; m < padded; ++m) out[m] = 0.f;
+                    const float* p = mChannel[c].data() + base;
+                    float* r = row.data() + size_t(c) * size_t(g.nx);
+                    for (int x = 0; x < g.nx; ++x)
+                        r[x] = interp::lerp(interp::lerp(p[x], p[x + stepY], ty),
+                                            interp::lerp(p[x + stepZ], p[x + stepZ + stepY], ty), tz);
                 }
-                // A cell nothing can reach departs from itself: no displacement, no turbulence.
-                for (int m = 0; m < n; ++m) {
-                    const float keep = reached[(i0 + m) / factor] ? 1.f : 0.f;
-                    for (int c = kAmp; c < kDisp + 3; ++c) rec[c][m] *= keep;
+                // Span by span: the channels interpolated in x, the turbulence (vectorised,
+                // wavelet_noise.h), the departure points, and the fields sampled there by the
+                // advection's row kernel into the ring.
+                for (int i0 = 0; i0 < f.nx; i0 += kSpan) {
+                    const int n = std::min(kSpan, f.nx - i0);
+                    alignas(32) float rec[kChannels][kSpan];
+                    const int padded = (n + 7) / 8 * 8;
+                    const int* lower = mLowerX.data() + i0;
+                    const float* wx = mWeightX.data() + i0;
+                    for (int c = 0; c < kChannels; ++c) {
+                        const float* r = row.data() + size_t(c) * size_t(g.nx);
+                        float* out = rec[c];
+                        for (int m = 0; m < n; ++m) out[m] = interp::lerp(r[lower[m]], r[lower[m] + stepX], wx[m]);
+                        for (int m = n; m < padded; ++m) out[m] = 0.f;
+                    }
+                    // A cell nothing can reach departs from itself: no displacement, no turbulence
+                    // (t = 0 reads its own value back exactly).
+                    for (int m = 0; m < n; ++m) {
+                        const float keep = reached[(i0 + m) / factor] ? 1.f : 0.f;
+                        for (int c = kAmp; c < kDisp + 3; ++c) rec[c][m] *= keep;
+                    }
+                    for (int m = 0; m < padded; ++m) rec[kAmp][m] *= scale;
+                    alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];  // the turbulence first
+                    if (scale > 0.f) {
+                        noise.amplitude = rec[kAmp];
+                        noise.n = padded;
+                        for (int set = 0; set < 2; ++set)
+                            for (int c = 0; c < 3; ++c) noise.tex[set][c] = rec[kTex + 3 * set + c];
+                        noise.out[0] = gx;
+                        noise.out[1] = gy;
+                        noise.out[2] = gz;
+                        mNoise.sampleRow(noise);
+                    } else {
+                        std::fill(gx, gx + padded, 0.f);
+                        std::fill(gy, gy + padded, 0.f);
+                        std::fill(gz, gz + padded, 0.f);
+                    }
+                    // The coarse RK2 displacement plus the turbulence, held over the substep.
+                    for (int m = 0; m < n; ++m) {
+                        most = std::max(most, gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m]);
+                        gx[m] = float(i0 + m) - (rec[kDisp][m] * toFineCells + gx[m]);
+                        gy[m] = float(j) - (rec[kDisp + 1][m] * toFineCells + gy[m]);
+                        gz[m] = float(k) - (rec[kDisp + 2][m] * toFineCells + gz[m]);
+                        // Within the ring's reach whatever the noise's sampled bound: a slab past
+                        // it may be being committed by another thread.
+                        gz[m] = std::min(std::max(gz[m], float(k - reach + 1)), float(k + reach - 1));
+                    }
+                    float* o[4];
+                    for (int c = 0; c < fields; ++c)
+                        o[c] = mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab +
+                               size_t(f.nx) * size_t(j) + size_t(i0);
+                    sampleRow(mKernels, src, fields, gx, gy, gz, n, o);
                 }
-                for (int m = 0; m < padded; ++m) rec[kAmp][m] *= scale;
-                alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];  // the turbulence first
-                if (scale > 0.f) {
-                    noise.amplitude = rec[kAmp];
-                    noise.n = padded;
-                    for (int set = 0; set < 2; ++set)
-                        for (int c = 0; c < 3; ++c) noise.tex[set][c] = rec[kTex + 3 * set + c];
-                    noise.out[0] = gx;
-                    noise.out[1] = gy;
-                    noise.out[2] = gz;
-                    mNoise.sampleRow(noise);
-                } else {
-                    std::fill(gx, gx + padded, 0.f);
-                    std::fill(gy, gy + padded, 0.f);
-                    std::fill(gz, gz + padded, 0.f);
-                }
-                // The coarse RK2 displacement plus the turbulence, held over the substep. A cell
-                // nothing can reach departs from itself (its displacement and A are 0): t = 0
-                // reads its own value back exactly.
-                for (int m = 0; m < n; ++m) {
-                    most = std::max(most, gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m]);
-                    gx[m] = float(i0 + m) - (rec[kDisp][m] + gx[m]);
-                    gy[m] = float(j) - (rec[kDisp + 1][m] + gy[m]);
-                    gz[m] = float(k) - (rec[kDisp + 2][m] + gz[m]);
-                }
-                float* o[4];
-                for (int c = 0; c < fields; ++c) o[c] = dst[c] + out + size_t(i0);
-                sampleRow(mKernels, srcFields, fields, gx, gy, gz, n, o);
             }
-        }
-        return std::sqrt(double(most)) / double(toFine);
-    });
-    mMaxTurbulence = float(fastest);
-    for (int c = 0; c < fields; ++c) mFields[size_t(c)].swap(mScratch[size_t(c)]);
+            fastest[size_t(k)] = most;
+        },
+        [&](int k, int slot) {
+            for (int j = 0; j < f.ny; ++j) {
+                if (!rowSwept(j, k)) continue;
+                const size_t at = size_t(f.nx) * size_t(j);
+                for (int c = 0; c < fields; ++c)
+                    std::memcpy(mFields[size_t(c)].data() + slab * size_t(k) + at,
+                                mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab + at,
+                                size_t(f.nx) * sizeof(float));
+            }
+        });
+    mMaxTurbulence = float(std::sqrt(double(*std::max_element(fastest.begin(), fastest.end()))) / double(toFine));
 }
 
 void WaveletTurbulence::advect(const MacVelocity& vel, float dt, double timeEnd)
@@ -423,8 +467,13 @@ size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSetti
 {
     const size_t fine = upresGrid(coarse, settings.factor).cellCount();
     const size_t tile = size_t(8 * kNoiseTile * kNoiseTile * kNoiseTile) * 3 * sizeof(float);
-    // Fields and their scratch (fine), one byte of flags (fine), the channels (coarse), the noise tile.
-    return fine * ((fire ? 8 : 4) * sizeof(float) + 1) + coarse.cellCount() * kChannels * sizeof(float) + tile;
+    // The fields (fine), the channels (coarse), the noise tile and the rings. The sweep's ring holds
+    // 2 * 8 slabs plus the reach, a few fine cells at the CFL limits of stoke's scenes: 32 slabs
+    // counted (it grows with a faster substep).
+    const GridSpec f = upresGrid(coarse, settings.factor);
+    const size_t fields = fire ? 4 : 2;
+    const size_t ring = fields * size_t(std::min(f.nz, 32)) * size_t(f.nx) * size_t(f.ny);
+    return (fine * fields + ring) * sizeof(float) + coarse.cellCount() * kChannels * sizeof(float) + tile;
 }
 
 }  // namespace stoke

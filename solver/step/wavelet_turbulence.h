@@ -55,8 +55,6 @@ public:
     const Array3f& temperature() const { return mFields[1]; }
     const Array3f& fuel() const { return mFields[2]; }
     const Array3f& flame() const { return mFields[3]; }
-    // A fine field free between advect() calls (the combustion's burned amount borrows it).
-    Array3f& scratch() { return mScratch[0]; }
 
     // Carries the fine fields over the substep of dt seconds ending at timeEnd (s) through `vel`,
     // the coarse grid's (the up-res stage hands it the velocity the coarse advection uses).
@@ -73,8 +71,7 @@ public:
     void write(std::ostream& os) const;
     void read(std::istream& is, const std::string& path);
 
-    // Bytes held at peak: fine fields and scratch, fine flags (the stage's), coarse texture
-    // coordinates and amplitude, the noise tile.
+    // Bytes held at peak: the fine fields and the sweep's ring, the coarse channels, the noise tile.
     static size_t estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire);
 
 private:
@@ -94,7 +91,7 @@ private:
     float mFrequency[2] = {}, mGain[2] = {}, mGainSum = 0.f;
     float mAmbient = 0.f;           // K
     std::vector<Array3f> mFields;   // density, temperature, fuel, flame (fine; the last two empty without fire)
-    std::vector<Array3f> mScratch;  // one per stored field (fine)
+    std::vector<float> mRing;       // the in-place sweeps' rings of slabs (slab_ring.h)
     // What the sweep interpolates from the coarse cell centres: A (m/s), the substep's RK2
     // displacement (fine cells) and the two sets of texture coordinates (fine-cell units).
     static constexpr int kChannels = 10, kAmp = 0, kDisp = 1, kTex = 4;
