@@ -78,6 +78,59 @@ void binomialFilter(float* x, int nx, int ny, int nz)
     });
 }
 
+// m = m dilated by a cube of radius r (cells): along x row by row through prefix counts, along y and
+// z by ORing whole rows and slabs of a copy (contiguous memory; r is a few cells).
+void dilate(Array3<uint8_t>* m, int r)
+{
+    const int nx = m->nx(), ny = m->ny(), nz = m->nz();
+    const size_t row = size_t(nx), slab = row * size_t(ny);
+    parallelFor(nz, [&](int k) {
+        std::vector<int> prefix(row + 1);
+        std::vector<uint8_t> copy(slab);
+        uint8_t* s = m->data() + slab * size_t(k);
+        for (int j = 0; j < ny; ++j) {
+            uint8_t* p = s + row * size_t(j);
+            prefix[0] = 0;
+            for (size_t x = 0; x < row; ++x) prefix[x + 1] = prefix[x] + p[x];
+            for (int x = 0; x < nx; ++x)
+                p[x] = uint8_t(prefix[size_t(std::min(nx, x + r + 1))] > prefix[size_t(std::max(0, x - r))]);
+        }
+        std::memcpy(copy.data(), s, slab);
+        for (int j = 0; j < ny; ++j) {
+            uint8_t* p = s + row * size_t(j);
+            for (int o = std::max(0, j - r); o <= std::min(ny - 1, j + r); ++o) {
+                const uint8_t* q = copy.data() + row * size_t(o);
+                for (size_t x = 0; x < row; ++x) p[x] |= q[x];
+            }
+        }
+    });
+    const std::vector<uint8_t> copy(m->data(), m->data() + m->size());
+    parallelFor(nz, [&](int k) {
+        uint8_t* p = m->data() + slab * size_t(k);
+        for (int o = std::max(0, k - r); o <= std::min(nz - 1, k + r); ++o) {
+            const uint8_t* q = copy.data() + slab * size_t(o);
+            for (size_t x = 0; x < slab; ++x) p[x] |= q[x];
+        }
+    });
+}
+
+// fn(begin, end) for each run of consecutive reached coarse cells of a row of nx, in fine cells
+// (factor of them per coarse cell).
+template <typename Fn>
+void forEachRun(const uint8_t* reached, int nx, int factor, const Fn& fn)
+{
+    for (int x = 0; x < nx;) {
+        if (!reached[x]) {
+            ++x;
+            continue;
+        }
+        int e = x;
+        while (e < nx && reached[e]) ++e;
+        fn(x * factor, e * factor);
+        x = e;
+    }
+}
+
 // Cell-centred velocity of cell n = (i, j, k): the mean of its two faces per component.
 inline void cellVelocity(const MacVelocity& v, int i, int j, int k, float out[3])
 {
@@ -251,24 +304,31 @@ void WaveletTurbulence::markReached()
     const size_t fnx = size_t(mFine.nx), fslab = fnx * size_t(mFine.ny);
     mReached.resize(g.nx, g.ny, g.nz, 0);
     mReached.fill(0);
-    // Fine rows scanned whole (contiguous), each away-from-rest sample marking its coarse cell.
+    // Fine rows scanned whole (contiguous, branch-free), each away-from-rest sample marking its
+    // coarse cell.
+    // (32-bit flags, not bytes: byte stores may alias the fields' floats and would keep the
+    // compiler from vectorising the tests.)
     parallelFor(g.nz, [&](int k) {
+        std::vector<uint32_t> heldRow(fnx);
+        uint32_t* __restrict held = heldRow.data();
         for (int c = 0; c < f; ++c)
             for (int j = 0; j < mFine.ny; ++j) {
                 const size_t row = fslab * size_t(k * f + c) + fnx * size_t(j);
+                const float* __restrict d = mFields[0].data() + row;
+                const float* __restrict t = mFields[1].data() + row;
+                for (size_t i = 0; i < fnx; ++i)
+                    held[i] = uint32_t(std::fabs(d[i]) > 1e-6f) | uint32_t(std::fabs(t[i] - ambient) > 1e-4f);
+                if (fire) {
+                    const float* __restrict fu = mFields[2].data() + row;
+                    const float* __restrict fl = mFields[3].data() + row;
+                    for (size_t i = 0; i < fnx; ++i)
+                        held[i] |= uint32_t(std::fabs(fu[i]) > 1e-6f) | uint32_t(std::fabs(fl[i]) > 1e-6f);
+                }
                 uint8_t* mark = &mReached(0, j / f, k);
-                const float* d = mFields[0].data() + row;
-                const float* t = mFields[1].data() + row;
-                const float* fu = fire ? mFields[2].data() + row : nullptr;
-                const float* fl = fire ? mFields[3].data() + row : nullptr;
                 for (int x = 0; x < g.nx; ++x) {
-                    if (mark[x]) continue;  // an earlier fine row of the cell found it
-                    bool held = false;
-                    for (size_t i = size_t(x) * size_t(f), e = i + size_t(f); i < e; ++i) {
-                        held = held || std::fabs(d[i]) > 1e-6f || std::fabs(t[i] - ambient) > 1e-4f;
-                        if (fire) held = held || std::fabs(fu[i]) > 1e-6f || std::fabs(fl[i]) > 1e-6f;
-                    }
-                    mark[x] = uint8_t(held);
+                    uint32_t any = 0;
+                    for (int a = 0; a < f; ++a) any |= held[size_t(x * f + a)];
+                    mark[x] = uint8_t(mark[x] | any);
                 }
             }
     });
@@ -278,25 +338,7 @@ void WaveletTurbulence::markReached()
     const double turbulence = double(mSettings.strength) * double(mMaxAmplitude) * mGainSum *
                               mNoise.maxMagnitude() * 1.4143 * double(mLastDt) / g.dx;
     const int reach = int(std::ceil(double(mMaxDisplacement) + turbulence)) + 1;
-    const size_t strides[3] = {1, size_t(g.nx), size_t(g.nx) * size_t(g.ny)};
-    for (int axis = 0; axis < 3; ++axis) {
-        const int n = g.count(axis);
-        const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
-        parallelFor(g.count(o2), [&](int b) {
-            std::vector<uint8_t> line(static_cast<size_t>(n));
-            std::vector<int> prefix(static_cast<size_t>(n) + 1);
-            for (int a = 0; a < g.count(o1); ++a) {
-                uint8_t* p = mReached.data() + size_t(a) * strides[o1] + size_t(b) * strides[o2];
-                prefix[0] = 0;
-                for (int x = 0; x < n; ++x) prefix[size_t(x) + 1] = prefix[size_t(x)] + p[size_t(x) * strides[axis]];
-                for (int x = 0; x < n; ++x) {
-                    const int lo = std::max(0, x - reach), hi = std::min(n, x + reach + 1);
-                    line[size_t(x)] = prefix[size_t(hi)] > prefix[size_t(lo)] ? 1 : 0;
-                }
-                for (int x = 0; x < n; ++x) p[size_t(x) * strides[axis]] = line[size_t(x)];
-            }
-        });
-    }
+    dilate(&mReached, reach);
     const double swept = deterministicSum(g.nz, [&](int k) {
         const uint8_t* p = &mReached(0, 0, k);
         return double(std::count(p, p + size_t(g.nx) * size_t(g.ny), uint8_t(1)));
@@ -326,12 +368,55 @@ void WaveletTurbulence::sweep(const float weights[2])
     const int reach = int(std::ceil(double(mMaxDisplacement) * factor + turbulence)) + 1;
     const int slots = ringSlots(f.nz, reach, kRingBatch);
     mRing.resize(std::max(mRing.size(), size_t(fields) * size_t(slots) * slab));
-    // A fine row is swept where its coarse row holds a reached cell; the others keep their values
-    // (nothing away from rest reaches them), in place, and are neither swept nor committed.
-    auto rowSwept = [&](int j, int k) {
-        const uint8_t* r = &mReached(0, j / factor, k / factor);
-        return std::find(r, r + g.nx, uint8_t(1)) != r + g.nx;
+    // Fine cells i0 .. i0 + n - 1 of row (j, k), all in reached coarse cells, swept into ring slot
+    // `slot` from the row's channels (interpolated in y and z); `most` takes the largest squared
+    // turbulent displacement.
+    auto sweepSpan = [&](const float* row, int j, int k, int i0, int n, int slot, CurlNoiseTile::Row* noise,
+                         float* most) {
+        alignas(32) float rec[kChannels][kSpan];
+        const int padded = (n + 7) / 8 * 8;
+        const int* lower = mLowerX.data() + i0;
+        const float* wx = mWeightX.data() + i0;
+        for (int c = 0; c < kChannels; ++c) {
+            const float* r = row + size_t(c) * size_t(g.nx);
+            float* out = rec[c];
+            for (int m = 0; m < n; ++m) out[m] = interp::lerp(r[lower[m]], r[lower[m] + stepX], wx[m]);
+            for (int m = n; m < padded; ++m) out[m] = 0.f;
+        }
+        for (int m = 0; m < padded; ++m) rec[kAmp][m] *= scale;
+        alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];  // the turbulence first
+        if (scale > 0.f) {
+            noise->amplitude = rec[kAmp];
+            noise->n = padded;
+            for (int set = 0; set < 2; ++set)
+                for (int c = 0; c < 3; ++c) noise->tex[set][c] = rec[kTex + 3 * set + c];
+            noise->out[0] = gx;
+            noise->out[1] = gy;
+            noise->out[2] = gz;
+            mNoise.sampleRow(*noise);
+        } else {
+            std::fill(gx, gx + padded, 0.f);
+            std::fill(gy, gy + padded, 0.f);
+            std::fill(gz, gz + padded, 0.f);
+        }
+        // The coarse RK2 displacement plus the turbulence, held over the substep.
+        for (int m = 0; m < n; ++m) {
+            *most = std::max(*most, gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m]);
+            gx[m] = float(i0 + m) - (rec[kDisp][m] * toFineCells + gx[m]);
+            gy[m] = float(j) - (rec[kDisp + 1][m] * toFineCells + gy[m]);
+            gz[m] = float(k) - (rec[kDisp + 2][m] * toFineCells + gz[m]);
+            // Within the ring's reach whatever the noise's sampled bound: a slab past it may be
+            // being committed by another thread.
+            gz[m] = std::min(std::max(gz[m], float(k - reach + 1)), float(k + reach - 1));
+        }
+        float* o[4];
+        for (int c = 0; c < fields; ++c)
+            o[c] = mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab + size_t(f.nx) * size_t(j) +
+                   size_t(i0);
+        sampleRow(mKernels, src, fields, gx, gy, gz, n, o);
     };
+    // Cells of coarse cells nothing away from rest can reach keep their values in place: they are
+    // neither swept nor committed.
     std::vector<float> fastest(size_t(f.nz), 0.f);
     ringSweep(
         f.nz, reach, kRingBatch,
@@ -349,81 +434,45 @@ void WaveletTurbulence::sweep(const float weights[2])
             std::vector<float> row(size_t(g.nx) * kChannels);
             const float tz = mWeightZ[size_t(k)];
             for (int j = 0; j < f.ny; ++j) {
-                if (!rowSwept(j, k)) continue;
                 const uint8_t* reached = &mReached(0, j / factor, k / factor);
+                int lo = 0, hi = g.nx;  // the coarse cells the row's reached runs interpolate from
+                while (lo < g.nx && !reached[lo]) ++lo;
+                if (lo == g.nx) continue;  // nothing reaches the row: it stays as it is
+                while (!reached[hi - 1]) --hi;
+                lo = std::max(0, lo - 1);
+                hi = std::min(g.nx, hi + 1);
                 const float ty = mWeightY[size_t(j)];
                 const size_t base = cz * size_t(mLowerZ[size_t(k)]) + cy * size_t(mLowerY[size_t(j)]);
                 for (int c = 0; c < kChannels; ++c) {
                     const float* p = mChannel[c].data() + base;
                     float* r = row.data() + size_t(c) * size_t(g.nx);
-                    for (int x = 0; x < g.nx; ++x)
+                    for (int x = lo; x < hi; ++x)
                         r[x] = interp::lerp(interp::lerp(p[x], p[x + stepY], ty),
                                             interp::lerp(p[x + stepZ], p[x + stepZ + stepY], ty), tz);
                 }
-                // Span by span: the channels interpolated in x, the turbulence (vectorised,
-                // wavelet_noise.h), the departure points, and the fields sampled there by the
-                // advection's row kernel into the ring.
-                for (int i0 = 0; i0 < f.nx; i0 += kSpan) {
-                    const int n = std::min(kSpan, f.nx - i0);
-                    alignas(32) float rec[kChannels][kSpan];
-                    const int padded = (n + 7) / 8 * 8;
-                    const int* lower = mLowerX.data() + i0;
-                    const float* wx = mWeightX.data() + i0;
-                    for (int c = 0; c < kChannels; ++c) {
-                        const float* r = row.data() + size_t(c) * size_t(g.nx);
-                        float* out = rec[c];
-                        for (int m = 0; m < n; ++m) out[m] = interp::lerp(r[lower[m]], r[lower[m] + stepX], wx[m]);
-                        for (int m = n; m < padded; ++m) out[m] = 0.f;
+                // Run by run of reached cells, span by span: the channels interpolated in x, the
+                // turbulence (vectorised, wavelet_noise.h), the departure points, and the fields
+                // sampled there by the advection's row kernel into the ring.
+                forEachRun(reached, g.nx, factor, [&](int begin, int end) {
+                    for (int i0 = begin; i0 < end; i0 += kSpan) {
+                        const int n = std::min(kSpan, end - i0);
+                        sweepSpan(row.data(), j, k, i0, n, slot, &noise, &most);
                     }
-                    // A cell nothing can reach departs from itself: no displacement, no turbulence
-                    // (t = 0 reads its own value back exactly).
-                    for (int m = 0; m < n; ++m) {
-                        const float keep = reached[(i0 + m) / factor] ? 1.f : 0.f;
-                        for (int c = kAmp; c < kDisp + 3; ++c) rec[c][m] *= keep;
-                    }
-                    for (int m = 0; m < padded; ++m) rec[kAmp][m] *= scale;
-                    alignas(32) float gx[kSpan], gy[kSpan], gz[kSpan];  // the turbulence first
-                    if (scale > 0.f) {
-                        noise.amplitude = rec[kAmp];
-                        noise.n = padded;
-                        for (int set = 0; set < 2; ++set)
-                            for (int c = 0; c < 3; ++c) noise.tex[set][c] = rec[kTex + 3 * set + c];
-                        noise.out[0] = gx;
-                        noise.out[1] = gy;
-                        noise.out[2] = gz;
-                        mNoise.sampleRow(noise);
-                    } else {
-                        std::fill(gx, gx + padded, 0.f);
-                        std::fill(gy, gy + padded, 0.f);
-                        std::fill(gz, gz + padded, 0.f);
-                    }
-                    // The coarse RK2 displacement plus the turbulence, held over the substep.
-                    for (int m = 0; m < n; ++m) {
-                        most = std::max(most, gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m]);
-                        gx[m] = float(i0 + m) - (rec[kDisp][m] * toFineCells + gx[m]);
-                        gy[m] = float(j) - (rec[kDisp + 1][m] * toFineCells + gy[m]);
-                        gz[m] = float(k) - (rec[kDisp + 2][m] * toFineCells + gz[m]);
-                        // Within the ring's reach whatever the noise's sampled bound: a slab past
-                        // it may be being committed by another thread.
-                        gz[m] = std::min(std::max(gz[m], float(k - reach + 1)), float(k + reach - 1));
-                    }
-                    float* o[4];
-                    for (int c = 0; c < fields; ++c)
-                        o[c] = mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab +
-                               size_t(f.nx) * size_t(j) + size_t(i0);
-                    sampleRow(mKernels, src, fields, gx, gy, gz, n, o);
-                }
+                });
             }
             fastest[size_t(k)] = most;
         },
         [&](int k, int slot) {
             for (int j = 0; j < f.ny; ++j) {
-                if (!rowSwept(j, k)) continue;
+                const uint8_t* reached = &mReached(0, j / factor, k / factor);
                 const size_t at = size_t(f.nx) * size_t(j);
-                for (int c = 0; c < fields; ++c)
-                    std::memcpy(mFields[size_t(c)].data() + slab * size_t(k) + at,
-                                mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab + at,
-                                size_t(f.nx) * sizeof(float));
+                forEachRun(reached, g.nx, factor, [&](int begin, int end) {
+                    for (int c = 0; c < fields; ++c)
+                        std::memcpy(mFields[size_t(c)].data() + slab * size_t(k) + at + size_t(begin),
+                                    mRing.data() + (size_t(c) * size_t(slots) + size_t(slot)) * slab + at +
+                                        size_t(begin),
+                                    size_t(end - begin) * sizeof(float));
+                });
             }
         });
     mMaxTurbulence = float(std::sqrt(double(*std::max_element(fastest.begin(), fastest.end()))) / double(toFine));
