@@ -42,9 +42,14 @@ Json upresRun(const std::string& backend, int res, const BenchOptions& o, double
     const std::vector<StageId> stages = sceneStages(scene);
     const TimedSteps ts = timeSteps(solver.get(), stages, dt, grown.t, grown.frame, o.warmupSteps, o.steps, label,
                                     o.quiet);
-    std::vector<double> coarseMs;
-    for (size_t s = 0; s < ts.stepMs.size(); ++s)
-        coarseMs.push_back(ts.stepMs[s] - ts.stageMs[size_t(StageId::Upres)][s]);
+    // The ratio step by step (the stage and its coarse step share the machine's state), then the
+    // median: steadier on a shared machine than a ratio of medians.
+    std::vector<double> coarseMs, ratio;
+    for (size_t s = 0; s < ts.stepMs.size(); ++s) {
+        const double up = ts.stageMs[size_t(StageId::Upres)][s];
+        coarseMs.push_back(ts.stepMs[s] - up);
+        ratio.push_back(up / coarseMs.back());
+    }
     const double upresMs = median(ts.stageMs[size_t(StageId::Upres)]), coarse = median(coarseMs);
     const double swept = solver->upres()->fields().sweptFraction();
     const double rss = peakRssMb();
@@ -82,7 +87,7 @@ Json upresRun(const std::string& backend, int res, const BenchOptions& o, double
             {"swept_fraction", swept},
             {"stages", stageMedians(ts, stages)},
             {"dense_fine_step_ms_median", denseMs},
-            {"upres_over_coarse_step", upresMs / coarse},
+            {"upres_over_coarse_step", median(ratio)},
             {"upres_over_dense_fine_step", upresMs / denseMs},
             {"upres_bytes_estimate", upresBytes},
             {"upres_fine_fields", double(upresBytes) / (4.0 * double(fine.cellCount()))},
@@ -99,8 +104,8 @@ void printUpresRun(const Json& r, double triad)
                 r["backend"].get<std::string>().c_str(), r["growth"]["frames"].get<int>(),
                 r["growth"]["substeps"].get<int>(), r["growth"]["seconds"].get<double>(), r["steps"].get<int>(),
                 1000.0 * r["dt_s"].get<double>());
-    std::printf("  step %.1f ms = coarse %.1f ms + up-res %.1f ms; up-res / coarse step %.2f, up-res / dense %d^3 "
-                "step (%.1f ms) %.3f\n",
+    std::printf("  step %.1f ms = coarse %.1f ms + up-res %.1f ms; up-res / coarse step %.2f (median of the steps' "
+                "ratios), up-res / dense %d^3 step (%.1f ms) %.3f\n",
                 r["step_ms_median"].get<double>(), r["coarse_step_ms_median"].get<double>(),
                 r["upres_ms_median"].get<double>(), r["upres_over_coarse_step"].get<double>(),
                 r["fine_resolution"][0].get<int>(), r["dense_fine_step_ms_median"].get<double>(),

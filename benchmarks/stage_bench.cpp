@@ -10,10 +10,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
 #include "solver/step/advection.h"
 #include "solver/step/forces.h"
 #include "solver/step/pressure.h"
+#include "solver/step/wavelet_noise.h"
 #include "solver/step/wavelet_turbulence.h"
 
 namespace stoke {
@@ -177,6 +179,41 @@ void BM_UpresAdvect(benchmark::State& state)
     setCells(state, f);
 }
 BENCHMARK(BM_UpresAdvect)->Args({64, 1})->Args({64, 0})->Args({128, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The up-res sweep's noise alone: the curl of two texture-coordinate sets for rows of 256 cells
+// (CurlNoiseTile::sampleRow), the coordinates a swirl's, per cell.
+void BM_CurlNoiseRow(benchmark::State& state)
+{
+    const CurlNoiseTile tile(32, 3);
+    constexpr int n = 256, rows = 64;
+    std::vector<float> tex[2][3], amp(n, 1.f), out[3];
+    for (auto& set : tex)
+        for (auto& t : set) t.resize(size_t(n) * rows);
+    for (auto& o : out) o.resize(n);
+    for (int r = 0; r < rows; ++r)
+        for (int i = 0; i < n; ++i)
+            for (int s = 0; s < 2; ++s)
+                for (int a = 0; a < 3; ++a)
+                    tex[s][a][size_t(r * n + i)] = float(a == 0 ? i : r) * 2.f + 0.3f * std::sin(0.1f * i + s + a);
+    CurlNoiseTile::Row row;
+    row.weight[0] = 0.4f;
+    row.weight[1] = 0.6f;
+    row.frequency[0] = 2.f;
+    row.gain[0] = 0.56f;
+    row.amplitude = amp.data();
+    row.n = n;
+    for (int a = 0; a < 3; ++a) row.out[a] = out[a].data();
+    for (auto _ : state) {
+        for (int r = 0; r < rows; ++r) {
+            for (int s = 0; s < 2; ++s)
+                for (int a = 0; a < 3; ++a) row.tex[s][a] = tex[s][a].data() + size_t(r * n);
+            tile.sampleRow(row);
+        }
+        benchmark::DoNotOptimize(out[0].data());
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * n * rows);
+}
+BENCHMARK(BM_CurlNoiseRow)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace stoke

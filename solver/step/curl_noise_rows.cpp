@@ -12,6 +12,10 @@
 #define STOKE_NOISE_AVX2 0
 #endif
 
+#if STOKE_NOISE_AVX2
+#include <immintrin.h>
+#endif
+
 namespace stoke {
 namespace noise4 {
 #define STOKE_SIMD_LANES 4

@@ -3,7 +3,7 @@
 // FMA), so every lane count gives the scalar bits. curl_noise_rows.cpp includes this file once per
 // instruction set, inside a namespace of its own and, for AVX2, under a target pragma (as
 // advection.cpp includes interp_simd.h): no include guard, and the includer provides <cstring>,
-// <cmath> and wavelet_noise.h.
+// <cmath>, wavelet_noise.h and, for 8 lanes, <immintrin.h>.
 
 #ifndef STOKE_SIMD_LANES
 #error "curl_noise_simd.h is included by curl_noise_rows.cpp once per instruction set (STOKE_SIMD_LANES)"
@@ -52,20 +52,47 @@ inline void curlV(const float* psi, int n, float scale, VecF qx, VecF qy, VecF q
     x0 &= m;
     y0 &= m;
     z0 &= m;
-    const VecI x1 = (x0 + 1) & m, y1 = (y0 + 1) & m, z1 = (z0 + 1) & m;
-    const VecI r00 = (z0 * n + y0) * n, r10 = (z0 * n + y1) * n, r01 = (z1 * n + y0) * n, r11 = (z1 * n + y1) * n;
-    // Corner n = x + 2 y + 4 z, as in sample().
-    const VecI idx[8] = {3 * (r00 + x0), 3 * (r00 + x1), 3 * (r10 + x0), 3 * (r10 + x1),
-                         3 * (r01 + x0), 3 * (r01 + x1), 3 * (r11 + x0), 3 * (r11 + x1)};
+    const VecI y1 = (y0 + 1) & m, z1 = (z0 + 1) & m;
+    // The node (x0, y, z) of each corner pair along x; (x0 + 1, y, z) follows it (the padded
+    // column, wavelet_noise.h). Pair p = y + 2 z holds corners 2 p (x0) and 2 p + 1 (x0 + 1).
+    const int row = n + 1;
+    const VecI pair[4] = {4 * ((z0 * n + y0) * row + x0), 4 * ((z0 * n + y1) * row + x0),
+                          4 * ((z1 * n + y0) * row + x0), 4 * ((z1 * n + y1) * row + x0)};
     VecF c[8][3];
-    // (Lane-by-lane loads: measured 7% faster here than AVX2 gathers.)
-    for (int k = 0; k < 8; ++k)
-        for (int l = 0; l < kLanes; ++l) {
-            const float* p = psi + idx[k][l];
-            c[k][0][l] = p[0];
-            c[k][1][l] = p[1];
-            c[k][2][l] = p[2];
+#if STOKE_SIMD_LANES == 8 && !defined(LANE_LOADS)
+    // A pair's two nodes are one 32-byte load a lane; an 8 x 8 transpose of the lanes' loads
+    // gives the six components as vectors (measured 1.2x faster here than lane-by-lane loads, BM_CurlNoiseRow).
+    for (int p = 0; p < 4; ++p) {
+        __m256 v[8];
+        for (int l = 0; l < 8; ++l) v[l] = _mm256_loadu_ps(psi + pair[p][l]);
+        __m256 t[8], u[8];
+        for (int q = 0; q < 4; ++q) {
+            t[2 * q] = _mm256_unpacklo_ps(v[2 * q], v[2 * q + 1]);
+            t[2 * q + 1] = _mm256_unpackhi_ps(v[2 * q], v[2 * q + 1]);
         }
+        for (int q = 0; q < 2; ++q) {
+            u[4 * q] = _mm256_shuffle_ps(t[4 * q], t[4 * q + 2], 0x44);
+            u[4 * q + 1] = _mm256_shuffle_ps(t[4 * q], t[4 * q + 2], 0xEE);
+            u[4 * q + 2] = _mm256_shuffle_ps(t[4 * q + 1], t[4 * q + 3], 0x44);
+        }
+        const __m256 col[6] = {_mm256_permute2f128_ps(u[0], u[4], 0x20), _mm256_permute2f128_ps(u[1], u[5], 0x20),
+                               _mm256_permute2f128_ps(u[2], u[6], 0x20), _mm256_permute2f128_ps(u[0], u[4], 0x31),
+                               _mm256_permute2f128_ps(u[1], u[5], 0x31), _mm256_permute2f128_ps(u[2], u[6], 0x31)};
+        for (int q = 0; q < 3; ++q) {
+            std::memcpy(&c[2 * p][q], &col[q], sizeof(VecF));
+            std::memcpy(&c[2 * p + 1][q], &col[3 + q], sizeof(VecF));
+        }
+    }
+#else
+    for (int p = 0; p < 4; ++p)
+        for (int l = 0; l < kLanes; ++l) {
+            const float* at = psi + pair[p][l];
+            for (int q = 0; q < 3; ++q) {
+                c[2 * p][q][l] = at[q];
+                c[2 * p + 1][q][l] = at[4 + q];
+            }
+        }
+#endif
     auto dx = [&](int q) {
         return lerpV(lerpV(c[1][q] - c[0][q], c[3][q] - c[2][q], ty), lerpV(c[5][q] - c[4][q], c[7][q] - c[6][q], ty),
                      tz);

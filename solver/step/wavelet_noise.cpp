@@ -123,14 +123,16 @@ CurlNoiseTile::CurlNoiseTile(int n, uint32_t seed) : mN(2 * n)
     // length (a few samples), so they are independent (Kim et al., sec. 4).
     const Vec3 offsets[3] = {Vec3(0.f, 0.f, 0.f), Vec3(float(n) * 0.37f, float(n) * 0.71f, float(n) * 0.13f),
                              Vec3(float(n) * 0.83f, float(n) * 0.29f, float(n) * 0.59f)};
-    mPsi.assign(size_t(mN) * size_t(mN) * size_t(mN) * 3, 0.f);
+    mPsi.assign(size_t(mN + 1) * size_t(mN) * size_t(mN) * 4, 0.f);
     parallelFor(mN, [&](int z) {
-        for (int y = 0; y < mN; ++y)
+        for (int y = 0; y < mN; ++y) {
             for (int x = 0; x < mN; ++x) {
                 const Vec3 p(0.5f * float(x), 0.5f * float(y), 0.5f * float(z));  // noise samples
-                float* out = &mPsi[3 * ((size_t(z) * size_t(mN) + size_t(y)) * size_t(mN) + size_t(x))];
+                float* out = &mPsi[node(x, y, z)];
                 for (int c = 0; c < 3; ++c) out[c] = waveletNoiseAt(tile, n, p + offsets[c], nullptr);
             }
+            for (int c = 0; c < 4; ++c) mPsi[node(mN, y, z) + size_t(c)] = mPsi[node(0, y, z) + size_t(c)];
+        }
     });
     // RMS and bound of the curl over a fixed set of points spread through the tile (a lattice
     // offset from the samples, so every kind of position within a cell is represented).

@@ -39,8 +39,8 @@ public:
         const float tx = qx - fx, ty = qy - fy, tz = qz - fz;
         const int m = mN - 1;  // mN is a power of two: wrapping is a mask
         const int x0 = int(fx) & m, y0 = int(fy) & m, z0 = int(fz) & m;
-        const int x1 = (x0 + 1) & m, y1 = (y0 + 1) & m, z1 = (z0 + 1) & m;
-        auto at = [&](int x, int y, int z) { return &mPsi[3 * ((size_t(z) * mN + size_t(y)) * mN + size_t(x))]; };
+        const int x1 = x0 + 1, y1 = (y0 + 1) & m, z1 = (z0 + 1) & m;  // x0 + 1 <= mN: the padded column
+        auto at = [&](int x, int y, int z) { return &mPsi[node(x, y, z)]; };
         const float* c[8] = {at(x0, y0, z0), at(x1, y0, z0), at(x0, y1, z0), at(x1, y1, z0),
                              at(x0, y0, z1), at(x1, y0, z1), at(x0, y1, z1), at(x1, y1, z1)};
         auto lerp = [](float a, float b, float t) { return a + t * (b - a); };
@@ -78,10 +78,15 @@ public:
     void sampleRow(const Row& row) const;
 
 private:
+    // The potential's node (x, y, z), x in 0..mN (column mN repeats column 0, so that a cell's two
+    // x corners are always neighbours in memory), 4 floats a node (xyz and a pad: one 16-byte
+    // load a node, two nodes in one 32-byte load).
+    size_t node(int x, int y, int z) const { return 4 * ((size_t(z) * mN + size_t(y)) * size_t(mN + 1) + size_t(x)); }
+
     int mN = 0;
     float mScale = 1.f;  // makes the curl's RMS per component 1
     float mMax = 0.f;
-    std::vector<float> mPsi;  // the potential, xyz interleaved, x fastest
+    std::vector<float> mPsi;  // the potential, nodes as node() lays them out
 };
 
 }  // namespace stoke
