@@ -19,9 +19,9 @@
 namespace stoke {
 namespace {
 
-// The noise tile: 32^3 samples of wavelet noise, its potential on 64^3 (3 MB). Its period is 16 times
-// the noise's shortest wavelength; the texture coordinates' regenerations shift it each time, so
-// the repetition does not stand still.
+// The noise tile: 32^3 samples of wavelet noise, its potential on 64^3 (4.3 MB as padded). Its
+// period is 16 times the noise's shortest wavelength; the texture coordinates' regenerations shift
+// it each time, so the repetition does not stand still.
 constexpr int kNoiseTile = 32;
 // Each octave's amplitude against the next coarser one: energy per band falling as k^(-5/3).
 const float kOctaveRatio = std::pow(2.f, -5.f / 6.f);
@@ -515,7 +515,8 @@ void WaveletTurbulence::read(std::istream& is, const std::string& path)
 size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire)
 {
     const size_t fine = upresGrid(coarse, settings.factor).cellCount();
-    const size_t tile = size_t(8 * kNoiseTile * kNoiseTile * kNoiseTile) * 3 * sizeof(float);
+    const size_t lattice = size_t(2 * kNoiseTile);  // the potential's nodes a side (wavelet_noise.h)
+    const size_t tile = (lattice + 1) * lattice * lattice * 4 * sizeof(float);
     // The fields (fine), the channels (coarse), the noise tile and the rings. The sweep's ring holds
     // 2 * 8 slabs plus the reach, a few fine cells at the CFL limits of stoke's scenes: 32 slabs
     // counted (it grows with a faster substep).

@@ -6,7 +6,12 @@
 // Per substep (advect()):
 // 1. The coarse velocity's top band, u - B(u) with B the [1 2 1]/4 binomial filter along each axis
 //    (the paper's wavelet decomposition, to the first band), gives per coarse cell the RMS speed
-//    per component of what the grid cannot carry further, A = |u - B(u)| / sqrt(3).
+//    per component of what the grid cannot carry further, A = |u - B(u)| / sqrt(3). (The paper and
+//    Blender's implementation decompose the energy field |u|^2 / 2 instead, whose top band also
+//    holds the cross term of the mean flow with the fluctuation, so it grows with the frame's
+//    speed, and vanishes across a symmetric shear layer, where u and -u carry the same energy: tried
+//    on scenes/plume_upres.json it spread grain evenly along the laminar column and left the shear
+//    at its edges no stronger. The velocity's own band is Galilean invariant.)
 // 2. Two sets of texture coordinates (coarse cells, fine-cell units) ride the coarse velocity
 //    (semi-Lagrangian), so the noise moves with the flow; each set is reset to the undeformed
 //    lattice every timeScale seconds, the two half a period apart and cross-faded by sin^2 weights
