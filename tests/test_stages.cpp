@@ -57,12 +57,12 @@ TEST(StageRunner, RunsTheGasListInOrderSkippingInactiveStages)
     EXPECT_EQ(14u, ops.log.size());
     EXPECT_EQ("particles", ops.log[12]);
 
-    fire.gas.upres.enabled = true;  // the fine grid's fields right after the sources, before advection
+    fire.gas.upres.enabled = true;  // the fine grid's fields right after the coarse advection
     ops.log.clear();
     runStages(gasStages(), fire, static_cast<GasStageOps&>(ops), StepContext{0.01f, 0.01, 1, &report}, &report.ms);
     EXPECT_EQ(16u, ops.log.size());
-    EXPECT_EQ("upres", ops.log[2]);
-    EXPECT_EQ("advection", ops.log[4]);
+    EXPECT_EQ("advection", ops.log[2]);
+    EXPECT_EQ("upres", ops.log[4]);
 }
 
 TEST(StageRunner, ABadValueIsReportedByTheStageThatWroteIt)
@@ -88,7 +88,7 @@ TEST(StageLists, EachKindReportsItsOwnStageNamesOnce)
     Scene gas;
     std::vector<std::string> names;
     for (StageId id : sceneStages(gas)) names.push_back(stageName(id));
-    EXPECT_EQ((std::vector<std::string>{"sources", "upres", "advection", "combustion", "forces", "viscosity",
+    EXPECT_EQ((std::vector<std::string>{"sources", "advection", "upres", "combustion", "forces", "viscosity",
                                         "pressure", "particles"}),
               names);
     Scene liquid;

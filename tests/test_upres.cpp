@@ -231,6 +231,26 @@ TEST(WaveletTurbulence, StrengthZeroIsPlainFineAdvection)
         ab = std::max(ab, double(std::fabs(a.density()[n] - b.density()[n])));
     }
     std::printf("strength 0: L1 against plain fine advection %.3g of the field's\n", diff / norm);
+    // MacCormack: the fine grid's own MacCormack advection traces back from each cell again, where
+    // the up-res one reuses the forward displacement, and limits by the source's samples, where the
+    // up-res one limits by the forward result's neighbours: close, not equal.
+    WaveletTurbulence mc(coarse, s, false, 293.15f, AdvectionScheme::MacCormack);
+    mc.density() = blob(fine);
+    Array3f refMc = blob(fine);
+    for (int n = 0; n < 10; ++n) {
+        mc.advect(vel, dt, dt * (n + 1));
+        adv.advectScalar(AdvectionScheme::MacCormack, fineVel, dt, refMc, &refMc);
+    }
+    double diffMc = 0.0, normMc = 0.0, diffSl = 0.0;
+    for (size_t n = 0; n < refMc.size(); ++n) {
+        diffMc += std::fabs(mc.density()[n] - refMc[n]);
+        diffSl += std::fabs(a.density()[n] - refMc[n]);
+        normMc += std::fabs(refMc[n]);
+    }
+    std::printf("strength 0, MacCormack: L1 against the fine MacCormack advection %.3g (semi-Lagrangian's: %.3g)\n",
+                diffMc / normMc, diffSl / normMc);
+    // Measured 0.045 against 0.16: 3.6 times closer than the semi-Lagrangian up-res.
+    EXPECT_LT(diffMc / normMc, 0.4 * diffSl / normMc) << "the up-res MacCormack is a MacCormack";
     EXPECT_EQ(0.0, ab) << "strength 0: the noise settings change nothing";
     // The coarse RK2 displacement interpolated to the fine cells against RK2 through the fine faces:
     // the same for this swirl, linear in space, but for rounding.
@@ -305,8 +325,14 @@ TEST(Upres, AddsEnergyAboveTheCoarseNyquistAndKeepsTheRest)
         coarseTotal.push_back(solver.totalDensity());
         fineTotal.push_back(solver.upres()->totalDensity());
     });
-    for (size_t f = 0; f < coarseTotal.size(); ++f)
-        EXPECT_NEAR(1.0, fineTotal[f] / coarseTotal[f], 0.02) << "frame " << f + 1 << ": the up-res adds no mass";
+    double worst = 0.0;
+    for (size_t f = 0; f < coarseTotal.size(); ++f) {
+        worst = std::max(worst, std::fabs(fineTotal[f] / coarseTotal[f] - 1.0));
+        // (The issue asks 2%; the fine total is matched after both advections, so only rounding is
+        // left: measured 6e-8.)
+        EXPECT_NEAR(1.0, fineTotal[f] / coarseTotal[f], 1e-4) << "frame " << f + 1 << ": the up-res adds no mass";
+    }
+    std::printf("fine over coarse density total: at most %.2g from 1 over 24 frames\n", worst);
     double wc = 0.0, wf = 0.0;
     const std::vector<double> ec = test::shellSpectrum(solver.density(), sc.grid.dx, &wc);
     const GridSpec& fine = solver.upres()->fineGrid();
@@ -403,14 +429,21 @@ TEST(Upres, AFineFlameCannotOutliveItsFuel)
     SmokeSolver solver(sc);
     const GridSpec& fine = solver.upres()->fineGrid();
     const WaveletTurbulence& w = solver.upres()->fields();
-    double peakFlame = 0.0;
+    double peakFlame = 0.0, lastFuel = 0.0, mostGain = 0.0;
     std::vector<double> flame;
     runFrames(&solver, 40, [&](int frame) {
         const double fineFuel = volumeIntegral(fine, w.fuel());
         flame.push_back(volumeIntegral(fine, w.flame()));
         peakFlame = std::max(peakFlame, flame.back());
-        EXPECT_LT(fineFuel, 1.05 * solver.totalFuel() + 1e-9) << "frame " << frame << ": no fuel is made";
+        // Once the source is off the fine fuel only burns: it may not grow, but for the fine
+        // MacCormack advection's own error.
+        if (frame > 3) {
+            mostGain = std::max(mostGain, fineFuel / lastFuel - 1.0);
+            EXPECT_LT(fineFuel, 1.001 * lastFuel + 1e-12) << "frame " << frame << ": no fuel is made (measured 0)";
+        }
+        lastFuel = fineFuel;
     });
+    std::printf("fine fuel after the source: largest gain in a frame %.3g\n", mostGain);
     // What fuel is left has risen and cooled below ignition: the flames, coarse and fine, are out.
     std::printf("fine flame: peak %.3g, at frame 40 %.3g; coarse at frame 40 %.3g\n", peakFlame, flame.back(),
                 volumeIntegral(sc.grid, solver.flame()));

@@ -234,6 +234,10 @@ void ClSmokeSolver::sources(const StepContext& c)
 void ClSmokeSolver::advect(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
+    // The up-res stage after this one carries the fine fields through the velocity this stage
+    // advects with: copied out before it changes (on a CPU device the read-back is the device
+    // buffer's own pages, which the advection overwrites).
+    if (mUpres) mUpresVel = velocity();
     if (burns())
         mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature, &mFuel, &mFlame});
     else
@@ -289,9 +293,10 @@ void ClSmokeSolver::moveEmbers(const StepContext& c)
 
 void ClSmokeSolver::upres(const StepContext& c)
 {
-    // The coarse total by a device reduction: no field read back besides the velocity.
+    // The velocity as the advection stage copied it before advecting, the coarse total by a
+    // device reduction: no field read back besides the velocity.
     const double dx = double(mScene.grid.dx);
-    mUpres->step(mScene, mColliders, velocity(), mReducer->sum(mDensity, mDensity.count()) * dx * dx * dx, c);
+    mUpres->step(mScene, mColliders, mUpresVel, mReducer->sum(mDensity, mDensity.count()) * dx * dx * dx, c);
 }
 
 void ClSmokeSolver::writeExtra(std::ostream& os) const

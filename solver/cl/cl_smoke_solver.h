@@ -119,6 +119,7 @@ private:
     // gas.upres, on the host from the read-back velocity (the CPU's code: its fine fields have
     // the CPU's bits wherever the coarse velocity has them).
     std::unique_ptr<GasUpres> mUpres;
+    MacVelocity mUpresVel;  // the velocity the advection carried the fields through (up-res only)
     mutable MacVelocity mHostVel;
     mutable Array3f mHostDensity, mHostTemperature, mHostPressure, mHostFuel, mHostFlame, mHostBurned;
     Array3f mEmpty;

@@ -57,8 +57,8 @@ const std::array<Stage<GasStageOps>, kGasStageCount>& gasStages()
     // Sources and viscosity (off in the standard step) are not bandwidth-bound: no model.
     static const std::array<Stage<GasStageOps>, kGasStageCount> stages = {{
         {StageId::Sources, kWritesVelocity | kScalars, &GasStageOps::sources, nullptr, nullptr, nullptr},
-        {StageId::Upres, kWritesUpres, &GasStageOps::upres, upresed, upresBytes, nullptr},
         {StageId::Advection, kWritesVelocity | kScalars, &GasStageOps::advect, nullptr, advectionBytes, nullptr},
+        {StageId::Upres, kWritesUpres, &GasStageOps::upres, upresed, upresBytes, nullptr},
         {StageId::Combustion, kScalars, &GasStageOps::combust, burns, combustionBytes, nullptr},
         {StageId::Forces, kWritesVelocity, &GasStageOps::forces, nullptr, forcesBytes, nullptr},
         {StageId::Viscosity, kWritesVelocity, &GasStageOps::diffuse, viscous, nullptr, nullptr},

@@ -17,7 +17,7 @@
 namespace stoke {
 
 GasUpres::GasUpres(const Scene& scene, const std::vector<std::unique_ptr<Collider>>& colliders)
-    : mFields(scene.grid, scene.gas.upres, scene.fire.enabled, scene.gas.ambientTemperature)
+    : mFields(scene.grid, scene.gas.upres, scene.fire.enabled, scene.gas.ambientTemperature, scene.gas.advection)
 {
     // Fine flags only with colliders (without, every cell is fluid and the stages take none).
     if (colliders.empty()) return;
@@ -55,11 +55,13 @@ void GasUpres::step(const Scene& scene, const std::vector<std::unique_ptr<Collid
     Array3f* fuel = fire ? &w.fuel() : nullptr;
     applySources(scene, f, c.frame, c.timeEnd, c.dt, &w.density(), &w.temperature(), fuel, nullptr);
     applyColliderEmission(scene, f, colliders, c.frame, c.dt, &w.density(), &w.temperature(), fuel);
-    matchTotal(f, coarseDensityTotal, &w.density());
     w.advect(vel, c.dt, c.timeEnd);
     const GasSettings& gas = scene.gas;
     dissipate(f, mFlags, std::exp(-gas.dissipationDensity * c.dt), std::exp(-gas.dissipationTemperature * c.dt),
               gas.ambientTemperature, &w.density(), &w.temperature(), fuel, fire ? &w.flame() : nullptr);
+    // After both grids' advection and dissipation, so that neither advection's own gain or loss
+    // (MacCormack's is largest at a source's sharp edge) reaches the cache.
+    matchTotal(f, coarseDensityTotal, &w.density());
     if (fire) {
         // The fine grid does not expand (the coarse projection owns the motion): no burned field.
         burnFuel(f, mFlags, scene.fire, c.dt, &w.fuel(), &w.flame(), &w.density(), &w.temperature(), nullptr);

@@ -167,7 +167,10 @@ void SmokeSolver::moveEmbers(const StepContext& c)
 
 void SmokeSolver::upres(const StepContext& c)
 {
-    mUpres->step(mScene, mColliders, mVel, totalDensity(), c);
+    // Right after the coarse advection: mVelScratch still holds the velocity it carried the
+    // fields through (advect() swapped it out), and the coarse total is the one after its
+    // advection and dissipation, which the fine grid matches after its own.
+    mUpres->step(mScene, mColliders, mVelScratch, totalDensity(), c);
 }
 
 void SmokeSolver::writeExtra(std::ostream& os) const

@@ -236,6 +236,23 @@ void sampleRow(AdvectionKernels kernels, const Array3f* const* fields, int count
     kernelsFor(vector && cpuHas(kernels) ? kernels : AdvectionKernels::Scalar).sample(src, count, gx, gy, gz, n, out);
 }
 
+void sampleRingRow(AdvectionKernels kernels, const float* const* rings, int count, int nx, int ny, int nz, int slots,
+                   const float* gx, const float* gy, const float* gz, int n, float* const* out)
+{
+    if (count > kMaxGroup) throw std::invalid_argument("sampleRingRow: at most 8 fields");
+    RingLattice src[kMaxGroup];
+    for (int c = 0; c < count; ++c) src[c] = RingLattice(rings[c], nx, ny, nz, slots);
+    const bool vector = nx > 1 && size_t(nx) * size_t(ny) * size_t(slots) < (size_t(1) << 31);
+    kernelsFor(vector && cpuHas(kernels) ? kernels : AdvectionKernels::Scalar)
+        .sampleRing(src, count, gx, gy, gz, n, out);
+}
+
+void correctRow(AdvectionKernels kernels, const float* fwd, const float* src, const float* back, const float* lo,
+                const float* hi, int n, float* out)
+{
+    kernelsFor(cpuHas(kernels) ? kernels : AdvectionKernels::Scalar).correct(fwd, src, back, lo, hi, n, out);
+}
+
 void departureRow(AdvectionKernels kernels, const MacVelocity& vel, float s, int j, int k, int i0, int n,
                   float* gx, float* gy, float* gz)
 {

@@ -34,6 +34,16 @@ AdvectionKernels bestAdvectionKernels();
 void sampleRow(AdvectionKernels kernels, const Array3f* const* fields, int count, const float* gx,
                const float* gy, const float* gz, int n, float* const* out);
 
+// sampleRow for fields of which only a ring of `slots` z-slabs (a power of two) is stored, slab z in
+// slot z mod slots from `rings[c]`, each of the whole field's nx x ny x nz shape.
+void sampleRingRow(AdvectionKernels kernels, const float* const* rings, int count, int nx, int ny, int nz, int slots,
+                   const float* gx, const float* gy, const float* gz, int n, float* const* out);
+
+// out[m] = MacCormack's limited value from the forward result fwd, the source src, the backward
+// result back and the bounds lo, hi (interp::macCormack), for m < n.
+void correctRow(AdvectionKernels kernels, const float* fwd, const float* src, const float* back, const float* lo,
+                const float* hi, int n, float* out);
+
 // The RK2 departure points (cell-index space) of cells i0 .. i0 + n - 1 of row (j, k) travelling
 // through vel for s cells per (m/s): the sweeps' own, for a caller that samples them itself.
 void departureRow(AdvectionKernels kernels, const MacVelocity& vel, float s, int j, int k, int i0, int n,

@@ -48,7 +48,11 @@ namespace stoke {
 class WaveletTurbulence {
 public:
     // Fine fields at rest: density (and fuel and flame with fire) 0, temperature ambientK.
-    WaveletTurbulence(const GridSpec& coarse, const UpresSettings& settings, bool fire, float ambientK);
+    // `scheme` carries the fine fields: the scene's gas.advection (MacCormack's backward pass
+    // reuses each cell's forward displacement; its limiter keeps the result within the forward
+    // result's range over the cell and its six neighbours).
+    WaveletTurbulence(const GridSpec& coarse, const UpresSettings& settings, bool fire, float ambientK,
+                      AdvectionScheme scheme = AdvectionScheme::SemiLagrangian);
 
     const GridSpec& fineGrid() const { return mFine; }
     bool burns() const { return mFields[2].size() != 0; }
@@ -110,6 +114,7 @@ private:
     std::vector<float> mWeightX, mWeightY, mWeightZ;
     Array3<uint8_t> mReached;       // coarse cells whose fine cells the sweep must visit
     CurlNoiseTile mNoise;
+    AdvectionScheme mScheme;
     AdvectionKernels mKernels = bestAdvectionKernels();
     float mMaxTurbulence = 0.f;
     double mSwept = 0.0;
