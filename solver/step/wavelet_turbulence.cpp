@@ -368,15 +368,22 @@ void WaveletTurbulence::sweep(const float weights[2])
     const float toFineCells = float(factor);                  // the displacement's channels hold coarse cells
     // The farthest a departure point lies from its cell along z (fine cells): the coarse
     // displacement's largest plus the turbulence's bound, plus the interpolation's cell.
-    const double turbulence = double(scale) * double(mMaxAmplitude) * mGainSum * mNoise.maxMagnitude();
+    // The turbulence moves a cell at most one noise wavelength (`scale` fine cells) a substep:
+    // further, it would scramble its own pattern rather than carry it, and it would set the rings'
+    // size by the noise's loose bound at a single cell (a source's edge).
+    const float cap = mSettings.scale;
+    const double turbulence =
+        std::min(double(cap), double(scale) * double(mMaxAmplitude) * mGainSum * mNoise.maxMagnitude());
     const int reach = int(std::ceil(double(mMaxDisplacement) * factor + turbulence)) + 1;
     // The rings: semi-Lagrangian, the results (slab_ring.h); MacCormack, the forward results and
     // the displacements, in power-of-two rings over the window the two passes span (below).
     const int batch = macCormack ? kMacCormackBatch : kRingBatch;
     int slots = ringSlots(f.nz, reach, batch);
     if (macCormack) {
+        int whole = 1;  // a power of two ring of at least nz slabs never repeats a slot
+        while (whole < f.nz) whole *= 2;
         slots = 1;
-        while (slots < std::min(2 * batch + 2 * reach + 2, 2 * f.nz)) slots *= 2;
+        while (slots < std::min(2 * batch + 2 * reach + 2, whole)) slots *= 2;
     }
     const size_t ringFloats = size_t(fields + (macCormack ? 3 : 0)) * size_t(slots) * slab;
     mRing.resize(std::max(mRing.size(), ringFloats));
@@ -411,6 +418,13 @@ void WaveletTurbulence::sweep(const float weights[2])
             std::fill(gx, gx + padded, 0.f);
             std::fill(gy, gy + padded, 0.f);
             std::fill(gz, gz + padded, 0.f);
+        }
+        for (int m = 0; m < n; ++m) {
+            const float t2 = gx[m] * gx[m] + gy[m] * gy[m] + gz[m] * gz[m];
+            const float keep = t2 > cap * cap ? cap / std::sqrt(t2) : 1.f;
+            gx[m] *= keep;
+            gy[m] *= keep;
+            gz[m] *= keep;
         }
         // The coarse RK2 displacement plus the turbulence, held over the substep.
         for (int m = 0; m < n; ++m) {
@@ -619,17 +633,22 @@ void WaveletTurbulence::read(std::istream& is, const std::string& path)
     if (!is) throw IoError(path + ": checkpoint is truncated (the up-res fields)");
 }
 
-size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire)
+size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
+                                        AdvectionScheme scheme)
 {
     const size_t fine = upresGrid(coarse, settings.factor).cellCount();
     const size_t lattice = size_t(2 * kNoiseTile);  // the potential's nodes a side (wavelet_noise.h)
     const size_t tile = (lattice + 1) * lattice * lattice * 4 * sizeof(float);
-    // The fields (fine), the channels (coarse), the noise tile and the rings. The sweep's ring holds
-    // 2 * 8 slabs plus the reach, a few fine cells at the CFL limits of stoke's scenes: 32 slabs
-    // counted (it grows with a faster substep).
+    // The fields (fine), the channels (coarse), the noise tile and the rings. The semi-Lagrangian
+    // ring holds 2 * 8 slabs plus the reach, MacCormack's a power of two above 2 * 4 + 2 reach + 2
+    // slabs of the fields and the displacement: the reach is the coarse CFL's displacement plus at
+    // most `scale` fine cells, so 32 and 64 slabs are counted at the CFL numbers of stoke's scenes
+    // (a faster substep grows them).
     const GridSpec f = upresGrid(coarse, settings.factor);
     const size_t fields = fire ? 4 : 2;
-    const size_t ring = fields * size_t(std::min(f.nz, 32)) * size_t(f.nx) * size_t(f.ny);
+    const size_t slabs = scheme == AdvectionScheme::MacCormack ? size_t(std::min(f.nz, 64)) * (fields + 3)
+                                                               : size_t(std::min(f.nz, 32)) * fields;
+    const size_t ring = slabs * size_t(f.nx) * size_t(f.ny);
     return (fine * fields + ring) * sizeof(float) + coarse.cellCount() * kChannels * sizeof(float) + tile;
 }
 

@@ -81,7 +81,8 @@ public:
     void read(std::istream& is, const std::string& path);
 
     // Bytes held at peak: the fine fields and the sweep's ring, the coarse channels, the noise tile.
-    static size_t estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire);
+    static size_t estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
+                                AdvectionScheme scheme);
 
 private:
     void computeAmplitude(const MacVelocity& vel);
