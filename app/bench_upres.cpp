@@ -52,6 +52,7 @@ Json upresRun(const std::string& backend, int res, const BenchOptions& o, double
     }
     const double upresMs = median(ts.stageMs[size_t(StageId::Upres)]), coarse = median(coarseMs);
     const double swept = solver->upres()->fields().sweptFraction();
+    const size_t held = solver->upres()->heldBytes();
     const double rss = peakRssMb();
     const double bytes = sceneStageBytesPerCell(scene, StageId::Upres, 0) * double(scene.grid.cellCount());
     solver.reset();
@@ -91,6 +92,8 @@ Json upresRun(const std::string& backend, int res, const BenchOptions& o, double
             {"upres_over_dense_fine_step", upresMs / denseMs},
             {"upres_bytes_estimate", upresBytes},
             {"upres_fine_fields", double(upresBytes) / (4.0 * double(fine.cellCount()))},
+            {"upres_bytes_held", held},
+            {"upres_fine_fields_held", double(held) / (4.0 * double(fine.cellCount()))},
             {"peak_rss_mb", rss},
             {"dense_fine_peak_rss_mb", denseRss},
             {"baseline_rss_mb", baselineRss}};
@@ -114,9 +117,10 @@ void printUpresRun(const Json& r, double triad)
         std::printf("  up-res %.1f GB/s (%.0f%% of triad), %.0f%% of the fine cells swept\n",
                     r["upres_gb_s"].get<double>(), 100.0 * r["upres_gb_s"].get<double>() / triad,
                     100.0 * r["swept_fraction"].get<double>());
-    std::printf("  up-res memory %.0f MB (estimate: %.2f fine fields of 4 bytes, noise tile included); peak RSS %.0f "
-                "MB (dense %d^3: %.0f MB), above a %.0f MB baseline\n",
-                r["upres_bytes_estimate"].get<double>() / 1048576.0, r["upres_fine_fields"].get<double>(),
+    std::printf("  up-res memory %.0f MB held at the end (%.2f fine fields of 4 bytes, noise tile included; estimate "
+                "%.2f); peak RSS %.0f MB (dense %d^3: %.0f MB), above a %.0f MB baseline\n",
+                r["upres_bytes_held"].get<double>() / 1048576.0, r["upres_fine_fields_held"].get<double>(),
+                r["upres_fine_fields"].get<double>(),
                 r["peak_rss_mb"].get<double>(), r["fine_resolution"][0].get<int>(),
                 r["dense_fine_peak_rss_mb"].get<double>(), r["baseline_rss_mb"].get<double>());
     for (const auto& [name, ms] : r["stages"].items())

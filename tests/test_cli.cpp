@@ -325,6 +325,7 @@ TEST_F(CliTest, BenchTimesTheUpresStageAgainstTheCoarseAndTheDenseFineSteps)
     EXPECT_LE(c["swept_fraction"].get<double>(), 1.0);
     EXPECT_GT(c["dense_fine_step_ms_median"].get<double>(), 0.0);
     EXPECT_GT(c["upres_fine_fields"].get<double>(), 2.0) << "density, temperature and more";
+    EXPECT_GT(c["upres_fine_fields_held"].get<double>(), 2.0) << "density, temperature and more";
     r = run("bench --upres --sparse --res 16");
     EXPECT_EQ("stoke: error: --sparse and --upres: one case a run\n", r.output);
 }

@@ -49,6 +49,7 @@ public:
     void write(std::ostream& os) const { mFields.write(os); }
     void read(std::istream& is, const std::string& path) { mFields.read(is, path); }
     double totalDensity() const;  // density units * m^3, on the fine grid
+    size_t heldBytes() const { return mFields.heldBytes() + mFlags.size(); }
 
 private:
     WaveletTurbulence mFields;

@@ -28,6 +28,7 @@ public:
 
     int size() const { return mN; }  // lattice samples along an axis (2n)
     float maxMagnitude() const { return mMax; }  // a bound on |sample()|
+    size_t bytes() const { return mPsi.size() * sizeof(float); }
 
     // The curl at q (lattice samples, any real; the tile repeats) of the trilinear interpolant of
     // the potential: exactly divergence-free, inside each lattice cell and across its faces (a

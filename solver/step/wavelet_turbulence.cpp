@@ -377,13 +377,17 @@ void WaveletTurbulence::sweep(const float weights[2])
     const int reach = int(std::ceil(double(mMaxDisplacement) * factor + turbulence)) + 1;
     // The rings: semi-Lagrangian, the results (slab_ring.h); MacCormack, the forward results and
     // the displacements, in power-of-two rings over the window the two passes span (below).
-    const int batch = macCormack ? kMacCormackBatch : kRingBatch;
+    int batch = macCormack ? kMacCormackBatch : kRingBatch;
     int slots = ringSlots(f.nz, reach, batch);
     if (macCormack) {
-        int whole = 1;  // a power of two ring of at least nz slabs never repeats a slot
+        // The smallest power of two that holds a wave of one slab each way (2 + 2 reach + 2), and
+        // in it the largest wave up to kMacCormackBatch; a ring of nz slabs or more never repeats a
+        // slot, whatever the wave.
+        int whole = 1;
         while (whole < f.nz) whole *= 2;
         slots = 1;
-        while (slots < std::min(2 * batch + 2 * reach + 2, whole)) slots *= 2;
+        while (slots < std::min(2 * reach + 4, whole)) slots *= 2;
+        if (slots < whole) batch = std::max(1, std::min(kMacCormackBatch, (slots - 2 * reach - 2) / 2));
     }
     const size_t ringFloats = size_t(fields + (macCormack ? 3 : 0)) * size_t(slots) * slab;
     mRing.resize(std::max(mRing.size(), ringFloats));
@@ -633,6 +637,14 @@ void WaveletTurbulence::read(std::istream& is, const std::string& path)
     if (!is) throw IoError(path + ": checkpoint is truncated (the up-res fields)");
 }
 
+size_t WaveletTurbulence::heldBytes() const
+{
+    size_t floats = mRing.capacity();
+    for (const Array3f& a : mFields) floats += a.size();
+    for (const Array3f& a : mChannel) floats += a.size();
+    return floats * sizeof(float) + mReached.size() + mNoise.bytes();
+}
+
 size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
                                         AdvectionScheme scheme)
 {
@@ -640,13 +652,13 @@ size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSetti
     const size_t lattice = size_t(2 * kNoiseTile);  // the potential's nodes a side (wavelet_noise.h)
     const size_t tile = (lattice + 1) * lattice * lattice * 4 * sizeof(float);
     // The fields (fine), the channels (coarse), the noise tile and the rings. The semi-Lagrangian
-    // ring holds 2 * 8 slabs plus the reach, MacCormack's a power of two above 2 * 4 + 2 reach + 2
-    // slabs of the fields and the displacement: the reach is the coarse CFL's displacement plus at
-    // most `scale` fine cells, so 32 and 64 slabs are counted at the CFL numbers of stoke's scenes
-    // (a faster substep grows them).
+    // ring holds 2 * 8 slabs plus the reach, MacCormack's the power of two at or above
+    // 2 reach + 4 slabs of the fields and the displacement: the reach is the coarse CFL's
+    // displacement plus at most `scale` fine cells, so 32 slabs are counted for each at the CFL
+    // numbers of stoke's scenes (a faster substep grows them).
     const GridSpec f = upresGrid(coarse, settings.factor);
     const size_t fields = fire ? 4 : 2;
-    const size_t slabs = scheme == AdvectionScheme::MacCormack ? size_t(std::min(f.nz, 64)) * (fields + 3)
+    const size_t slabs = scheme == AdvectionScheme::MacCormack ? size_t(std::min(f.nz, 32)) * (fields + 3)
                                                                : size_t(std::min(f.nz, 32)) * fields;
     const size_t ring = slabs * size_t(f.nx) * size_t(f.ny);
     return (fine * fields + ring) * sizeof(float) + coarse.cellCount() * kChannels * sizeof(float) + tile;

@@ -80,6 +80,10 @@ public:
     void write(std::ostream& os) const;
     void read(std::istream& is, const std::string& path);
 
+    // Bytes held now: the fine fields, the coarse channels and reach mask, the rings as large as
+    // they have grown, the noise tile.
+    size_t heldBytes() const;
+
     // Bytes held at peak: the fine fields and the sweep's ring, the coarse channels, the noise tile.
     static size_t estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
                                 AdvectionScheme scheme);
