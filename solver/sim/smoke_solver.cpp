@@ -230,7 +230,8 @@ size_t estimateUpresBytes(const Scene& scene)
     if (!scene.gas.upres.enabled) return 0;
     // With colliders the stage keeps their solid cells at the fine resolution too (a byte a cell).
     const size_t flags = scene.colliders.empty() ? 0 : upresGrid(scene.grid, scene.gas.upres.factor).cellCount();
-    return WaveletTurbulence::estimateBytes(scene.grid, scene.gas.upres, scene.fire.enabled, scene.gas.advection) +
+    return WaveletTurbulence::estimateBytes(scene.grid, scene.gas.upres, scene.fire.enabled, scene.gas.advection,
+                                            scene.time.cfl) +
            flags;
 }
 

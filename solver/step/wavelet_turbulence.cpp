@@ -646,22 +646,28 @@ size_t WaveletTurbulence::heldBytes() const
 }
 
 size_t WaveletTurbulence::estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
-                                        AdvectionScheme scheme)
+                                        AdvectionScheme scheme, float cfl)
 {
     const size_t fine = upresGrid(coarse, settings.factor).cellCount();
     const size_t lattice = size_t(2 * kNoiseTile);  // the potential's nodes a side (wavelet_noise.h)
     const size_t tile = (lattice + 1) * lattice * lattice * 4 * sizeof(float);
-    // The fields (fine), the channels (coarse), the noise tile and the rings. The semi-Lagrangian
-    // ring holds 2 * 8 slabs plus the reach, MacCormack's the power of two at or above
-    // 2 reach + 4 slabs of the fields and the displacement: the reach is the coarse CFL's
-    // displacement plus at most `scale` fine cells, so 32 slabs are counted for each at the CFL
-    // numbers of stoke's scenes (a faster substep grows them).
+    // The fields (fine), the channels (coarse), the noise tile and the rings, sized as sweep() sizes
+    // them for a substep at the scene's CFL number (coarse cells a substep; one capped by
+    // max_substeps moves further and grows them): the reach is that displacement in fine cells
+    // plus the turbulence's cap of `scale` fine cells plus one.
     const GridSpec f = upresGrid(coarse, settings.factor);
     const size_t fields = fire ? 4 : 2;
-    const size_t slabs = scheme == AdvectionScheme::MacCormack ? size_t(std::min(f.nz, 32)) * (fields + 3)
-                                                               : size_t(std::min(f.nz, 32)) * fields;
+    const int reach = int(std::ceil(double(cfl) * settings.factor + settings.scale)) + 1;
+    size_t slabs = 0;
+    if (scheme == AdvectionScheme::MacCormack) {
+        int slots = 1;
+        while (slots < std::min(2 * reach + 4, 2 * f.nz)) slots *= 2;
+        slabs = size_t(slots) * (fields + 3);
+    } else {
+        slabs = size_t(ringSlots(f.nz, reach, kRingBatch)) * fields;
+    }
     const size_t ring = slabs * size_t(f.nx) * size_t(f.ny);
-    return (fine * fields + ring) * sizeof(float) + coarse.cellCount() * kChannels * sizeof(float) + tile;
+    return (fine * fields + ring) * sizeof(float) + coarse.cellCount() * (kChannels * sizeof(float) + 1) + tile;
 }
 
 }  // namespace stoke

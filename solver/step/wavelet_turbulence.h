@@ -86,7 +86,7 @@ public:
 
     // Bytes held at peak: the fine fields and the sweep's ring, the coarse channels, the noise tile.
     static size_t estimateBytes(const GridSpec& coarse, const UpresSettings& settings, bool fire,
-                                AdvectionScheme scheme);
+                                AdvectionScheme scheme, float cfl);
 
 private:
     void computeAmplitude(const MacVelocity& vel);
