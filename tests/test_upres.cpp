@@ -249,8 +249,8 @@ TEST(WaveletTurbulence, StrengthZeroIsPlainFineAdvection)
     }
     std::printf("strength 0, MacCormack: L1 against the fine MacCormack advection %.3g (semi-Lagrangian's: %.3g)\n",
                 diffMc / normMc, diffSl / normMc);
-    // Measured 0.045 against 0.16: 3.6 times closer than the semi-Lagrangian up-res.
-    EXPECT_LT(diffMc / normMc, 0.4 * diffSl / normMc) << "the up-res MacCormack is a MacCormack";
+    // Measured 0.019 against 0.16: 8 times closer than the semi-Lagrangian up-res.
+    EXPECT_LT(diffMc / normMc, 0.2 * diffSl / normMc) << "the up-res MacCormack is a MacCormack";
     EXPECT_EQ(0.0, ab) << "strength 0: the noise settings change nothing";
     // The coarse RK2 displacement interpolated to the fine cells against RK2 through the fine faces:
     // the same for this swirl, linear in space, but for rounding.

@@ -40,7 +40,8 @@ void sampleRingRow(AdvectionKernels kernels, const float* const* rings, int coun
                    const float* gx, const float* gy, const float* gz, int n, float* const* out);
 
 // out[m] = MacCormack's limited value from the forward result fwd, the source src, the backward
-// result back and the bounds lo, hi (interp::macCormack), for m < n.
+// result back and the bounds lo, hi (interp::macCormack), for m < n. out must not be an input (the
+// last vector of a row may overlap the one before it).
 void correctRow(AdvectionKernels kernels, const float* fwd, const float* src, const float* back, const float* lo,
                 const float* hi, int n, float* out);
 

@@ -438,7 +438,8 @@ void WaveletTurbulence::sweep(const float weights[2])
             gz[m] = float(k) - (rec[kDisp + 2][m] * toFineCells + gz[m]);
             // Within the ring's reach whatever the noise's sampled bound: a slab past it may be
             // being written by another thread.
-            gz[m] = std::min(std::max(gz[m], float(k - reach + 1)), float(k + reach - 1));
+            // (In this order a NaN lands on the upper bound, inside the ring too.)
+            gz[m] = std::max(float(k - reach + 1), std::min(float(k + reach - 1), gz[m]));
         }
     };
     // The forward (semi-Lagrangian) sweep of slab k: the fields sampled at the departure points
@@ -557,7 +558,7 @@ void WaveletTurbulence::sweep(const float weights[2])
                         for (int m = 0; m < n; ++m) {
                             gx[m] = float(i0 + m) + dx[m];
                             gy[m] = float(j) + dy[m];
-                            gz[m] = std::min(std::max(float(k) + dz[m], float(k - reach + 1)), float(k + reach - 1));
+                            gz[m] = std::max(float(k - reach + 1), std::min(float(k + reach - 1), float(k) + dz[m]));
                         }
                         alignas(32) float back[4][kSpan], lo[4][kSpan], hi[4][kSpan];
                         float* b[4] = {back[0], back[1], back[2], back[3]};
@@ -578,8 +579,12 @@ void WaveletTurbulence::sweep(const float weights[2])
                                 lo[c][m] = l;
                                 hi[c][m] = h;
                             }
+                            // Into a buffer, then over the field: the row kernel's last vector may
+                            // overlap the one before it, so its output must not be an input.
                             float* phi = mFields[size_t(c)].data() + slab * size_t(k) + at;
-                            correctRow(mKernels, p + at, phi, back[c], lo[c], hi[c], n, phi);
+                            alignas(32) float out[kSpan];
+                            correctRow(mKernels, p + at, phi, back[c], lo[c], hi[c], n, out);
+                            std::memcpy(phi, out, size_t(n) * sizeof(float));
                         }
                     }
                 });
