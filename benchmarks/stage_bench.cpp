@@ -158,7 +158,8 @@ BENCHMARK(BM_PressureProject)->Args({128, 1})->Unit(benchmark::kMillisecond)->Us
 
 // One up-res substep at factor 2 over a coarse res^3 grid (a (2 res)^3 fine one), with smoke in
 // every fine cell so that the sweep visits them all: the stage's worst case, per fine cell; at
-// strength 1 and at strength 0 (the transport without the noise).
+// strength 1 and at strength 0 (the transport without the noise), semi-Lagrangian (0) and
+// MacCormack (1).
 void BM_UpresAdvect(benchmark::State& state)
 {
     const GridSpec g = cube(int(state.range(0)));
@@ -167,7 +168,8 @@ void BM_UpresAdvect(benchmark::State& state)
     settings.enabled = true;
     settings.factor = 2;
     settings.strength = float(state.range(1));  // 0: the fine advection alone, without the noise
-    WaveletTurbulence wt(g, settings, false, 300.f);
+    const auto scheme = state.range(2) ? AdvectionScheme::MacCormack : AdvectionScheme::SemiLagrangian;
+    WaveletTurbulence wt(g, settings, false, 300.f, scheme);
     const GridSpec& f = wt.fineGrid();
     wt.density() = blob(f, 0.01f, 1.f);
     wt.temperature() = blob(f, 300.f, 400.f);
@@ -178,7 +180,12 @@ void BM_UpresAdvect(benchmark::State& state)
     }
     setCells(state, f);
 }
-BENCHMARK(BM_UpresAdvect)->Args({64, 1})->Args({64, 0})->Args({128, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_UpresAdvect)
+    ->Args({64, 1, 0})
+    ->Args({64, 0, 0})
+    ->Args({64, 1, 1})
+    ->Args({128, 1, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The up-res sweep's noise alone: the curl of two texture-coordinate sets for rows of 256 cells
 // (CurlNoiseTile::sampleRow), the coordinates a swirl's, per cell.
