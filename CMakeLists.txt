@@ -102,7 +102,8 @@ add_library(stoke_transport STATIC
   solver/step/viscosity.cpp
   solver/step/curl_noise_rows.cpp
   solver/step/wavelet_noise.cpp
-  solver/step/wavelet_turbulence.cpp)
+  solver/step/wavelet_turbulence.cpp
+  solver/step/wavelet_sweep.cpp)
 target_link_libraries(stoke_transport PUBLIC stoke_core stoke_pressure)
 
 # Animated meshes: glTF rigs (tinygltf), OBJ, keyframe samplers and linear-blend skinning.

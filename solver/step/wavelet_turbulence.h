@@ -106,6 +106,9 @@ private:
     float mAmbient = 0.f;           // K
     std::vector<Array3f> mFields;   // density, temperature, fuel, flame (fine; the last two empty without fire)
     std::vector<float> mRing;       // the in-place sweeps' rings of slabs (slab_ring.h)
+    static constexpr int kSpan = 256;           // fine cells of a row per call of the row kernels
+    static constexpr int kRingBatch = 8;        // slabs swept at once (in parallel) through a ring
+    static constexpr int kMacCormackBatch = 4;  // MacCormack's slabs a wave, each way, at most
     // What the sweep interpolates from the coarse cell centres: A (m/s), the substep's RK2
     // displacement (fine cells) and the two sets of texture coordinates (fine-cell units).
     static constexpr int kChannels = 10, kAmp = 0, kDisp = 1, kTex = 4;
