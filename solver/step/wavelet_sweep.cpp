@@ -34,12 +34,12 @@ void forEachRun(const uint8_t* reached, int nx, int factor, const Fn& fn)
 
 }  // namespace
 
-void WaveletTurbulence::sweep(const float weights[2])
+void WaveletTurbulence::sweep(const float weights[2], float dt)
 {
     const GridSpec& f = mFine;
     const GridSpec& g = mCoarse;
     const int factor = mSettings.factor;
-    const float toFine = mLastDt / f.dx;  // m/s to fine cells over the substep
+    const float toFine = dt / f.dx;  // m/s to fine cells over the substep
     const float norm = 1.f / std::sqrt(weights[0] * weights[0] + weights[1] * weights[1]);
     const int fields = int(mFields[2].size() != 0 ? 4 : 2);
     const bool macCormack = mScheme == AdvectionScheme::MacCormack;

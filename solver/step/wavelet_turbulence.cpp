@@ -278,7 +278,7 @@ void WaveletTurbulence::advectTextureCoordinates(const MacVelocity& vel, float d
         });
 }
 
-void WaveletTurbulence::markReached()
+void WaveletTurbulence::markReached(float dt)
 {
     const GridSpec& g = mCoarse;
     const int f = mSettings.factor;
@@ -320,7 +320,7 @@ void WaveletTurbulence::markReached()
     // fine cells interpolate, plus the turbulence's bound), in coarse cells, plus one for the
     // interpolation's reach. The sweep's normalisation by sqrt(w0^2 + w1^2) gains at most sqrt(2).
     const double turbulence = double(mSettings.strength) * double(mMaxAmplitude) * mGainSum *
-                              mNoise.maxMagnitude() * 1.4143 * double(mLastDt) / g.dx;
+                              mNoise.maxMagnitude() * 1.4143 * double(dt) / g.dx;
     const int reach = int(std::ceil(double(mMaxDisplacement) + turbulence)) + 1;
     dilate(&mReached, reach);
     const double swept = deterministicSum(g.nz, [&](int k) {
@@ -333,18 +333,17 @@ void WaveletTurbulence::markReached()
 void WaveletTurbulence::advect(const MacVelocity& vel, float dt, double timeEnd)
 {
     const double timeMid = timeEnd - 0.5 * double(dt);
-    mLastDt = dt;
     computeAmplitude(vel);
     regenerate(timeMid);
     advectTextureCoordinates(vel, dt);
-    markReached();
+    markReached(dt);
     float weights[2];
     for (int s = 0; s < 2; ++s) {
         const double phase = timeMid / period() + 0.5 * s;
         const double w = std::sin(3.14159265358979 * (phase - std::floor(phase)));
         weights[s] = float(w * w);
     }
-    sweep(weights);
+    sweep(weights, dt);
 }
 
 void WaveletTurbulence::write(std::ostream& os) const

@@ -92,8 +92,8 @@ private:
     void computeAmplitude(const MacVelocity& vel);
     void regenerate(double timeMid);
     void advectTextureCoordinates(const MacVelocity& vel, float dt);
-    void markReached();
-    void sweep(const float weights[2]);
+    void markReached(float dt);
+    void sweep(const float weights[2], float dt);
 
     double period() const { return double(mSettings.timeScale); }  // s, > 0 (the loader's range)
 
@@ -116,7 +116,6 @@ private:
     int64_t mGeneration[2] = {-1, -1};
     float mMaxAmplitude = 0.f;      // m/s, this substep's
     float mMaxDisplacement = 0.f;   // coarse cells, this substep's
-    float mLastDt = 0.f;            // s, this substep's
     // Per fine index along each axis: the coarse cell-centre bracket it interpolates from.
     std::vector<int> mLowerX, mLowerY, mLowerZ;
     std::vector<float> mWeightX, mWeightY, mWeightZ;
