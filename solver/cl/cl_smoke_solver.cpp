@@ -83,7 +83,10 @@ ClSmokeSolver::ClSmokeSolver(const Scene& scene, int deviceIndex) : mScene(scene
                 mDevEmbers = std::make_unique<ClEmbers>(*mRt, g, scene.fire.embers);
             }
         }
-        if (scene.gas.upres.enabled) mUpres = std::make_unique<GasUpres>(scene, mColliders);
+        if (scene.gas.upres.enabled) {
+            mUpres = std::make_unique<GasUpres>(scene, mColliders);
+            mUpresVel.resize(g);
+        }
         mPressureSolver->enforceBoundary(mFlagsDev, mSolid, &mVel);
         mRt->finish();
     } catch (const cl::Error& e) {
@@ -235,9 +238,9 @@ void ClSmokeSolver::advect(const StepContext& c)
 {
     const GasSettings& gas = mScene.gas;
     // The up-res stage after this one carries the fine fields through the velocity this stage
-    // advects with: copied out before it changes (on a CPU device the read-back is the device
-    // buffer's own pages, which the advection overwrites).
-    if (mUpres) mUpresVel = velocity();
+    // advects with: read back into a copy of its own before it changes (the host mirror mHostVel
+    // is, on a CPU device, the device buffer's own pages, which the advection overwrites).
+    if (mUpres) mVel.download(*mRt, &mUpresVel);
     if (burns())
         mAdvection->advectScalars(gas.advection, mVel, c.dt, {&mDensity, &mTemperature, &mFuel, &mFlame});
     else
