@@ -492,20 +492,7 @@ void Advector::macCormackGroup(const Group& grp)
     };
     // Waves: the backward sweep of slab k needs the forward sweep through k + D, and must not
     // overwrite (in place) a source a running forward sweep still reads, which k < a - D ensures.
-    int a = 0, b = 0;  // slabs swept forward, backward
-    while (b < nz) {
-        const int aNew = std::min(nz, a + batch);
-        const int bNew = a == nz ? nz : std::max(b, a - reach);
-        const int forward = aNew - a;
-        parallelFor(forward + bNew - b, [&](int t) {
-            if (t < forward)
-                forwardSlab(a + t);
-            else
-                backwardSlab(b + t - forward);
-        });
-        a = aNew;
-        b = bNew;
-    }
+    pipelinedSweep(nz, reach, batch, forwardSlab, backwardSlab);
 }
 
 void Advector::fallbackField(const Group& grp, int c)

@@ -17,28 +17,39 @@ namespace stoke {
 // The ring's slabs for a field of nz slabs: never more than nz (k mod nz never repeats).
 constexpr int ringSlots(int nz, int reach, int batch) { return std::min(nz, 2 * batch + reach); }
 
+// The waves of two passes over z-slabs, the second of slab k once the first has passed k + reach:
+// each wave runs first() on the next `batch` slabs [a, a + batch) and, beside it (in parallel),
+// second() on the slabs below a - reach not yet done, so that no second() reads a slab a running
+// first() still writes, and no first() still to run reads a slab (from a - reach up) that a
+// second() changes. Every slab gets first() and then second(); MacCormack's forward and backward
+// sweeps in place (advection.cpp, wavelet_sweep.cpp) and ringSweep's sweep and commit run so.
+template <typename First, typename Second>
+void pipelinedSweep(int nz, int reach, int batch, const First& first, const Second& second)
+{
+    int a = 0, b = 0;  // slabs through first(), through second()
+    while (b < nz) {
+        const int aNew = std::min(nz, a + batch);
+        const int bNew = a == nz ? nz : std::max(b, a - reach);
+        const int firsts = aNew - a;
+        parallelFor(firsts + bNew - b, [&](int t) {
+            if (t < firsts)
+                first(a + t);
+            else
+                second(b + t - firsts);
+        });
+        a = aNew;
+        b = bNew;
+    }
+}
+
 // sweep(k, slot) writes slab k's results into ring slot `slot`; commit(k, slot) copies them back.
 // Both run for every k in [0, nz), each commit after every sweep within `reach` of k.
 template <typename Sweep, typename Commit>
 void ringSweep(int nz, int reach, int batch, const Sweep& sweep, const Commit& commit)
 {
     const int slots = ringSlots(nz, reach, batch);
-    int a = 0, done = 0;  // slabs swept, slabs committed
-    while (done < nz) {
-        const int aNew = std::min(nz, a + batch);
-        const int doneNew = a == nz ? nz : std::max(done, a - reach);
-        const int sweeps = aNew - a;
-        parallelFor(sweeps + doneNew - done, [&](int t) {
-            if (t < sweeps) {
-                sweep(a + t, (a + t) % slots);
-            } else {
-                const int k = done + t - sweeps;
-                commit(k, k % slots);
-            }
-        });
-        a = aNew;
-        done = doneNew;
-    }
+    pipelinedSweep(
+        nz, reach, batch, [&](int k) { sweep(k, k % slots); }, [&](int k) { commit(k, k % slots); });
 }
 
 }  // namespace stoke

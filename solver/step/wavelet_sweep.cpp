@@ -275,20 +275,7 @@ void WaveletTurbulence::sweep(const float weights[2], float dt)
                 });
             }
         };
-        int a = 0, b = 0;  // slabs swept forward, slabs swept backward
-        while (b < f.nz) {
-            const int aNew = std::min(f.nz, a + batch);
-            const int bNew = a == f.nz ? f.nz : std::max(b, a - reach);
-            const int forwards = aNew - a;
-            parallelFor(forwards + bNew - b, [&](int t) {
-                if (t < forwards)
-                    forward(a + t);
-                else
-                    backward(b + t - forwards);
-            });
-            a = aNew;
-            b = bNew;
-        }
+        pipelinedSweep(f.nz, reach, batch, forward, backward);
     }
     mMaxTurbulence = float(std::sqrt(double(*std::max_element(fastest.begin(), fastest.end()))) / double(toFine));
 }
